@@ -1,0 +1,7 @@
+//! SwathPlan core: depth-aware multibeam survey planning.
+//!
+//! A pipeline of typed stages (see `ARCHITECTURE.md`):
+//! `Raster → DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree →
+//! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
+
+pub mod raster;
