@@ -5,3 +5,5 @@
 //! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
 
 pub mod raster;
+pub mod depth;
+pub mod legs;
