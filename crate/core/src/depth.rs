@@ -65,7 +65,10 @@ impl DepthModel {
     /// most valid values are negative (a seabed below datum), depths otherwise.
     pub fn from_raster(raster: &Raster, convention: ValueConvention) -> Result<Self, DepthError> {
         if raster.width < 2 || raster.height < 2 {
-            return Err(DepthError::Empty { width: raster.width, height: raster.height });
+            return Err(DepthError::Empty {
+                width: raster.width,
+                height: raster.height,
+            });
         }
         let used = match convention {
             ValueConvention::Auto => {
@@ -87,7 +90,11 @@ impl DepthModel {
             }
             c => c,
         };
-        let sign = if used == ValueConvention::Elevation { -1.0f32 } else { 1.0 };
+        let sign = if used == ValueConvention::Elevation {
+            -1.0f32
+        } else {
+            1.0
+        };
         let depth: Vec<f32> = raster
             .values
             .iter()
@@ -118,7 +125,12 @@ impl DepthModel {
             depth,
             epsg: raster.epsg,
             convention: used,
-            stats: DepthStats { min_m: 0.0, mean_m: 0.0, max_m: 0.0, valid_cells: 0 },
+            stats: DepthStats {
+                min_m: 0.0,
+                mean_m: 0.0,
+                max_m: 0.0,
+                valid_cells: 0,
+            },
         };
         m.stats = m.compute_stats().ok_or(DepthError::NoWater)?;
         Ok(m)
@@ -135,7 +147,12 @@ impl DepthModel {
                 n += 1;
             }
         }
-        (n > 0).then(|| DepthStats { min_m: min, mean_m: sum / n as f64, max_m: max, valid_cells: n })
+        (n > 0).then(|| DepthStats {
+            min_m: min,
+            mean_m: sum / n as f64,
+            max_m: max,
+            valid_cells: n,
+        })
     }
 
     /// Projected → local coordinates.
@@ -158,13 +175,19 @@ impl DepthModel {
     /// the north-west cell, +1 per cell east / south.
     #[inline]
     pub fn grid_coords(&self, x: f64, y: f64) -> (f64, f64) {
-        ((x - self.first_centre[0]) / self.dx, (self.first_centre[1] - y) / self.dy)
+        (
+            (x - self.first_centre[0]) / self.dx,
+            (self.first_centre[1] - y) / self.dy,
+        )
     }
 
     /// Local coordinates of the centre of cell (col, row).
     #[inline]
     pub fn cell_centre(&self, col: usize, row: usize) -> [f64; 2] {
-        [self.first_centre[0] + col as f64 * self.dx, self.first_centre[1] - row as f64 * self.dy]
+        [
+            self.first_centre[0] + col as f64 * self.dx,
+            self.first_centre[1] - row as f64 * self.dy,
+        ]
     }
 
     /// Bilinear depth at a local point. Where one of the four surrounding
@@ -173,7 +196,11 @@ impl DepthModel {
     #[inline]
     pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
         let (gx, gy) = self.grid_coords(x, y);
-        if !(gx > -0.5 && gy > -0.5 && gx < self.width as f64 - 0.5 && gy < self.height as f64 - 0.5) {
+        if !(gx > -0.5
+            && gy > -0.5
+            && gx < self.width as f64 - 0.5
+            && gy < self.height as f64 - 0.5)
+        {
             return None;
         }
         let c0 = (gx.floor().max(0.0) as usize).min(self.width - 2);
@@ -181,7 +208,12 @@ impl DepthModel {
         let fx = (gx - c0 as f64).clamp(0.0, 1.0);
         let fy = (gy - r0 as f64).clamp(0.0, 1.0);
         let i = r0 * self.width + c0;
-        let (a, b, c, d) = (self.depth[i], self.depth[i + 1], self.depth[i + self.width], self.depth[i + self.width + 1]);
+        let (a, b, c, d) = (
+            self.depth[i],
+            self.depth[i + 1],
+            self.depth[i + self.width],
+            self.depth[i + self.width + 1],
+        );
         if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
             let top = a as f64 * (1.0 - fx) + b as f64 * fx;
             let bot = c as f64 * (1.0 - fx) + d as f64 * fx;
@@ -197,7 +229,12 @@ impl DepthModel {
     pub fn bounds(&self) -> [f64; 4] {
         let x0 = self.first_centre[0] - 0.5 * self.dx;
         let y1 = self.first_centre[1] + 0.5 * self.dy;
-        [x0, y1 - self.height as f64 * self.dy, x0 + self.width as f64 * self.dx, y1]
+        [
+            x0,
+            y1 - self.height as f64 * self.dy,
+            x0 + self.width as f64 * self.dx,
+            y1,
+        ]
     }
 }
 
@@ -209,7 +246,18 @@ mod tests {
     fn ramp(sign: f32) -> Raster {
         let (w, h) = (4, 3);
         let values = (0..w * h).map(|i| sign * (10.0 + (i % w) as f32)).collect();
-        Raster { width: w, height: h, transform: GeoTransform { x0: 500_000.0, y0: 4_650_000.0, dx: 2.0, dy: 2.0 }, epsg: Some(32631), values }
+        Raster {
+            width: w,
+            height: h,
+            transform: GeoTransform {
+                x0: 500_000.0,
+                y0: 4_650_000.0,
+                dx: 2.0,
+                dy: 2.0,
+            },
+            epsg: Some(32631),
+            values,
+        }
     }
 
     #[test]
@@ -220,7 +268,10 @@ mod tests {
         let d = DepthModel::from_raster(&ramp(1.0), ValueConvention::Auto).unwrap();
         assert_eq!(d.convention, ValueConvention::Depth);
         // Forcing the wrong convention leaves no water at all.
-        assert_eq!(DepthModel::from_raster(&ramp(1.0), ValueConvention::Elevation).unwrap_err(), DepthError::NoWater);
+        assert_eq!(
+            DepthModel::from_raster(&ramp(1.0), ValueConvention::Elevation).unwrap_err(),
+            DepthError::NoWater
+        );
     }
 
     #[test]

@@ -41,7 +41,9 @@ impl std::str::FromStr for Planner {
             "nuc" => Ok(Planner::Nuc),
             "bf" | "b&f" => Ok(Planner::Bf),
             "mdbf" | "mdb&f" => Ok(Planner::Mdbf),
-            other => Err(format!("unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf")),
+            other => Err(format!(
+                "unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf"
+            )),
         }
     }
 }

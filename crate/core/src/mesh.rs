@@ -1,0 +1,493 @@
+//! Mesh: uniform right-isosceles triangles over the survey domain
+//! (ALGORITHM.md §3.2).
+//!
+//! A square grid of side `a`, rotated to the survey heading, each square
+//! split on its (u, v)-diagonal into two right-isosceles triangles
+//! (hypotenuse `a·√2`). A face is kept when its centroid lies inside the ROI
+//! on water at least `min_depth_m` deep. Because the mesh is a rotated grid,
+//! locating the face under a point is O(1) ([`Mesh::locate`]), which the
+//! back-and-forth planners and transit routing use as their domain test.
+//!
+//! Owns: the `Mesh` type, face adjacency, per-face depth statistics.
+
+use crate::depth::DepthModel;
+use geo::{Contains, MultiPolygon, Point};
+use std::collections::HashMap;
+use thiserror::Error;
+
+/// Sentinel for "no neighbour" / "no face".
+pub const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshConfig {
+    /// Square side `a`, metres.
+    pub face_side_m: f64,
+    /// Direction of the grid's u axis, degrees clockwise from grid north.
+    pub heading_deg: f64,
+    /// Water shallower than this (after tide) is a no-go hole.
+    pub min_depth_m: f64,
+    pub tide_m: f64,
+    /// Refuse meshes with more faces than this.
+    pub max_faces: usize,
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum MeshError {
+    #[error(
+        "face size {0} m is not a positive number; check --resolution, --beams and --face-factor"
+    )]
+    BadFaceSize(f64),
+    #[error("the survey area holds no mesh face of {face_m:.1} m on water (ROI smaller than one face, outside the raster, or all shallower than --min-depth); use a larger ROI or a finer --resolution")]
+    Empty { face_m: f64 },
+    #[error("the mesh would have about {faces} faces (more than {max}); use a coarser --resolution, more --beams or a smaller ROI")]
+    TooLarge { faces: usize, max: usize },
+}
+
+/// Triangle faces over the domain in local coordinates.
+///
+/// Face `f` has vertices `faces[f] = [v0, v1, v2]` counter-clockwise; its
+/// local edge `k` joins `v_k` and `v_(k+1)`; `neighbours[f][k]` is the face
+/// across edge `k` or [`NONE`].
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub vertices: Vec<[f64; 2]>,
+    pub faces: Vec<[u32; 3]>,
+    pub neighbours: Vec<[u32; 3]>,
+    pub centroids: Vec<[f64; 2]>,
+    /// Mean seabed depth over each face (positive down), metres.
+    pub depth_mean_m: Vec<f64>,
+    pub depth_min_m: Vec<f64>,
+    pub depth_max_m: Vec<f64>,
+    pub face_side_m: f64,
+    pub heading_deg: f64,
+    grid: GridFrame,
+    /// Face id of each grid triangle slot `(j·nu + i)·2 + t`, or NONE.
+    slots: Vec<u32>,
+}
+
+/// The rotated grid: local (x, y) → (u, v) = rotation, then cell indices.
+#[derive(Clone, Copy, Debug)]
+struct GridFrame {
+    cos: f64,
+    sin: f64,
+    u0: f64,
+    v0: f64,
+    a: f64,
+    nu: usize,
+    nv: usize,
+}
+
+impl GridFrame {
+    /// Unit vector of the u axis in local (x east, y north) coordinates.
+    fn new(heading_deg: f64, a: f64, bounds_uv: [f64; 4]) -> Self {
+        let h = heading_deg.to_radians();
+        // heading is clockwise from north: u axis = (sin h, cos h).
+        let (cos, sin) = (h.sin(), h.cos());
+        let nu = ((bounds_uv[2] - bounds_uv[0]) / a).ceil().max(1.0) as usize;
+        let nv = ((bounds_uv[3] - bounds_uv[1]) / a).ceil().max(1.0) as usize;
+        GridFrame {
+            cos,
+            sin,
+            u0: bounds_uv[0],
+            v0: bounds_uv[1],
+            a,
+            nu,
+            nv,
+        }
+    }
+    #[inline]
+    fn to_uv(&self, p: [f64; 2]) -> [f64; 2] {
+        // u along (cos, sin), v along (−sin, cos): a right-handed frame.
+        [
+            p[0] * self.cos + p[1] * self.sin,
+            -p[0] * self.sin + p[1] * self.cos,
+        ]
+    }
+    #[inline]
+    fn to_xy(&self, q: [f64; 2]) -> [f64; 2] {
+        [
+            q[0] * self.cos - q[1] * self.sin,
+            q[0] * self.sin + q[1] * self.cos,
+        ]
+    }
+    fn corner(&self, i: usize, j: usize) -> [f64; 2] {
+        self.to_xy([self.u0 + i as f64 * self.a, self.v0 + j as f64 * self.a])
+    }
+}
+
+/// Rotation of the (u, v) frame for a heading; shared with the planners that
+/// lay lines along the mesh axis.
+pub fn uv_frame(
+    heading_deg: f64,
+) -> (impl Fn([f64; 2]) -> [f64; 2], impl Fn([f64; 2]) -> [f64; 2]) {
+    let g = GridFrame::new(heading_deg, 1.0, [0.0, 0.0, 1.0, 1.0]);
+    (move |p| g.to_uv(p), move |q| g.to_xy(q))
+}
+
+/// Heading (degrees clockwise from grid north, in [0, 180)) of the long side
+/// of the minimum-area rectangle around the area: the ROI's main axis.
+pub fn main_axis_heading_deg(area: &MultiPolygon<f64>) -> f64 {
+    use geo::MinimumRotatedRect;
+    let Some(rect) = area.minimum_rotated_rect() else {
+        return 90.0;
+    };
+    let c: Vec<_> = rect.exterior().coords().copied().collect();
+    if c.len() < 3 {
+        return 90.0;
+    }
+    let e1 = (c[1].x - c[0].x, c[1].y - c[0].y);
+    let e2 = (c[2].x - c[1].x, c[2].y - c[1].y);
+    let long = if e1.0.hypot(e1.1) >= e2.0.hypot(e2.1) {
+        e1
+    } else {
+        e2
+    };
+    let h = long.0.atan2(long.1).to_degrees().rem_euclid(180.0);
+    // Snap round-off so axis-aligned areas give exactly 0 or 90.
+    let snapped = (h * 1e6).round() / 1e6;
+    if snapped >= 180.0 {
+        0.0
+    } else {
+        snapped
+    }
+}
+
+impl Mesh {
+    pub fn build(
+        depth: &DepthModel,
+        area: &MultiPolygon<f64>,
+        cfg: &MeshConfig,
+    ) -> Result<Mesh, MeshError> {
+        let a = cfg.face_side_m;
+        if !(a.is_finite() && a > 0.0) {
+            return Err(MeshError::BadFaceSize(a));
+        }
+        let probe = GridFrame::new(cfg.heading_deg, a, [0.0; 4]);
+        let (mut umin, mut vmin, mut umax, mut vmax) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for poly in area {
+            for c in poly.exterior().coords() {
+                let q = probe.to_uv([c.x, c.y]);
+                umin = umin.min(q[0]);
+                umax = umax.max(q[0]);
+                vmin = vmin.min(q[1]);
+                vmax = vmax.max(q[1]);
+            }
+        }
+        if umin > umax {
+            return Err(MeshError::Empty { face_m: a });
+        }
+        let estimate = ((umax - umin) / a + 1.0) * ((vmax - vmin) / a + 1.0) * 2.0;
+        if estimate > cfg.max_faces as f64 * 4.0 {
+            return Err(MeshError::TooLarge {
+                faces: estimate as usize,
+                max: cfg.max_faces,
+            });
+        }
+        let g = GridFrame::new(cfg.heading_deg, a, [umin, vmin, umax, vmax]);
+        let (nu, nv) = (g.nu, g.nv);
+        let mut slots = vec![NONE; nu * nv * 2];
+        let mut vert_id = vec![NONE; (nu + 1) * (nv + 1)];
+        let mut mesh = Mesh {
+            vertices: Vec::new(),
+            faces: Vec::new(),
+            neighbours: Vec::new(),
+            centroids: Vec::new(),
+            depth_mean_m: Vec::new(),
+            depth_min_m: Vec::new(),
+            depth_max_m: Vec::new(),
+            face_side_m: a,
+            heading_deg: cfg.heading_deg,
+            grid: g,
+            slots: Vec::new(),
+        };
+        // Sub-sampling for the face mean: about one sample per raster cell,
+        // between 2 and 8 subdivisions per edge.
+        let cell = depth.dx.min(depth.dy);
+        let n = ((a / cell).ceil() as usize).clamp(2, 8);
+        for j in 0..nv {
+            for i in 0..nu {
+                // t = 0: (i,j) (i+1,j) (i+1,j+1); t = 1: (i,j) (i+1,j+1) (i,j+1).
+                for t in 0..2 {
+                    let corners = if t == 0 {
+                        [(i, j), (i + 1, j), (i + 1, j + 1)]
+                    } else {
+                        [(i, j), (i + 1, j + 1), (i, j + 1)]
+                    };
+                    let p: [[f64; 2]; 3] = corners.map(|(ci, cj)| g.corner(ci, cj));
+                    let c = [
+                        (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+                        (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+                    ];
+                    let Some(dc) = depth.sample(c[0], c[1]) else {
+                        continue;
+                    };
+                    if dc + cfg.tide_m < cfg.min_depth_m || !area.contains(&Point::new(c[0], c[1]))
+                    {
+                        continue;
+                    }
+                    let (mut sum, mut cnt, mut lo, mut hi) = (0.0, 0usize, f64::MAX, f64::MIN);
+                    for si in 0..n {
+                        for sj in 0..n - si {
+                            for up in 0..2 {
+                                if up == 1 && si + sj + 1 >= n {
+                                    continue;
+                                }
+                                let off = if up == 0 { 1.0 / 3.0 } else { 2.0 / 3.0 };
+                                let (bu, bv) =
+                                    ((si as f64 + off) / n as f64, (sj as f64 + off) / n as f64);
+                                let x =
+                                    p[0][0] + bu * (p[1][0] - p[0][0]) + bv * (p[2][0] - p[0][0]);
+                                let y =
+                                    p[0][1] + bu * (p[1][1] - p[0][1]) + bv * (p[2][1] - p[0][1]);
+                                if let Some(d) = depth.sample(x, y) {
+                                    sum += d;
+                                    cnt += 1;
+                                    lo = lo.min(d);
+                                    hi = hi.max(d);
+                                }
+                            }
+                        }
+                    }
+                    let mean = if cnt > 0 { sum / cnt as f64 } else { dc };
+                    let ids = corners.map(|(ci, cj)| {
+                        let k = cj * (nu + 1) + ci;
+                        if vert_id[k] == NONE {
+                            vert_id[k] = mesh.vertices.len() as u32;
+                            mesh.vertices.push(g.corner(ci, cj));
+                        }
+                        vert_id[k]
+                    });
+                    slots[(j * nu + i) * 2 + t] = mesh.faces.len() as u32;
+                    mesh.faces.push(ids);
+                    mesh.centroids.push(c);
+                    mesh.depth_mean_m.push(mean);
+                    mesh.depth_min_m.push(lo.min(dc));
+                    mesh.depth_max_m.push(hi.max(dc));
+                    if mesh.faces.len() > cfg.max_faces {
+                        return Err(MeshError::TooLarge {
+                            faces: estimate as usize,
+                            max: cfg.max_faces,
+                        });
+                    }
+                }
+            }
+        }
+        if mesh.faces.is_empty() {
+            return Err(MeshError::Empty { face_m: a });
+        }
+        mesh.slots = slots;
+        mesh.neighbours = adjacency(&mesh.faces);
+        Ok(mesh)
+    }
+
+    pub fn len(&self) -> usize {
+        self.faces.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.faces.is_empty()
+    }
+
+    /// The face containing local point `p`, if it is part of the mesh.
+    pub fn locate(&self, p: [f64; 2]) -> Option<u32> {
+        let g = &self.grid;
+        let q = g.to_uv(p);
+        let fu = (q[0] - g.u0) / g.a;
+        let fv = (q[1] - g.v0) / g.a;
+        if !(fu >= 0.0 && fv >= 0.0 && fu < g.nu as f64 && fv < g.nv as f64) {
+            return None;
+        }
+        let (i, j) = (fu as usize, fv as usize);
+        // Below the diagonal (v-frac < u-frac) is triangle 0.
+        let t = usize::from(fv - j as f64 > fu - i as f64);
+        let f = self.slots[(j * g.nu + i) * 2 + t];
+        (f != NONE).then_some(f)
+    }
+
+    /// Local coordinates of the two ends of face `f`'s edge `k`.
+    pub fn edge(&self, f: u32, k: usize) -> ([f64; 2], [f64; 2]) {
+        let v = self.faces[f as usize];
+        (
+            self.vertices[v[k] as usize],
+            self.vertices[v[(k + 1) % 3] as usize],
+        )
+    }
+
+    /// Local edge index of `f` that borders `g`.
+    pub fn edge_towards(&self, f: u32, g: u32) -> Option<usize> {
+        self.neighbours[f as usize].iter().position(|&n| n == g)
+    }
+
+    /// Invariants: counter-clockwise faces, symmetric adjacency, shared edges
+    /// really shared. Used by tests and debug builds.
+    pub fn sanity_check(&self) -> Result<(), String> {
+        for (f, n) in self.neighbours.iter().enumerate() {
+            let v = self.faces[f];
+            let p = v.map(|i| self.vertices[i as usize]);
+            let area2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
+            if area2 <= 0.0 {
+                return Err(format!("face {f} is not counter-clockwise"));
+            }
+            for k in 0..3 {
+                if n[k] == NONE {
+                    continue;
+                }
+                let g = n[k];
+                let Some(kg) = self.edge_towards(g, f as u32) else {
+                    return Err(format!("adjacency {f}->{g} not symmetric"));
+                };
+                let w = self.faces[g as usize];
+                if (v[k], v[(k + 1) % 3]) != (w[(kg + 1) % 3], w[kg]) {
+                    return Err(format!(
+                        "faces {f} and {g} do not share edge {k} in opposite orientation"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Face adjacency from shared vertex pairs. Edge keys are u64 so meshes with
+/// more than 2^16 vertices do not overflow (the reference code's `u + V·v`
+/// in i32 breaks past ~46k vertices).
+pub fn adjacency(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut first: HashMap<u64, (u32, u8)> = HashMap::with_capacity(faces.len() * 2);
+    let mut nb = vec![[NONE; 3]; faces.len()];
+    for (f, v) in faces.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (v[k], v[(k + 1) % 3]);
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            match first.remove(&key) {
+                Some((g, kg)) => {
+                    nb[f][k] = g;
+                    nb[g as usize][kg as usize] = f as u32;
+                }
+                None => {
+                    first.insert(key, (f as u32, k as u8));
+                }
+            }
+        }
+    }
+    nb
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::depth::ValueConvention;
+    use crate::raster::{GeoTransform, Raster};
+    use geo::{polygon, MultiPolygon};
+
+    /// A depth model of `w`×`h` cells of `cell` metres from a depth function
+    /// of local-ish coordinates (cell centres, origin at the grid's corner).
+    pub fn model(w: usize, h: usize, cell: f64, f: impl Fn(f64, f64) -> f32) -> DepthModel {
+        let mut values = Vec::with_capacity(w * h);
+        for r in 0..h {
+            for c in 0..w {
+                values.push(f(
+                    (c as f64 + 0.5) * cell,
+                    (h as f64 - r as f64 - 0.5) * cell,
+                ));
+            }
+        }
+        let r = Raster {
+            width: w,
+            height: h,
+            transform: GeoTransform {
+                x0: 500_000.0,
+                y0: 4_600_000.0 + h as f64 * cell,
+                dx: cell,
+                dy: cell,
+            },
+            epsg: Some(32631),
+            values,
+        };
+        DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
+    }
+
+    pub fn full_area(d: &DepthModel) -> MultiPolygon<f64> {
+        let b = d.bounds();
+        MultiPolygon(vec![
+            polygon![(x: b[0], y: b[1]), (x: b[2], y: b[1]), (x: b[2], y: b[3]), (x: b[0], y: b[3])],
+        ])
+    }
+
+    pub fn cfg(a: f64, heading: f64) -> MeshConfig {
+        MeshConfig {
+            face_side_m: a,
+            heading_deg: heading,
+            min_depth_m: 0.0,
+            tide_m: 0.0,
+            max_faces: 10_000_000,
+        }
+    }
+
+    #[test]
+    fn flat_square_mesh_is_regular() {
+        let d = model(100, 100, 1.0, |_, _| 10.0);
+        let m = Mesh::build(&d, &full_area(&d), &cfg(10.0, 90.0)).unwrap();
+        assert_eq!(m.len(), 200);
+        m.sanity_check().unwrap();
+        let interior = m
+            .neighbours
+            .iter()
+            .flatten()
+            .filter(|&&n| n != NONE)
+            .count();
+        // 10×10 squares: 100 diagonals + 2·90 grid edges, each counted twice.
+        assert_eq!(interior, 2 * (100 + 180));
+        for f in 0..m.len() as u32 {
+            assert_eq!(m.locate(m.centroids[f as usize]), Some(f));
+        }
+        assert!(m.depth_mean_m.iter().all(|&x| (x - 10.0).abs() < 1e-9));
+    }
+
+    #[test]
+    fn rotated_mesh_is_consistent() {
+        let d = model(120, 80, 1.0, |x, y| (5.0 + 0.1 * x + 0.05 * y) as f32);
+        let m = Mesh::build(&d, &full_area(&d), &cfg(7.0, 33.0)).unwrap();
+        m.sanity_check().unwrap();
+        for f in 0..m.len() as u32 {
+            assert_eq!(m.locate(m.centroids[f as usize]), Some(f));
+        }
+    }
+
+    #[test]
+    fn main_axis_of_a_rotated_rectangle() {
+        let a = MultiPolygon(vec![
+            polygon![(x: 0.0, y: 0.0), (x: 100.0, y: 0.0), (x: 100.0, y: 20.0), (x: 0.0, y: 20.0)],
+        ]);
+        assert!((main_axis_heading_deg(&a) - 90.0).abs() < 1e-6);
+        let b = MultiPolygon(vec![
+            polygon![(x: 0.0, y: 0.0), (x: 20.0, y: 0.0), (x: 20.0, y: 100.0), (x: 0.0, y: 100.0)],
+        ]);
+        let h = main_axis_heading_deg(&b);
+        assert!(h.abs() < 1e-6 || (h - 180.0).abs() < 1e-6, "{h}");
+    }
+
+    #[test]
+    fn shallow_water_becomes_a_hole() {
+        let d = model(100, 100, 1.0, |x, _| if x < 50.0 { 2.0 } else { 10.0 });
+        let c = MeshConfig {
+            min_depth_m: 3.0,
+            ..cfg(10.0, 90.0)
+        };
+        let m = Mesh::build(&d, &full_area(&d), &c).unwrap();
+        assert!(m.centroids.iter().all(|c| c[0] >= 0.0));
+        assert_eq!(m.len(), 100);
+    }
+
+    #[test]
+    fn tiny_roi_is_an_error() {
+        let d = model(100, 100, 1.0, |_, _| 10.0);
+        let tiny = MultiPolygon(vec![
+            polygon![(x: 1.0, y: 1.0), (x: 1.5, y: 1.0), (x: 1.5, y: 1.5)],
+        ]);
+        assert!(matches!(
+            Mesh::build(&d, &tiny, &cfg(10.0, 90.0)),
+            Err(MeshError::Empty { .. })
+        ));
+    }
+}
