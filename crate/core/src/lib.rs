@@ -5,8 +5,12 @@
 //! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
 
 pub mod depth;
+pub mod facetree;
+pub mod gates;
 pub mod legs;
 pub mod mesh;
 pub mod progress;
 pub mod raster;
+pub mod regions;
 pub mod sensor;
+pub mod tour;
