@@ -3,6 +3,9 @@
 //!
 //! Owns: the `Leg` type and cutting a path into legs with their attributes.
 
+use crate::depth::DepthModel;
+use crate::path::{polyline_length, Path};
+use crate::sensor::swath_width_m;
 use serde::Serialize;
 
 /// Which planner produced a plan.
@@ -74,4 +77,138 @@ pub struct Leg {
     /// Vertices in the plan's projected CRS, metres.
     #[serde(skip)]
     pub points_proj: Vec<[f64; 2]>,
+}
+
+/// Settings that turn a path into legs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegConfig {
+    pub survey_speed_ms: f64,
+    pub transit_speed_ms: f64,
+    pub draft_m: f64,
+    pub tide_m: f64,
+    /// Split longer legs into pieces of at most this length.
+    pub max_leg_m: Option<f64>,
+}
+
+/// Cuts a path into legs and computes their attributes. Runs shorter than a
+/// millimetre are dropped; legs are numbered from 1 along the path.
+pub fn build(path: &Path, planner: Planner, depth: &DepthModel, cfg: &LegConfig) -> Vec<Leg> {
+    let mut legs = Vec::new();
+    let step = depth.dx.min(depth.dy).max(1e-3);
+    for run in &path.runs {
+        if run.points.len() < 2 || polyline_length(&run.points) < 1e-3 {
+            continue;
+        }
+        for piece in split_by_length(&run.points, cfg.max_leg_m) {
+            let length_m = polyline_length(&piece);
+            let (mut lo, mut hi, mut sum, mut n) = (f64::MAX, f64::MIN, 0.0, 0usize);
+            for w in piece.windows(2) {
+                let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                let k = (l / step).ceil().max(1.0) as usize;
+                for i in 0..k {
+                    let t = i as f64 / k as f64;
+                    if let Some(d) = depth.sample(
+                        w[0][0] + t * (w[1][0] - w[0][0]),
+                        w[0][1] + t * (w[1][1] - w[0][1]),
+                    ) {
+                        lo = lo.min(d);
+                        hi = hi.max(d);
+                        sum += d;
+                        n += 1;
+                    }
+                }
+            }
+            let (lo, mean, hi) = if n > 0 {
+                (lo, sum / n as f64, hi)
+            } else {
+                (f64::NAN, f64::NAN, f64::NAN)
+            };
+            let speed = if run.logging {
+                cfg.survey_speed_ms
+            } else {
+                cfg.transit_speed_ms
+            };
+            let (a, b) = (piece[0], piece[piece.len() - 1]);
+            let (dx, dy) = if (b[0] - a[0]).hypot(b[1] - a[1]) > 1e-6 {
+                (b[0] - a[0], b[1] - a[1])
+            } else {
+                (piece[1][0] - a[0], piece[1][1] - a[1])
+            };
+            let range = mean - cfg.draft_m + cfg.tide_m;
+            legs.push(Leg {
+                leg_id: legs.len() as u32 + 1,
+                planner,
+                region: run.region,
+                aperture_deg: run.aperture_deg,
+                swath_m: if range.is_finite() {
+                    swath_width_m(range, run.aperture_deg)
+                } else {
+                    0.0
+                },
+                depth_min_m: lo,
+                depth_mean_m: mean,
+                depth_max_m: hi,
+                length_m,
+                heading_deg: dx.atan2(dy).to_degrees().rem_euclid(360.0),
+                speed_ms: speed,
+                duration_s: length_m / speed,
+                logging: run.logging,
+                points_proj: piece.iter().map(|&p| depth.to_projected(p)).collect(),
+            });
+        }
+    }
+    legs
+}
+
+/// Number of times the aperture setting changes from one leg to the next.
+pub fn aperture_changes(legs: &[Leg]) -> usize {
+    legs.windows(2)
+        .filter(|w| (w[0].aperture_deg - w[1].aperture_deg).abs() > 1e-9)
+        .count()
+}
+
+fn split_by_length(points: &[[f64; 2]], max_m: Option<f64>) -> Vec<Vec<[f64; 2]>> {
+    let Some(max) = max_m.filter(|m| m.is_finite() && *m > 0.0) else {
+        return vec![points.to_vec()];
+    };
+    let mut out = Vec::new();
+    let mut cur = vec![points[0]];
+    let mut acc = 0.0;
+    for w in points.windows(2) {
+        let mut a = w[0];
+        let b = w[1];
+        let mut seg = (b[0] - a[0]).hypot(b[1] - a[1]);
+        while acc + seg > max {
+            let t = (max - acc) / seg;
+            let cut = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            cur.push(cut);
+            out.push(std::mem::replace(&mut cur, vec![cut]));
+            seg -= max - acc;
+            acc = 0.0;
+            a = cut;
+        }
+        acc += seg;
+        cur.push(b);
+    }
+    if cur.len() > 1 && polyline_length(&cur) > 1e-3 {
+        out.push(cur);
+    } else if let Some(last) = out.last_mut() {
+        last.extend(cur.into_iter().skip(1));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splits_long_runs_exactly() {
+        let p = vec![[0.0, 0.0], [250.0, 0.0]];
+        let parts = split_by_length(&p, Some(100.0));
+        assert_eq!(parts.len(), 3);
+        assert!(parts.iter().all(|q| polyline_length(q) <= 100.0 + 1e-9));
+        assert!((parts.iter().map(|q| polyline_length(q)).sum::<f64>() - 250.0).abs() < 1e-9);
+        assert_eq!(split_by_length(&p, None).len(), 1);
+    }
 }

@@ -4,13 +4,17 @@
 //! `Raster → DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree →
 //! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
 
+pub mod bf;
 pub mod depth;
 pub mod facetree;
 pub mod gates;
 pub mod legs;
 pub mod mesh;
+pub mod path;
+pub mod plan;
 pub mod progress;
 pub mod raster;
 pub mod regions;
 pub mod sensor;
 pub mod tour;
+pub mod transit;

@@ -304,6 +304,27 @@ impl Mesh {
         (f != NONE).then_some(f)
     }
 
+    /// Local point → mesh (u along the heading, v to its left) coordinates.
+    pub fn to_uv(&self, p: [f64; 2]) -> [f64; 2] {
+        self.grid.to_uv(p)
+    }
+
+    /// Mesh (u, v) → local coordinates.
+    pub fn to_xy(&self, q: [f64; 2]) -> [f64; 2] {
+        self.grid.to_xy(q)
+    }
+
+    /// Bounds of the grid in (u, v): [umin, vmin, umax, vmax].
+    pub fn uv_bounds(&self) -> [f64; 4] {
+        let g = &self.grid;
+        [
+            g.u0,
+            g.v0,
+            g.u0 + g.nu as f64 * g.a,
+            g.v0 + g.nv as f64 * g.a,
+        ]
+    }
+
     /// Local coordinates of the two ends of face `f`'s edge `k`.
     pub fn edge(&self, f: u32, k: usize) -> ([f64; 2], [f64; 2]) {
         let v = self.faces[f as usize];

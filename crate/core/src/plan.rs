@@ -1,0 +1,458 @@
+//! The planning entry point: chains the typed stages
+//! `DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree → Tour → Path
+//! → Legs` for one planner (ALGORITHM.md §3–§4).
+//!
+//! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
+//! [`plan_area`].
+
+use crate::bf;
+use crate::depth::DepthModel;
+use crate::facetree;
+use crate::gates;
+use crate::legs::{self, Leg, LegConfig, Planner};
+use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError, NONE};
+use crate::path::{self, Path};
+use crate::progress::Progress;
+use crate::regions::{self, Banding, Region, RegionConfig, RegionError};
+use crate::sensor::SensorConfig;
+use crate::tour;
+use crate::transit::Router;
+use geo::MultiPolygon;
+use serde::Serialize;
+use thiserror::Error;
+use web_time::Instant;
+
+/// Every planning setting, validated by [`PlanConfig::validate`] before any
+/// work starts.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlanConfig {
+    pub planner: Planner,
+    pub sensor: SensorConfig,
+    /// Depth bands for the multi-depth planners (NUC and B&F use one band).
+    pub banding: Banding,
+    /// Transducer depth below the surface, metres.
+    pub draft_m: f64,
+    /// Tide above chart datum, metres (adds to the water depth).
+    pub tide_m: f64,
+    pub speed_ms: f64,
+    /// Speed on non-logging transits (default: the survey speed).
+    pub transit_speed_ms: Option<f64>,
+    /// Water shallower than this (after tide) is a no-go hole, metres.
+    pub min_depth_m: f64,
+    /// Direction of the mesh and of B&F lines, degrees from grid north;
+    /// default: the ROI's main axis.
+    pub heading_deg: Option<f64>,
+    /// Mesh square side over footprint width, `a / W`. The paper's rule
+    /// (`W` just over half the hypotenuse) is 1.39.
+    pub face_factor: f64,
+    /// Regions with fewer faces merge into a neighbour.
+    pub min_region_faces: usize,
+    /// Launch point in local coordinates: the tour starts and ends at the
+    /// face nearest to it.
+    #[serde(skip)]
+    pub start_local: Option<[f64; 2]>,
+    /// Split legs longer than this (metres).
+    pub max_leg_m: Option<f64>,
+    /// Refuse meshes larger than this many faces.
+    pub max_faces: usize,
+    /// Check the stage invariants (always on in debug builds).
+    pub check_invariants: bool,
+}
+
+impl Default for PlanConfig {
+    fn default() -> Self {
+        PlanConfig {
+            planner: Planner::Mdnuc,
+            sensor: SensorConfig::default(),
+            banding: Banding::Equal(2),
+            draft_m: 0.0,
+            tide_m: 0.0,
+            speed_ms: 2.0,
+            transit_speed_ms: None,
+            min_depth_m: 0.0,
+            heading_deg: None,
+            face_factor: 1.39,
+            min_region_faces: 3,
+            start_local: None,
+            max_leg_m: None,
+            max_faces: 5_000_000,
+            check_invariants: cfg!(debug_assertions),
+        }
+    }
+}
+
+/// A setting that cannot be planned with.
+#[derive(Debug, Error, PartialEq)]
+pub enum ConfigError {
+    #[error("resolution {0} m is not a positive number; set --resolution to the target sounding spacing, e.g. 0.25")]
+    Resolution(f64),
+    #[error(
+        "beam count {0} is out of range; set --beams between 1 and 10000 (typical: 256 or 512)"
+    )]
+    Beams(u32),
+    #[error("aperture limits {min}°..{max}° are invalid; need 0 < --aperture-min < --aperture-max < 180")]
+    Aperture { min: f64, max: f64 },
+    #[error("speed {0} m/s is not a positive number; set --speed, e.g. 2")]
+    Speed(f64),
+    #[error("{name} {value} is not a finite number of metres")]
+    NotFinite { name: &'static str, value: f64 },
+    #[error("face factor {0} is not a positive number; --face-factor is the mesh square side over the footprint width (paper: 1.39)")]
+    FaceFactor(f64),
+    #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
+    Heading(f64),
+}
+
+impl PlanConfig {
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let s = &self.sensor;
+        if !(s.resolution_m.is_finite() && s.resolution_m > 0.0) {
+            return Err(ConfigError::Resolution(s.resolution_m));
+        }
+        if s.beams == 0 || s.beams > 10_000 {
+            return Err(ConfigError::Beams(s.beams));
+        }
+        if !(s.aperture_min_deg > 0.0
+            && s.aperture_min_deg < s.aperture_max_deg
+            && s.aperture_max_deg < 180.0)
+        {
+            return Err(ConfigError::Aperture {
+                min: s.aperture_min_deg,
+                max: s.aperture_max_deg,
+            });
+        }
+        for (v, ok) in [
+            (self.speed_ms, true),
+            (self.transit_speed_ms.unwrap_or(1.0), true),
+        ] {
+            if ok && !(v.is_finite() && v > 0.0) {
+                return Err(ConfigError::Speed(v));
+            }
+        }
+        for (name, value) in [
+            ("draft (--draft)", self.draft_m),
+            ("tide (--tide)", self.tide_m),
+            ("minimum depth (--min-depth)", self.min_depth_m),
+        ] {
+            if !value.is_finite() {
+                return Err(ConfigError::NotFinite { name, value });
+            }
+        }
+        if !(self.face_factor.is_finite() && self.face_factor > 0.0) {
+            return Err(ConfigError::FaceFactor(self.face_factor));
+        }
+        if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
+            return Err(ConfigError::Heading(h));
+        }
+        Ok(())
+    }
+
+    pub fn face_side_m(&self) -> f64 {
+        self.face_factor * self.sensor.footprint_width_m()
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum PlanError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error(transparent)]
+    Regions(#[from] RegionError),
+    #[error("planning was cancelled")]
+    Cancelled,
+    #[error("internal invariant violated in stage {stage}: {detail} (please report this with the input files)")]
+    Invariant { stage: &'static str, detail: String },
+}
+
+/// A gate in output form: the edge the path crosses to enter a region.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GateInfo {
+    pub from_region: u32,
+    pub to_region: u32,
+    pub slope: f64,
+    /// Edge end points, local coordinates.
+    #[serde(skip)]
+    pub edge_local: [[f64; 2]; 2],
+}
+
+/// The result of planning one area with one planner.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub config: PlanConfig,
+    pub legs: Vec<Leg>,
+    pub regions: Vec<Region>,
+    pub gates: Vec<GateInfo>,
+    pub mesh: Mesh,
+    pub face_region: Vec<u32>,
+    pub footprint_width_m: f64,
+    pub heading_deg: f64,
+    /// Separate water bodies planned as separate tours.
+    pub parts: usize,
+    pub aperture_changes: usize,
+    pub path_length_m: f64,
+    pub survey_time_s: f64,
+    pub plan_ms: f64,
+    pub warnings: Vec<String>,
+}
+
+fn stage(progress: &mut dyn Progress, name: &str, f: f64) -> Result<(), PlanError> {
+    if progress.update(name, f) {
+        Ok(())
+    } else {
+        Err(PlanError::Cancelled)
+    }
+}
+
+/// Connected parts of the mesh: label per face and count.
+fn components(mesh: &Mesh) -> (Vec<u32>, usize) {
+    let mut label = vec![NONE; mesh.len()];
+    let mut count = 0;
+    let mut stack = Vec::new();
+    for s in 0..mesh.len() {
+        if label[s] != NONE {
+            continue;
+        }
+        label[s] = count;
+        stack.push(s as u32);
+        while let Some(f) = stack.pop() {
+            for &g in &mesh.neighbours[f as usize] {
+                if g != NONE && label[g as usize] == NONE {
+                    label[g as usize] = count;
+                    stack.push(g);
+                }
+            }
+        }
+        count += 1;
+    }
+    (label, count as usize)
+}
+
+fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -> Option<u32> {
+    let mut best = (f64::MAX, None);
+    for (f, c) in mesh.centroids.iter().enumerate() {
+        if keep(f) {
+            let d = (c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2);
+            if d < best.0 {
+                best = (d, Some(f as u32));
+            }
+        }
+    }
+    best.1
+}
+
+/// Plans the area `area` (local coordinates; holes excluded) over `depth`.
+pub fn plan_area(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    cfg: &PlanConfig,
+    progress: &mut dyn Progress,
+) -> Result<Plan, PlanError> {
+    let t0 = Instant::now();
+    cfg.validate()?;
+    let mut warnings = Vec::new();
+    let w = cfg.sensor.footprint_width_m();
+    let heading_deg = cfg
+        .heading_deg
+        .map(|h| h.rem_euclid(360.0))
+        .unwrap_or_else(|| main_axis_heading_deg(area));
+    stage(progress, "mesh", 0.0)?;
+    let mesh = Mesh::build(
+        depth,
+        area,
+        &MeshConfig {
+            face_side_m: cfg.face_side_m(),
+            heading_deg,
+            min_depth_m: cfg.min_depth_m,
+            tide_m: cfg.tide_m,
+            max_faces: cfg.max_faces,
+        },
+    )?;
+    if cfg.check_invariants {
+        mesh.sanity_check().map_err(|detail| PlanError::Invariant {
+            stage: "mesh",
+            detail,
+        })?;
+    }
+    stage(progress, "regions", 0.0)?;
+    let multi_depth = matches!(cfg.planner, Planner::Mdnuc | Planner::Mdbf);
+    let banding = if multi_depth {
+        cfg.banding.clone()
+    } else {
+        Banding::Single
+    };
+    let rcfg = RegionConfig {
+        banding,
+        min_region_faces: cfg.min_region_faces,
+        draft_m: cfg.draft_m,
+        tide_m: cfg.tide_m,
+    };
+    let mut regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
+    if !multi_depth {
+        // One aperture from the mean depth of the whole area.
+        let mean = mesh.depth_mean_m.iter().sum::<f64>() / mesh.len() as f64;
+        let range = mean - cfg.draft_m + cfg.tide_m;
+        let ap = cfg.sensor.aperture_for_range(range);
+        for r in &mut regions.regions {
+            r.aperture_deg = ap.deg;
+            r.clamped = ap.clamped_max;
+            r.swath_mean_m =
+                crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
+        }
+    }
+    for r in regions.regions.iter().filter(|r| r.clamped) {
+        warnings.push(format!(
+            "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
+            r.id, r.depth_mean_m, cfg.sensor.aperture_max_deg, r.swath_mean_m, w
+        ));
+    }
+
+    // Parts of the area, visited nearest-first from the launch point.
+    let (part_of, nparts) = components(&mesh);
+    let mut pos = cfg.start_local.unwrap_or(mesh.centroids[0]);
+    let mut part_done = vec![false; nparts];
+    let mut roots = Vec::with_capacity(nparts);
+    for _ in 0..nparts {
+        let f = nearest_face(&mesh, pos, |f| !part_done[part_of[f] as usize])
+            .expect("an unvisited part has faces");
+        part_done[part_of[f as usize] as usize] = true;
+        roots.push(f);
+        pos = mesh.centroids[f as usize];
+    }
+    let router = Router::new(depth, cfg.min_depth_m, cfg.tide_m);
+    let root_regions: Vec<u32> = roots
+        .iter()
+        .map(|&f| regions.face_region[f as usize])
+        .collect();
+
+    stage(progress, "gates", 0.0)?;
+    let rtree = gates::build(&mesh, &regions, &root_regions);
+    let nuc = matches!(cfg.planner, Planner::Mdnuc | Planner::Nuc);
+    let gate_info: Vec<GateInfo> = rtree
+        .gates
+        .iter()
+        .filter(|_| nuc)
+        .map(|g| {
+            let (a, b) = mesh.edge(g.parent_face, g.parent_edge as usize);
+            GateInfo {
+                from_region: g.parent_region,
+                to_region: g.child_region,
+                slope: g.slope,
+                edge_local: [a, b],
+            }
+        })
+        .collect();
+
+    let mut path = match cfg.planner {
+        Planner::Mdnuc | Planner::Nuc => {
+            stage(progress, "tour", 0.0)?;
+            let ftree = facetree::build(&mesh, &regions, &rtree, &roots);
+            let t = tour::build(&mesh, &ftree);
+            if cfg.check_invariants {
+                tour::check(&mesh, &ftree, &t).map_err(|detail| PlanError::Invariant {
+                    stage: "tour",
+                    detail,
+                })?;
+            }
+            stage(progress, "path", 0.0)?;
+            path::from_tour(&mesh, &regions, &t, &router)
+        }
+        Planner::Bf => {
+            stage(progress, "lanes", 0.0)?;
+            let ap = regions.regions[0].aperture_deg;
+            let lanes = bf::lanes(&mesh, w, |_, p| router.water(p));
+            let mut p = Path::default();
+            bf::append_lanes(
+                &mut p,
+                &router,
+                &lanes,
+                cfg.start_local.unwrap_or(mesh.centroids[roots[0] as usize]),
+                None,
+                ap,
+            );
+            for run in p.runs.iter_mut().filter(|r| r.logging) {
+                run.region = mesh
+                    .locate(run.points[0])
+                    .map(|f| regions.face_region[f as usize]);
+            }
+            p
+        }
+        Planner::Mdbf => {
+            stage(progress, "lanes", 0.0)?;
+            let per_region: Vec<Vec<bf::Lane>> = (0..regions.regions.len() as u32)
+                .map(|r| {
+                    bf::lanes(&mesh, w, |f, p| {
+                        regions.face_region[f as usize] == r && router.water(p)
+                    })
+                })
+                .collect();
+            let mut p = Path::default();
+            let mut done = vec![false; per_region.len()];
+            let mut pos = cfg.start_local.unwrap_or(mesh.centroids[roots[0] as usize]);
+            for _ in 0..per_region.len() {
+                let d2 = |q: [f64; 2]| (q[0] - pos[0]).powi(2) + (q[1] - pos[1]).powi(2);
+                let next = (0..per_region.len())
+                    .filter(|&r| !done[r] && !per_region[r].is_empty())
+                    .min_by(|&a, &b| {
+                        let da = per_region[a]
+                            .iter()
+                            .map(|l| d2(l.a).min(d2(l.b)))
+                            .fold(f64::MAX, f64::min);
+                        let db = per_region[b]
+                            .iter()
+                            .map(|l| d2(l.a).min(d2(l.b)))
+                            .fold(f64::MAX, f64::min);
+                        da.total_cmp(&db)
+                    });
+                let Some(r) = next else { break };
+                done[r] = true;
+                bf::append_lanes(
+                    &mut p,
+                    &router,
+                    &per_region[r],
+                    pos,
+                    Some(r as u32),
+                    regions.regions[r].aperture_deg,
+                );
+                pos = *p.runs.last().and_then(|x| x.points.last()).unwrap_or(&pos);
+            }
+            let skipped = (0..per_region.len())
+                .filter(|&r| per_region[r].is_empty())
+                .count();
+            if skipped > 0 {
+                warnings.push(format!("{skipped} region(s) are too small for a back-and-forth line at {w:.1} m spacing and get no survey line"));
+            }
+            p
+        }
+    };
+    warnings.append(&mut path.warnings);
+    stage(progress, "legs", 0.0)?;
+    let lcfg = LegConfig {
+        survey_speed_ms: cfg.speed_ms,
+        transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
+        draft_m: cfg.draft_m,
+        tide_m: cfg.tide_m,
+        max_leg_m: cfg.max_leg_m,
+    };
+    let legs = legs::build(&path, cfg.planner, depth, &lcfg);
+    let aperture_changes = legs::aperture_changes(&legs);
+    let path_length_m = legs.iter().map(|l| l.length_m).sum();
+    let survey_time_s = legs.iter().map(|l| l.duration_s).sum();
+    stage(progress, "legs", 1.0)?;
+    Ok(Plan {
+        config: cfg.clone(),
+        legs,
+        regions: regions.regions,
+        gates: gate_info,
+        face_region: regions.face_region,
+        mesh,
+        footprint_width_m: w,
+        heading_deg,
+        parts: nparts,
+        aperture_changes,
+        path_length_m,
+        survey_time_s,
+        plan_ms: t0.elapsed().as_secs_f64() * 1e3,
+        warnings,
+    })
+}

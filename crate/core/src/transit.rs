@@ -1,0 +1,238 @@
+//! Transit routing: safe connections between survey runs.
+//!
+//! A straight line when it stays on water at least `min_depth_m` deep;
+//! otherwise A* over the depth grid (8-connected, Euclidean costs) followed
+//! by line-of-sight shortcutting. Transits may leave the ROI — any charted
+//! water deep enough is navigable — but never cross land, nodata or no-go
+//! shallows. Used between parts of a split ROI, between MDB&F regions and
+//! between B&F lines split by holes.
+//!
+//! Owns: the `Router`.
+
+use crate::depth::DepthModel;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+pub struct Router<'a> {
+    depth: &'a DepthModel,
+    min_depth_m: f64,
+    tide_m: f64,
+    /// Cells per routing node (grids above ~4 M cells are routed coarser).
+    block: usize,
+}
+
+/// A route and whether it had to fall back to a straight line over land or
+/// shallows (no water connection exists).
+pub struct Route {
+    pub points: Vec<[f64; 2]>,
+    pub unsafe_fallback: bool,
+}
+
+#[derive(PartialEq)]
+struct Node(f64, usize);
+impl Eq for Node {}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl<'a> Router<'a> {
+    pub fn new(depth: &'a DepthModel, min_depth_m: f64, tide_m: f64) -> Self {
+        let cells = depth.width * depth.height;
+        let block = ((cells as f64 / 4.0e6).sqrt().ceil() as usize).max(1);
+        Router {
+            depth,
+            min_depth_m,
+            tide_m,
+            block,
+        }
+    }
+
+    /// Is the local point on navigable water?
+    #[inline]
+    pub fn water(&self, p: [f64; 2]) -> bool {
+        matches!(self.depth.sample(p[0], p[1]), Some(d) if d + self.tide_m >= self.min_depth_m)
+    }
+
+    /// Does the straight segment stay on water (sampled at half a cell)?
+    pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let step = 0.5 * self.depth.dx.min(self.depth.dy);
+        let n = (len / step).ceil().max(1.0) as usize;
+        (0..=n).all(|i| {
+            let t = i as f64 / n as f64;
+            self.water([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+        })
+    }
+
+    pub fn route(&self, a: [f64; 2], b: [f64; 2]) -> Route {
+        if self.clear(a, b) {
+            return Route {
+                points: vec![a, b],
+                unsafe_fallback: false,
+            };
+        }
+        match self.astar(a, b) {
+            Some(mut pts) => {
+                pts.insert(0, a);
+                pts.push(b);
+                Route {
+                    points: self.shortcut(&pts),
+                    unsafe_fallback: false,
+                }
+            }
+            None => Route {
+                points: vec![a, b],
+                unsafe_fallback: true,
+            },
+        }
+    }
+
+    fn node_size(&self) -> (usize, usize) {
+        (
+            self.depth.width.div_ceil(self.block),
+            self.depth.height.div_ceil(self.block),
+        )
+    }
+
+    fn node_centre(&self, c: usize, r: usize) -> [f64; 2] {
+        let b = self.block;
+        let cc = (c * b + b / 2).min(self.depth.width - 1);
+        let rr = (r * b + b / 2).min(self.depth.height - 1);
+        self.depth.cell_centre(cc, rr)
+    }
+
+    fn node_of(&self, p: [f64; 2]) -> Option<(usize, usize)> {
+        let (gx, gy) = self.depth.grid_coords(p[0], p[1]);
+        let (nw, nh) = self.node_size();
+        let c = (gx.round().max(0.0) as usize / self.block).min(nw - 1);
+        let r = (gy.round().max(0.0) as usize / self.block).min(nh - 1);
+        Some((c, r))
+    }
+
+    fn astar(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
+        let (nw, nh) = self.node_size();
+        let (sa, sb) = (self.node_of(a)?, self.node_of(b)?);
+        let water: Vec<bool> = (0..nw * nh)
+            .map(|i| self.water(self.node_centre(i % nw, i / nw)))
+            .collect();
+        let (s, t) = (sa.1 * nw + sa.0, sb.1 * nw + sb.0);
+        // Start and goal may sit on the water's edge: let them in.
+        let ok = |i: usize| water[i] || i == s || i == t;
+        let mut g = vec![f64::INFINITY; nw * nh];
+        let mut from = vec![usize::MAX; nw * nh];
+        let cb = self.node_centre(sb.0, sb.1);
+        let h = |i: usize| {
+            let p = self.node_centre(i % nw, i / nw);
+            (p[0] - cb[0]).hypot(p[1] - cb[1])
+        };
+        let mut heap = BinaryHeap::new();
+        g[s] = 0.0;
+        heap.push(Node(h(s), s));
+        while let Some(Node(_, i)) = heap.pop() {
+            if i == t {
+                let mut out = Vec::new();
+                let mut k = t;
+                while k != usize::MAX {
+                    out.push(self.node_centre(k % nw, k / nw));
+                    k = from[k];
+                }
+                out.reverse();
+                return Some(out);
+            }
+            let (c, r) = ((i % nw) as i64, (i / nw) as i64);
+            let pi = self.node_centre(c as usize, r as usize);
+            for (dc, dr) in [
+                (-1i64, 0i64),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, -1),
+                (-1, 1),
+                (1, 1),
+            ] {
+                let (nc, nr) = (c + dc, r + dr);
+                if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
+                    continue;
+                }
+                let j = nr as usize * nw + nc as usize;
+                if !ok(j) {
+                    continue;
+                }
+                let pj = self.node_centre(nc as usize, nr as usize);
+                let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
+                if ng < g[j] {
+                    g[j] = ng;
+                    from[j] = i;
+                    heap.push(Node(ng + h(j), j));
+                }
+            }
+        }
+        None
+    }
+
+    /// Greedy line-of-sight shortcutting of a polyline.
+    fn shortcut(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let mut out = vec![pts[0]];
+        let mut i = 0;
+        while i + 1 < pts.len() {
+            let mut j = pts.len() - 1;
+            while j > i + 1 && !self.clear(pts[i], pts[j]) {
+                j -= 1;
+            }
+            out.push(pts[j]);
+            i = j;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::tests::model;
+
+    #[test]
+    fn routes_around_an_island() {
+        // Island (NaN) in the middle of a 100 m square.
+        let d = model(100, 100, 1.0, |x, y| {
+            if (x - 50.0).abs() < 15.0 && (y - 50.0).abs() < 15.0 {
+                f32::NAN
+            } else {
+                10.0
+            }
+        });
+        let r = Router::new(&d, 0.0, 0.0);
+        let b = d.bounds();
+        let (a, z) = ([b[0] + 10.0, b[1] + 50.0], [b[0] + 90.0, b[1] + 50.0]);
+        assert!(!r.clear(a, z));
+        let route = r.route(a, z);
+        assert!(!route.unsafe_fallback);
+        assert!(route.points.len() > 2);
+        for w in route.points.windows(2) {
+            assert!(r.clear(w[0], w[1]), "leg {w:?} crosses the island");
+        }
+    }
+
+    #[test]
+    fn no_water_connection_is_flagged() {
+        let d = model(100, 100, 1.0, |x, _| {
+            if (x - 50.0).abs() < 5.0 {
+                f32::NAN
+            } else {
+                10.0
+            }
+        });
+        let r = Router::new(&d, 0.0, 0.0);
+        let b = d.bounds();
+        let route = r.route([b[0] + 10.0, b[1] + 50.0], [b[0] + 90.0, b[1] + 50.0]);
+        assert!(route.unsafe_fallback);
+    }
+}

@@ -1,0 +1,232 @@
+//! Property tests of the planning stages' invariants (ALGORITHM.md §3) on
+//! generated depth fields and ROIs: the tour is checked inside `plan_area`
+//! (`check_invariants`), the rest here.
+
+use geo::{LineString, MultiPolygon, Polygon};
+use proptest::prelude::*;
+use swathplan_core::depth::{DepthModel, ValueConvention};
+use swathplan_core::legs::Planner;
+use swathplan_core::plan::{plan_area, Plan, PlanConfig};
+use swathplan_core::progress::NoProgress;
+use swathplan_core::raster::{GeoTransform, Raster};
+use swathplan_core::regions::Banding;
+use swathplan_core::sensor::SensorConfig;
+
+/// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
+fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
+    let mut values = Vec::with_capacity(n * n);
+    for r in 0..n {
+        for c in 0..n {
+            let (x, y) = (c as f64 + 0.5, (n - r) as f64 - 0.5);
+            let mut d = base;
+            for &(bx, by, amp, rad) in bumps {
+                d += amp * (-((x - bx).powi(2) + (y - by).powi(2)) / (rad * rad)).exp();
+            }
+            values.push(d.max(0.5) as f32);
+        }
+    }
+    let r = Raster {
+        width: n,
+        height: n,
+        transform: GeoTransform {
+            x0: 430_000.0,
+            y0: 4_650_000.0,
+            dx: 1.0,
+            dy: 1.0,
+        },
+        epsg: Some(32631),
+        values,
+    };
+    DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
+}
+
+/// A star-shaped polygon around the grid centre, optionally with a hole.
+fn star(d: &DepthModel, radii: &[f64], hole: Option<f64>) -> MultiPolygon<f64> {
+    let b = d.bounds();
+    let (cx, cy) = ((b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0);
+    let half = (b[2] - b[0]) / 2.0;
+    let ring = |rs: &[f64], scale: f64| -> LineString<f64> {
+        let n = rs.len();
+        let mut pts: Vec<(f64, f64)> = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64 * std::f64::consts::TAU;
+                (
+                    cx + rs[i] * scale * half * t.cos(),
+                    cy + rs[i] * scale * half * t.sin(),
+                )
+            })
+            .collect();
+        pts.push(pts[0]);
+        LineString::from(pts)
+    };
+    let holes = hole
+        .map(|h| vec![ring(&vec![1.0; 12], h)])
+        .unwrap_or_default();
+    MultiPolygon(vec![Polygon::new(ring(radii, 0.95), holes)])
+}
+
+fn cfg(planner: Planner, banding: Banding) -> PlanConfig {
+    PlanConfig {
+        planner,
+        banding,
+        sensor: SensorConfig {
+            beams: 64,
+            resolution_m: 0.1,
+            ..SensorConfig::default()
+        },
+        check_invariants: true,
+        ..PlanConfig::default()
+    }
+}
+
+fn check_legs(p: &Plan) {
+    let lo = p.config.sensor.aperture_min_deg;
+    let hi = p.config.sensor.aperture_max_deg;
+    assert!(!p.legs.is_empty());
+    for (i, l) in p.legs.iter().enumerate() {
+        assert_eq!(l.leg_id as usize, i + 1);
+        assert!(
+            l.aperture_deg >= lo - 1e-9 && l.aperture_deg <= hi + 1e-9,
+            "aperture {} outside limits",
+            l.aperture_deg
+        );
+        assert!(l.length_m > 0.0 && l.points_proj.len() >= 2);
+    }
+    // Legs are contiguous: each starts where the previous ended.
+    for w in p.legs.windows(2) {
+        let (a, b) = (w[0].points_proj.last().unwrap(), w[1].points_proj[0]);
+        assert!(
+            (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6,
+            "gap between legs {} and {}",
+            w[0].leg_id,
+            w[1].leg_id
+        );
+    }
+    let total: f64 = p.legs.iter().map(|l| l.length_m).sum();
+    assert!((total - p.path_length_m).abs() < 1e-6);
+}
+
+/// MDNUC: per part, each non-root region is entered exactly once from its
+/// parent and left once back to it, so region crossings = 2·(R−1).
+fn check_regions_entered_once(p: &Plan) {
+    let survey: Vec<&swathplan_core::legs::Leg> = p.legs.iter().filter(|l| l.logging).collect();
+    let mut crossings = std::collections::HashMap::new();
+    for w in survey.windows(2) {
+        let (a, b) = (w[0].region.unwrap(), w[1].region.unwrap());
+        if a != b {
+            *crossings.entry((a, b)).or_insert(0) += 1;
+        }
+    }
+    let tree: std::collections::HashSet<(u32, u32)> = p
+        .gates
+        .iter()
+        .map(|g| (g.from_region, g.to_region))
+        .collect();
+    for g in &p.gates {
+        assert_eq!(
+            crossings.get(&(g.from_region, g.to_region)),
+            Some(&1),
+            "region {} not entered exactly once",
+            g.to_region
+        );
+        assert_eq!(
+            crossings.get(&(g.to_region, g.from_region)),
+            Some(&1),
+            "region {} not left exactly once",
+            g.to_region
+        );
+    }
+    for k in crossings.keys() {
+        assert!(
+            tree.contains(k) || tree.contains(&(k.1, k.0)),
+            "crossing {k:?} is not through a gate"
+        );
+    }
+    assert_eq!(p.gates.len(), p.regions.len() - p.parts);
+    let distinct = p.gates.iter().all(|g| {
+        let ap = |r: u32| p.regions[r as usize].aperture_deg;
+        (ap(g.from_region) - ap(g.to_region)).abs() > 1e-9
+    });
+    if distinct && p.parts == 1 {
+        assert_eq!(p.aperture_changes, 2 * (p.regions.len() - 1));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+    #[test]
+    fn mdnuc_invariants(
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -6.0..14.0f64, 8.0..40.0f64), 1..5),
+        radii in prop::collection::vec(0.55..1.0f64, 5..11),
+        hole in prop::option::of(0.1..0.3f64),
+        bands in 2usize..5,
+        heading in prop::option::of(0.0..180.0f64),
+    ) {
+        let d = field(160, 8.0, &bumps);
+        let area = star(&d, &radii, hole);
+        let mut c = cfg(Planner::Mdnuc, Banding::Equal(bands));
+        c.heading_deg = heading;
+        match plan_area(&d, &area, &c, &mut NoProgress) {
+            Ok(p) => {
+                check_legs(&p);
+                check_regions_entered_once(&p);
+            }
+            // A flat field cannot be cut into bands: that is a clean error.
+            Err(e) => prop_assert!(e.to_string().contains("band") || e.to_string().contains("break"), "{e}"),
+        }
+    }
+
+    #[test]
+    fn baselines_keep_leg_invariants(
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -6.0..14.0f64, 8.0..40.0f64), 1..4),
+        radii in prop::collection::vec(0.55..1.0f64, 5..9),
+        hole in prop::option::of(0.1..0.3f64),
+    ) {
+        let d = field(160, 8.0, &bumps);
+        let area = star(&d, &radii, hole);
+        for planner in [Planner::Nuc, Planner::Bf, Planner::Mdbf] {
+            let p = plan_area(&d, &area, &cfg(planner, Banding::Quantile(2)), &mut NoProgress).unwrap();
+            check_legs(&p);
+            if planner != Planner::Mdbf {
+                // One aperture everywhere.
+                let a0 = p.legs[0].aperture_deg;
+                prop_assert!(p.legs.iter().all(|l| (l.aperture_deg - a0).abs() < 1e-9));
+            }
+        }
+    }
+}
+
+#[test]
+fn separate_water_bodies_are_joined_by_transits() {
+    // A ridge of land (depth 0.5 → excluded via min depth) splits the area.
+    let d = field(160, 10.0, &[]);
+    let b = d.bounds();
+    let poly = |x0: f64, x1: f64| {
+        Polygon::new(
+            LineString::from(vec![
+                (x0, b[1] + 5.0),
+                (x1, b[1] + 5.0),
+                (x1, b[3] - 5.0),
+                (x0, b[3] - 5.0),
+                (x0, b[1] + 5.0),
+            ]),
+            vec![],
+        )
+    };
+    let area = MultiPolygon(vec![
+        poly(b[0] + 5.0, b[0] + 70.0),
+        poly(b[0] + 90.0, b[2] - 5.0),
+    ]);
+    let p = plan_area(
+        &d,
+        &area,
+        &cfg(Planner::Mdnuc, Banding::Single),
+        &mut NoProgress,
+    )
+    .unwrap();
+    assert_eq!(p.parts, 2);
+    let transits = p.legs.iter().filter(|l| !l.logging).count();
+    assert_eq!(transits, 1);
+    check_legs(&p);
+}
