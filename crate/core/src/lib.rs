@@ -2,7 +2,7 @@
 //!
 //! A pipeline of typed stages (see `ARCHITECTURE.md`):
 //! `Raster → DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree →
-//! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
+//! Tour → Path → Legs → (Coverage) → Export`, chained by `plan()`.
 
 pub mod bf;
 pub mod depth;
@@ -16,5 +16,6 @@ pub mod progress;
 pub mod raster;
 pub mod regions;
 pub mod sensor;
+pub mod summary;
 pub mod tour;
 pub mod transit;

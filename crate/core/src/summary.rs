@@ -1,0 +1,112 @@
+//! Summary: the stable, machine-readable description of a plan that
+//! `summary.json`, `--json`, the web page and QGIS all read.
+//!
+//! Keys are a contract: add, never rename. Coverage keys are filled by the
+//! coverage stage when it runs.
+
+use crate::plan::Plan;
+use serde::Serialize;
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RegionSummary {
+    pub id: u32,
+    pub depth_min_m: f64,
+    pub depth_mean_m: f64,
+    pub depth_max_m: f64,
+    pub aperture_deg: f64,
+    pub faces: usize,
+    /// The aperture hit its maximum: the real swath is narrower than W.
+    pub clamped: bool,
+    pub swath_mean_m: f64,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    pub planner: String,
+    pub resolution_m: f64,
+    pub beams: u32,
+    pub footprint_width_m: f64,
+    pub regions: Vec<RegionSummary>,
+    pub gates: usize,
+    pub aperture_changes: usize,
+    pub legs: usize,
+    pub survey_legs: usize,
+    pub path_length_m: f64,
+    pub survey_length_m: f64,
+    pub survey_time_s: f64,
+    pub plan_ms: f64,
+    pub face_side_m: f64,
+    pub mesh_faces: usize,
+    pub heading_deg: f64,
+    pub parts: usize,
+    pub aperture_min_deg: f64,
+    pub aperture_max_deg: f64,
+    pub speed_ms: f64,
+    pub draft_m: f64,
+    pub tide_m: f64,
+    pub min_depth_m: f64,
+    pub epsg: Option<u32>,
+    pub value_convention: Option<String>,
+    pub warnings: Vec<String>,
+}
+
+/// Rounds for stable, readable JSON (centimetres, milli-degrees).
+fn r3(x: f64) -> f64 {
+    if x.is_finite() {
+        (x * 1000.0).round() / 1000.0
+    } else {
+        x
+    }
+}
+
+impl Summary {
+    pub fn from_plan(plan: &Plan) -> Summary {
+        let c = &plan.config;
+        Summary {
+            planner: c.planner.as_str().to_string(),
+            resolution_m: c.sensor.resolution_m,
+            beams: c.sensor.beams,
+            footprint_width_m: r3(plan.footprint_width_m),
+            regions: plan
+                .regions
+                .iter()
+                .map(|r| RegionSummary {
+                    id: r.id,
+                    depth_min_m: r3(r.depth_min_m),
+                    depth_mean_m: r3(r.depth_mean_m),
+                    depth_max_m: r3(r.depth_max_m),
+                    aperture_deg: r3(r.aperture_deg),
+                    faces: r.faces,
+                    clamped: r.clamped,
+                    swath_mean_m: r3(r.swath_mean_m),
+                })
+                .collect(),
+            gates: plan.gates.len(),
+            aperture_changes: plan.aperture_changes,
+            legs: plan.legs.len(),
+            survey_legs: plan.legs.iter().filter(|l| l.logging).count(),
+            path_length_m: r3(plan.path_length_m),
+            survey_length_m: r3(plan
+                .legs
+                .iter()
+                .filter(|l| l.logging)
+                .map(|l| l.length_m)
+                .sum()),
+            survey_time_s: r3(plan.survey_time_s),
+            plan_ms: r3(plan.plan_ms),
+            face_side_m: r3(plan.mesh.face_side_m),
+            mesh_faces: plan.mesh.len(),
+            heading_deg: r3(plan.heading_deg),
+            parts: plan.parts,
+            aperture_min_deg: c.sensor.aperture_min_deg,
+            aperture_max_deg: c.sensor.aperture_max_deg,
+            speed_ms: c.speed_ms,
+            draft_m: c.draft_m,
+            tide_m: c.tide_m,
+            min_depth_m: c.min_depth_m,
+            epsg: None,
+            value_convention: None,
+            warnings: plan.warnings.clone(),
+        }
+    }
+}
