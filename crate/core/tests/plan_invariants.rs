@@ -109,9 +109,13 @@ fn check_legs(p: &Plan) {
 /// MDNUC: per part, each non-root region is entered exactly once from its
 /// parent and left once back to it, so region crossings = 2·(R−1).
 fn check_regions_entered_once(p: &Plan) {
-    let survey: Vec<&swathplan_core::legs::Leg> = p.legs.iter().filter(|l| l.logging).collect();
+    // Consecutive survey legs; a transit (between separate parts) breaks
+    // the chain.
     let mut crossings = std::collections::HashMap::new();
-    for w in survey.windows(2) {
+    for w in p.legs.windows(2) {
+        if !(w[0].logging && w[1].logging) {
+            continue;
+        }
         let (a, b) = (w[0].region.unwrap(), w[1].region.unwrap());
         if a != b {
             *crossings.entry((a, b)).or_insert(0) += 1;
