@@ -96,9 +96,8 @@ pub(super) fn read_ascii_grid(bytes: &[u8], prj: Option<&str>) -> Result<Raster,
         (Some(c), _, _) => (c, c),
         _ => return Err(missing("cellsize (or dx and dy)")),
     };
-    if !(dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite())
-        || !(xll.is_finite() && yll.is_finite())
-    {
+    let valid = dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite();
+    if !(valid && xll.is_finite() && yll.is_finite()) {
         return Err(RasterError::AsciiHeader(format!(
             "cell size {dx} × {dy} and origin ({xll}, {yll}) must be finite with positive cell size"
         )));

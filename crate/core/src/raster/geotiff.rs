@@ -100,18 +100,18 @@ pub(super) fn read_geotiff(bytes: &[u8], band: usize) -> Result<Raster, RasterEr
         planar,
     };
     let mut values = match &result {
-        DecodingResult::U8(v) => pick.extract(v, |x| f64::from(x), nodata)?,
-        DecodingResult::U16(v) => pick.extract(v, |x| f64::from(x), nodata)?,
-        DecodingResult::U32(v) => pick.extract(v, |x| f64::from(x), nodata)?,
+        DecodingResult::U8(v) => pick.extract(v, f64::from, nodata)?,
+        DecodingResult::U16(v) => pick.extract(v, f64::from, nodata)?,
+        DecodingResult::U32(v) => pick.extract(v, f64::from, nodata)?,
         DecodingResult::U64(v) => pick.extract(v, |x| x as f64, nodata)?,
-        DecodingResult::I8(v) => pick.extract(v, |x| f64::from(x), nodata)?,
-        DecodingResult::I16(v) => pick.extract(v, |x| f64::from(x), nodata)?,
-        DecodingResult::I32(v) => pick.extract(v, |x| f64::from(x), nodata)?,
+        DecodingResult::I8(v) => pick.extract(v, f64::from, nodata)?,
+        DecodingResult::I16(v) => pick.extract(v, f64::from, nodata)?,
+        DecodingResult::I32(v) => pick.extract(v, f64::from, nodata)?,
         DecodingResult::I64(v) => pick.extract(v, |x| x as f64, nodata)?,
         DecodingResult::F16(v) => pick.extract(v, |x| f64::from(x.to_f32()), nodata)?,
         // GDAL compares a Float32 band with its nodata value cast to f32.
         DecodingResult::F32(v) => {
-            pick.extract(v, |x| f64::from(x), nodata.map(|n| f64::from(n as f32)))?
+            pick.extract(v, f64::from, nodata.map(|n| f64::from(n as f32)))?
         }
         DecodingResult::F64(v) => pick.extract(v, |x| x, nodata)?,
     };
@@ -460,9 +460,8 @@ pub fn write_geotiff<T: GeoTiffSample>(
         )));
     }
     let t = transform;
-    if !(t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite())
-        || !(t.x0.is_finite() && t.y0.is_finite())
-    {
+    let valid = t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite();
+    if !(valid && t.x0.is_finite() && t.y0.is_finite()) {
         return Err(bad(format!(
             "invalid geotransform {t:?} (need finite origin, dx, dy > 0)"
         )));

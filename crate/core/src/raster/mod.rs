@@ -169,7 +169,7 @@ fn check_size(width: u64, height: u64) -> Result<usize, RasterError> {
     if width == 0 || height == 0 {
         return Err(RasterError::Empty { width, height });
     }
-    let cells = width.checked_mul(height).unwrap_or(u64::MAX);
+    let cells = width.saturating_mul(height);
     if cells > MAX_CELLS || usize::try_from(cells).is_err() {
         return Err(RasterError::TooLarge {
             width,
