@@ -19,3 +19,4 @@ pub mod sensor;
 pub mod summary;
 pub mod tour;
 pub mod transit;
+pub mod scene;
