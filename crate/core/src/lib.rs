@@ -7,3 +7,4 @@
 pub mod raster;
 pub mod depth;
 pub mod legs;
+pub mod crs;
