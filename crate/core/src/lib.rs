@@ -8,3 +8,4 @@ pub mod raster;
 pub mod depth;
 pub mod legs;
 pub mod crs;
+pub mod roi;
