@@ -376,7 +376,8 @@ fn looks_like_wkt(t: &str) -> bool {
 
 /// Splits an EWKT `SRID=n;` prefix off.
 fn strip_srid(t: &str) -> (Option<&str>, &str) {
-    if t.len() > 5 && t[..5].eq_ignore_ascii_case("srid=") {
+    // `get` rather than slicing: the text may start with multi-byte chars.
+    if t.get(..5).is_some_and(|p| p.eq_ignore_ascii_case("srid=")) {
         if let Some(i) = t.find(';') {
             return (Some(t[5..i].trim()), &t[i + 1..]);
         }
@@ -1023,6 +1024,12 @@ mod tests {
                 |e| matches!(e, RoiError::ShortPosition { .. }),
             ),
             ("hello world", |e| matches!(e, RoiError::UnknownFormat)),
+            ("ééééé;POLYGON((0 0, 1 0, 1 1))", |e| {
+                matches!(e, RoiError::UnknownFormat)
+            }),
+            ("SRID=abc;POLYGON((0 0, 1 0, 1 1))", |e| {
+                matches!(e, RoiError::Crs(_))
+            }),
             ("", |e| matches!(e, RoiError::UnknownFormat)),
             (
                 r#"{"type":"Polygon","coordinates":[[[3,42],[3.1,42],[3.2,42],[3,42]]]}"#,
