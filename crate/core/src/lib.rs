@@ -20,3 +20,5 @@ pub mod summary;
 pub mod tour;
 pub mod transit;
 pub mod scene;
+pub mod crs;
+pub mod roi;
