@@ -4,6 +4,7 @@
 //! `Raster → DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree →
 //! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
 
-pub mod raster;
 pub mod depth;
 pub mod legs;
+pub mod mask;
+pub mod raster;
