@@ -4,7 +4,8 @@
 //! `Raster → DepthModel → Mesh → Regions → RegionTree+Gates → FaceTree →
 //! Tour → Path → Legs → (Coverage) → Export`, chained by [`plan()`].
 
+pub mod raster;
 pub mod depth;
 pub mod legs;
+pub mod coverage;
 pub mod mask;
-pub mod raster;
