@@ -69,6 +69,9 @@ pub const TRACK_ERROR_CORRELATION_M: f64 = 20.0;
 /// A cell hit again after more than this many resolutions of track since
 /// its last hit counts as a new pass.
 pub const PASS_GAP_RESOLUTIONS: f64 = 4.0;
+/// A sounding fan side jumps ahead only when the slope bound allows at
+/// least this many profile steps at once.
+const SKIP_STEPS: f64 = 8.0;
 /// Largest number of beams accepted.
 pub const MAX_BEAMS: usize = 10_000;
 /// Target size of one row band's "last hit" buffer, cells (4 bytes each).
@@ -377,6 +380,7 @@ pub fn evaluate(
         sounded = Bitset::try_new(cells)?;
         let mut sink = SoundingSink {
             grid: &grid,
+            inv: 1.0 / grid.cell_m,
             valid: &valid,
             sounded: &mut sounded,
             all: 0,
@@ -526,6 +530,7 @@ fn valid_cells(
         let x = grid.col_x(c);
         x > bx0 && x < bx1
     };
+    let seabed = Seabed::new(depth);
     let mut cancelled = None;
     for_each_span(roi, grid, |row, a, b| {
         if cancelled.is_some() {
@@ -541,7 +546,7 @@ fn valid_cells(
             valid.set_range(base + a, base + b);
         } else {
             for c in a..b {
-                if depth.sample(grid.col_x(c), y).is_some() {
+                if seabed.sample(grid.col_x(c), y).is_some() {
                     valid.set(base + c);
                 }
             }
@@ -784,8 +789,81 @@ impl TrackError {
 // ---------------------------------------------------------------------------
 // Ray casting against the bilinear seabed.
 
+/// [`DepthModel::sample`] with the same semantics (checked against it in
+/// the tests), specialised for the hot loops: reciprocal cell sizes, and
+/// truncation instead of `floor`/`round`, which on the baseline x86-64
+/// target are library calls.
+struct Seabed<'a> {
+    depth: &'a [f32],
+    w: usize,
+    h: usize,
+    fx0: f64,
+    fy0: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+}
+
+impl<'a> Seabed<'a> {
+    fn new(m: &'a DepthModel) -> Self {
+        Seabed {
+            depth: &m.depth,
+            w: m.width,
+            h: m.height,
+            fx0: m.first_centre[0],
+            fy0: m.first_centre[1],
+            inv_dx: 1.0 / m.dx,
+            inv_dy: 1.0 / m.dy,
+        }
+    }
+
+    #[inline(always)]
+    fn sample(&self, x: f64, y: f64) -> Option<f64> {
+        let gx = (x - self.fx0) * self.inv_dx;
+        let gy = (self.fy0 - y) * self.inv_dy;
+        if !(gx > -0.5 && gy > -0.5 && gx < self.w as f64 - 0.5 && gy < self.h as f64 - 0.5) {
+            return None;
+        }
+        // gx > −0.5: truncation is floor for gx ≥ 0, and floor(gx).max(0)
+        // is 0 below.
+        let c0 = if gx > 0.0 {
+            (gx as usize).min(self.w - 2)
+        } else {
+            0
+        };
+        let r0 = if gy > 0.0 {
+            (gy as usize).min(self.h - 2)
+        } else {
+            0
+        };
+        let fx = (gx - c0 as f64).clamp(0.0, 1.0);
+        let fy = (gy - r0 as f64).clamp(0.0, 1.0);
+        let i = r0 * self.w + c0;
+        let (a, b, c, d) = (
+            self.depth[i],
+            self.depth[i + 1],
+            self.depth[i + self.w],
+            self.depth[i + self.w + 1],
+        );
+        if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
+            let top = a as f64 * (1.0 - fx) + b as f64 * fx;
+            let bot = c as f64 * (1.0 - fx) + d as f64 * fx;
+            return Some(top * (1.0 - fy) + bot * fy);
+        }
+        self.nearest(gx, gy)
+    }
+
+    #[cold]
+    fn nearest(&self, gx: f64, gy: f64) -> Option<f64> {
+        let nc = (gx.round().max(0.0) as usize).min(self.w - 1);
+        let nr = (gy.round().max(0.0) as usize).min(self.h - 1);
+        let v = self.depth[nr * self.w + nc];
+        v.is_finite().then_some(v as f64)
+    }
+}
+
 struct Caster<'a> {
     depth: &'a DepthModel,
+    seabed: Seabed<'a>,
     /// Transducer depth below the datum: draft − tide.
     zt: f64,
     /// Floor of the march step: half a depth cell.
@@ -829,6 +907,7 @@ impl<'a> Caster<'a> {
         let h = 0.5 * depth.dx.min(depth.dy);
         Caster {
             depth,
+            seabed: Seabed::new(depth),
             zt: cfg.draft_m - cfg.tide_m,
             h,
             slope: gx / depth.dx + gy / depth.dy,
@@ -839,7 +918,7 @@ impl<'a> Caster<'a> {
     /// Range below the transducer at a local point, `None` off water.
     #[inline]
     fn z(&self, x: f64, y: f64) -> Option<f64> {
-        self.depth.sample(x, y).map(|d| d - self.zt)
+        self.seabed.sample(x, y).map(|d| d - self.zt)
     }
 
     /// Marches one beam (`tan φ > 0`) from `p` along unit `u`, starting over
@@ -877,9 +956,12 @@ impl<'a> Caster<'a> {
 
     /// Walks the seabed profile from `p` along `u` once and assigns every
     /// beam of `tans` (ascending, all > 0) to its first crossing, calling
-    /// `hit(t, z)` in order. The profile is linear between samples at most
-    /// `h` apart wherever a crossing can happen. Returns the outermost beam
-    /// when it reached the seabed.
+    /// `hit(t, z)` in order. The profile is taken as linear between samples
+    /// `h` apart; a stretch where the slope bound proves that the next beam
+    /// cannot reach the seabed within [`SKIP_STEPS`]·h is jumped. Fixed
+    /// steps keep the sample addresses independent of the sampled depths,
+    /// so the memory loads overlap instead of queueing behind each other.
+    /// Returns the outermost beam when it reached the seabed.
     #[inline]
     fn fan_side(
         &self,
@@ -892,12 +974,13 @@ impl<'a> Caster<'a> {
         let (mut t, mut z) = (0.0, z0);
         let mut k = 0;
         let mut last = None;
+        let far = SKIP_STEPS * self.h;
         let mut guard = 0u32;
         while k < tans.len() && guard < 10_000_000 {
             guard += 1;
             let tan = tans[k];
-            let g = t - z * tan;
-            let tn = t + (-g / (1.0 + tan * self.slope)).max(self.h);
+            let skip = (z * tan - t) / (1.0 + tan * self.slope);
+            let tn = t + if skip > far { skip } else { self.h };
             let zn = self.z(p[0] + u[0] * tn, p[1] + u[1] * tn)?;
             while k < tans.len() {
                 let tk = tans[k];
@@ -1080,6 +1163,8 @@ fn fan_tans(beams: usize, aperture_deg: f64, mode: BeamMode) -> (Vec<f64>, bool)
 
 struct SoundingSink<'a> {
     grid: &'a GridSpec,
+    /// 1 / cell size.
+    inv: f64,
     valid: &'a Bitset,
     sounded: &'a mut Bitset,
     all: u64,
@@ -1090,8 +1175,11 @@ impl SoundingSink<'_> {
     #[inline]
     fn add(&mut self, x: f64, y: f64) {
         self.all += 1;
-        if let Some((c, r)) = self.grid.cell_of(x, y) {
-            let i = r * self.grid.width + c;
+        // Truncation is floor for the non-negative values let through.
+        let c = (x - self.grid.x0) * self.inv + 0.5;
+        let r = (self.grid.y0 - y) * self.inv + 0.5;
+        if c >= 0.0 && r >= 0.0 && c < self.grid.width as f64 && r < self.grid.height as f64 {
+            let i = r as usize * self.grid.width + c as usize;
             if self.valid.get(i) {
                 self.in_valid += 1;
                 self.sounded.set(i);
@@ -1442,6 +1530,33 @@ mod tests {
         );
         let (west, east, _) = covered_x(&cov, cov.grid.height / 2);
         assert!(west < -118.5 && (east + 90.0).abs() <= 0.5, "{west} {east}");
+    }
+
+    #[test]
+    fn fast_sampler_matches_depth_model_sample() {
+        // Nodata patches exercise the nearest-cell fallback.
+        let d = model(|x, y| {
+            if (x - 30.0).hypot(y + 10.0) < 9.0 || x > 100.0 {
+                f64::NAN
+            } else {
+                20.0 + 0.1 * x - 0.05 * y
+            }
+        });
+        let fast = Seabed::new(&d);
+        let mut rng = SplitMix64(3);
+        for i in 0..200_000 {
+            let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            let (x, y) = if i % 10 == 0 {
+                // Cell centres and edges exactly.
+                (
+                    (u() * 260.0).round() / 2.0 - 130.0,
+                    (u() * 260.0).round() / 2.0 - 130.0,
+                )
+            } else {
+                (u() * 260.0 - 130.0, u() * 260.0 - 130.0)
+            };
+            assert_eq!(fast.sample(x, y), d.sample(x, y), "({x}, {y})");
+        }
     }
 
     #[test]
