@@ -4,8 +4,9 @@
 //!
 //! `cargo run --release -p swathplan-bench --bin coverage_bench [-- --quick]`
 //!
-//! Reports wall time and peak resident memory (VmHWM, reset through
-//! /proc/self/clear_refs before each case) per case, the sounding rate, and
+//! Reports the best wall time of three runs and peak resident memory
+//! (VmHWM, reset through /proc/self/clear_refs before each run; "run MB" is
+//! the rise over the resident set at the start of the run) per case, the sounding rate, and
 //! how time grows with area and resolution. Single-threaded.
 
 use geo::{LineString, MultiPolygon, Polygon};
@@ -110,7 +111,32 @@ struct Case {
     cov: Coverage,
 }
 
+/// Best wall time of `REPEATS` runs (the machine is shared); peak memory of
+/// the last.
 fn run(depth: &DepthModel, roi: &MultiPolygon<f64>, legs: &[Leg], cfg: &CoverageConfig) -> Case {
+    let mut best = run_once(depth, roi, legs, cfg);
+    let repeats = if best.cov.grid.width * best.cov.grid.height > 100_000_000 {
+        1
+    } else {
+        REPEATS
+    };
+    for _ in 1..repeats {
+        let secs = best.secs;
+        drop(best);
+        best = run_once(depth, roi, legs, cfg);
+        best.secs = best.secs.min(secs);
+    }
+    best
+}
+
+const REPEATS: usize = 3;
+
+fn run_once(
+    depth: &DepthModel,
+    roi: &MultiPolygon<f64>,
+    legs: &[Leg],
+    cfg: &CoverageConfig,
+) -> Case {
     // Reset the peak RSS to the current RSS (Linux ≥ 4.0).
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let base_mb = status_kb("VmRSS:") as f64 / 1024.0;
@@ -155,7 +181,7 @@ fn main() {
     };
     println!(
         "{:<34} {:>11} {:>8} {:>9} {:>9} {:>8} {:>8}",
-        "case", "cells", "time s", "peak MB", "base MB", "cov %", "ovl %"
+        "case", "cells", "time s", "peak MB", "run MB", "cov %", "ovl %"
     );
     let show = |name: &str, c: &Case| {
         let g = c.cov.grid;
@@ -165,7 +191,7 @@ fn main() {
             g.width * g.height,
             c.secs,
             c.peak_mb,
-            c.base_mb,
+            c.peak_mb - c.base_mb,
             c.cov.stats.coverage_pct,
             c.cov.stats.overlap_pct
         );
@@ -196,7 +222,7 @@ fn main() {
     // resolution gives the sounding part.
     println!();
     for beams in [256usize, 512] {
-        let base = run(&depth, &full, &legs, &swath(0.25));
+        let base_secs = run(&depth, &full, &legs, &swath(0.25)).secs;
         let cfg = CoverageConfig {
             resolution_m: 0.25,
             beams,
@@ -206,7 +232,7 @@ fn main() {
         let c = run(&depth, &full, &legs, &cfg);
         show(&format!("swath+sounding 0.25 m, {beams} beams"), &c);
         let st = c.cov.stats;
-        let dt = (c.secs - base.secs).max(1e-9);
+        let dt = (c.secs - base_secs).max(1e-9);
         println!(
             "  {} pings, {} soundings in {:.3} s → {:.1} M soundings/s; sounding coverage {:.2} %, {:.2} soundings/cell",
             st.pings,
