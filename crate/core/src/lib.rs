@@ -22,3 +22,5 @@ pub mod transit;
 pub mod scene;
 pub mod crs;
 pub mod roi;
+pub mod coverage;
+pub mod mask;
