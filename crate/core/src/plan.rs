@@ -98,6 +98,8 @@ pub enum ConfigError {
     NotFinite { name: &'static str, value: f64 },
     #[error("face factor {0} is not a positive number; --face-factor is the mesh square side over the footprint width (paper: 1.39)")]
     FaceFactor(f64),
+    #[error("depth breaks {0:?} are not strictly increasing finite depths; give them shallow to deep, e.g. --depth-breaks 10,20")]
+    Breaks(Vec<f64>),
     #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
     Heading(f64),
 }
@@ -139,6 +141,11 @@ impl PlanConfig {
         }
         if !(self.face_factor.is_finite() && self.face_factor > 0.0) {
             return Err(ConfigError::FaceFactor(self.face_factor));
+        }
+        if let Banding::Breaks(b) = &self.banding {
+            if b.windows(2).any(|w| !(w[0] < w[1])) || b.iter().any(|x| !x.is_finite()) {
+                return Err(ConfigError::Breaks(b.clone()));
+            }
         }
         if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
             return Err(ConfigError::Heading(h));

@@ -48,6 +48,35 @@ pub struct Summary {
     pub epsg: Option<u32>,
     pub value_convention: Option<String>,
     pub warnings: Vec<String>,
+    /// Coverage figures, present when the plan was evaluated.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<CoverageSummary>,
+}
+
+/// Coverage keys of `summary.json` (ALGORITHM.md §5).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CoverageSummary {
+    pub coverage_pct: f64,
+    pub sounding_coverage_pct: f64,
+    pub overlap_pct: f64,
+    pub soundings_per_cell: f64,
+    pub valid_cells: u64,
+    pub gap_area_m2: f64,
+    pub evaluate_ms: f64,
+}
+
+impl CoverageSummary {
+    pub fn new(s: &crate::coverage::CoverageStats, evaluate_ms: f64) -> Self {
+        CoverageSummary {
+            coverage_pct: r3(s.coverage_pct),
+            sounding_coverage_pct: r3(s.sounding_coverage_pct),
+            overlap_pct: r3(s.overlap_pct),
+            soundings_per_cell: r3(s.soundings_per_cell),
+            valid_cells: s.valid_cells,
+            gap_area_m2: r3(s.gap_area_m2),
+            evaluate_ms: r3(evaluate_ms),
+        }
+    }
 }
 
 /// Rounds for stable, readable JSON (centimetres, milli-degrees).
@@ -107,6 +136,7 @@ impl Summary {
             epsg: None,
             value_convention: None,
             warnings: plan.warnings.clone(),
+            coverage: None,
         }
     }
 }

@@ -1,0 +1,287 @@
+//! Command-line arguments and their conversion into core settings.
+
+use crate::Failure;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use swathplan_core::depth::ValueConvention;
+use swathplan_core::legs::Planner;
+use swathplan_core::plan::PlanConfig;
+use swathplan_core::regions::Banding;
+use swathplan_core::sensor::SensorConfig;
+
+#[derive(Parser, Debug)]
+#[command(name = "swathplan", version, about = "Depth-aware multibeam survey planner (MDNUC and baselines)", long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Plan a survey over a depth raster and ROI.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  swathplan plan --dem cove.tif --roi cove.geojson --resolution 0.25 --beams 256 --depth-breaks 15 --out plan/"
+    )]
+    Plan(PlanArgs),
+    /// Plan the built-in example (a synthetic harbour) and write the results.
+    #[command(after_help = "Example:\n  swathplan demo --out demo")]
+    Demo(DemoArgs),
+}
+
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum PlannerArg {
+    Mdnuc,
+    Nuc,
+    Bf,
+    Mdbf,
+}
+
+impl From<PlannerArg> for Planner {
+    fn from(p: PlannerArg) -> Planner {
+        match p {
+            PlannerArg::Mdnuc => Planner::Mdnuc,
+            PlannerArg::Nuc => Planner::Nuc,
+            PlannerArg::Bf => Planner::Bf,
+            PlannerArg::Mdbf => Planner::Mdbf,
+        }
+    }
+}
+
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum ValuesArg {
+    Auto,
+    Depth,
+    Elevation,
+}
+
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq, Default)]
+pub enum ProgressArg {
+    /// Progress bars on stderr (default on a terminal).
+    #[default]
+    Bar,
+    /// JSON Lines on stderr: {"stage":…,"fraction":…} and {"message":…}.
+    Json,
+    /// Nothing.
+    None,
+}
+
+/// Sensor and survey settings shared by `plan` (and later `compare`).
+#[derive(Args, Debug, Clone)]
+pub struct SurveyArgs {
+    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F).
+    #[arg(long, value_enum, default_value = "mdnuc")]
+    pub planner: PlannerArg,
+    /// Target sounding spacing on the seabed, metres (footprint width = beams × resolution).
+    #[arg(long, default_value_t = 0.25)]
+    pub resolution: f64,
+    /// Number of beams across the fan.
+    #[arg(long, default_value_t = 256)]
+    pub beams: u32,
+    /// Smallest settable aperture, degrees.
+    #[arg(long, default_value_t = 10.0)]
+    pub aperture_min: f64,
+    /// Largest settable aperture, degrees.
+    #[arg(long, default_value_t = 150.0)]
+    pub aperture_max: f64,
+    /// Transducer draft below the surface, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub draft: f64,
+    /// Tide above chart datum, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub tide: f64,
+    /// Survey speed, m/s.
+    #[arg(long, default_value_t = 2.0)]
+    pub speed: f64,
+    /// Transit speed (not logging), m/s; default: the survey speed.
+    #[arg(long)]
+    pub transit_speed: Option<f64>,
+    /// Interior depth breaks in metres, shallow to deep, e.g. 15 or 10,20.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["bands", "quantile_bands"])]
+    pub depth_breaks: Option<Vec<f64>>,
+    /// Number of equal-width depth bands (default 2).
+    #[arg(long, conflicts_with = "quantile_bands")]
+    pub bands: Option<usize>,
+    /// Number of depth bands with equal face counts.
+    #[arg(long)]
+    pub quantile_bands: Option<usize>,
+    /// Mesh square side over footprint width (paper's rule: 1.39).
+    #[arg(long, default_value_t = 1.39)]
+    pub face_factor: f64,
+    /// Line / mesh direction in degrees from grid north (default: ROI main axis).
+    #[arg(long)]
+    pub heading: Option<f64>,
+    /// Launch point "lon,lat" (WGS 84): the tour starts and ends nearest to it.
+    #[arg(long, value_parser = parse_lonlat)]
+    pub start: Option<[f64; 2]>,
+    /// Water shallower than this (after tide) is a no-go hole, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub min_depth: f64,
+    /// Split legs longer than this, metres.
+    #[arg(long)]
+    pub max_leg: Option<f64>,
+    /// Regions with fewer faces are merged into a neighbour.
+    #[arg(long, default_value_t = 3)]
+    pub min_region_faces: usize,
+}
+
+fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("'{s}' is not \"lon,lat\" in degrees, e.g. --start 3.2215,42.0467");
+    if parts.len() != 2 {
+        return Err(bad());
+    }
+    let lon: f64 = parts[0].parse().map_err(|_| bad())?;
+    let lat: f64 = parts[1].parse().map_err(|_| bad())?;
+    if !(lon.abs() <= 180.0 && lat.abs() <= 90.0) {
+        return Err(bad());
+    }
+    Ok([lon, lat])
+}
+
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum BeamModeArg {
+    Equiangular,
+    Equidistant,
+}
+
+/// How the plan is scored on the seabed.
+#[derive(Args, Debug, Clone)]
+pub struct EvalArgs {
+    /// Skip the coverage simulation.
+    #[arg(long)]
+    pub no_evaluate: bool,
+    /// Beam spacing of the simulated sonar.
+    #[arg(long, value_enum, default_value = "equiangular")]
+    pub beam_mode: BeamModeArg,
+    /// σ of a seeded cross-track tracking error in the simulation, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub track_error_m: f64,
+    /// Seed of the tracking error.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Refuse evaluations estimated to need more memory than this, MB.
+    #[arg(long)]
+    pub max_memory: Option<u64>,
+    /// Skip the (slower) per-sounding simulation; swath coverage only.
+    #[arg(long)]
+    pub no_soundings: bool,
+}
+
+impl EvalArgs {
+    pub fn to_options(&self) -> Result<Option<swathplan_core::pipeline::EvaluateOptions>, Failure> {
+        use swathplan_core::coverage::BeamMode;
+        if self.no_evaluate {
+            return Ok(None);
+        }
+        if !(self.track_error_m.is_finite() && self.track_error_m >= 0.0) {
+            return Err(Failure::input(format!(
+                "--track-error-m {} must be a finite number of metres ≥ 0",
+                self.track_error_m
+            )));
+        }
+        Ok(Some(swathplan_core::pipeline::EvaluateOptions {
+            beam_mode: match self.beam_mode {
+                BeamModeArg::Equiangular => BeamMode::Equiangular,
+                BeamModeArg::Equidistant => BeamMode::Equidistant,
+            },
+            track_error_m: self.track_error_m,
+            seed: self.seed,
+            max_memory_bytes: self.max_memory.map(|mb| mb.saturating_mul(1 << 20)),
+            sounding: !self.no_soundings,
+        }))
+    }
+}
+
+/// Where outputs go and how the run talks.
+#[derive(Args, Debug, Clone)]
+pub struct OutputArgs {
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress or notes on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Progress style on stderr.
+    #[arg(long, value_enum, default_value = "bar")]
+    pub progress: ProgressArg,
+}
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// Depth raster: GeoTIFF or ESRI ASCII grid (.asc with .prj, or --crs).
+    #[arg(long)]
+    pub dem: PathBuf,
+    /// Region of interest: GeoJSON (WGS 84 or with a crs member) or WKT; default: the data footprint.
+    #[arg(long)]
+    pub roi: Option<PathBuf>,
+    /// Raster band (1-based).
+    #[arg(long, default_value_t = 1)]
+    pub band: usize,
+    /// Raster values: auto-detected, depth (positive down) or elevation (positive up).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub values: ValuesArg,
+    /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
+    #[arg(long)]
+    pub crs: Option<String>,
+    #[command(flatten)]
+    pub survey: SurveyArgs,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+impl ValuesArg {
+    pub fn convention(self) -> ValueConvention {
+        match self {
+            ValuesArg::Auto => ValueConvention::Auto,
+            ValuesArg::Depth => ValueConvention::Depth,
+            ValuesArg::Elevation => ValueConvention::Elevation,
+        }
+    }
+}
+
+impl SurveyArgs {
+    /// Validated core settings.
+    pub fn to_config(&self) -> Result<PlanConfig, Failure> {
+        let banding = match (&self.depth_breaks, self.bands, self.quantile_bands) {
+            (Some(b), _, _) => Banding::Breaks(b.clone()),
+            (None, Some(k), _) => Banding::Equal(k),
+            (None, None, Some(k)) => Banding::Quantile(k),
+            (None, None, None) => Banding::Equal(2),
+        };
+        let cfg = PlanConfig {
+            planner: self.planner.into(),
+            sensor: SensorConfig {
+                beams: self.beams,
+                resolution_m: self.resolution,
+                aperture_min_deg: self.aperture_min,
+                aperture_max_deg: self.aperture_max,
+            },
+            banding,
+            draft_m: self.draft,
+            tide_m: self.tide,
+            speed_ms: self.speed,
+            transit_speed_ms: self.transit_speed,
+            min_depth_m: self.min_depth,
+            heading_deg: self.heading,
+            face_factor: self.face_factor,
+            min_region_faces: self.min_region_faces,
+            start_local: None,
+            max_leg_m: self.max_leg,
+            ..PlanConfig::default()
+        };
+        cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
+        Ok(cfg)
+    }
+}

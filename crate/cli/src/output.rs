@@ -1,0 +1,295 @@
+//! Running the subcommands: read inputs, call the core, write outputs
+//! atomically (temporary files in the target folder, renamed at the end).
+
+use crate::args::{DemoArgs, OutputArgs, PlanArgs};
+use crate::progress::Reporter;
+use crate::Failure;
+use std::fs;
+use std::path::{Path, PathBuf};
+use swathplan_core::error::Input;
+use swathplan_core::export::geojson::{legs_geojson, polygons_geojson};
+use swathplan_core::raster::RasterOptions;
+use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
+
+fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
+    fs::read(path).map_err(|e| {
+        Failure::input(format!(
+            "{}: cannot read the {what} ({e}); check the path",
+            path.display()
+        ))
+    })
+}
+
+/// Maps a core error to a failure naming the file it concerns.
+fn core_failure(e: swathplan_core::Error, dem: &Path, roi: Option<&Path>) -> Failure {
+    let msg = match e.input() {
+        Input::Dem => format!("{}: {e}", dem.display()),
+        Input::Roi => match roi {
+            Some(r) => format!("{}: {e}", r.display()),
+            None => format!("{} (data footprint): {e}", dem.display()),
+        },
+        _ => e.to_string(),
+    };
+    if e.is_cancelled() {
+        Failure {
+            code: 130,
+            message: msg,
+        }
+    } else if e.is_user_error() {
+        Failure::input(msg)
+    } else {
+        Failure::internal(msg)
+    }
+}
+
+/// Writes all files or none: each goes to a hidden temporary file in `dir`
+/// first and is renamed into place only when every write succeeded.
+pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, Failure> {
+    fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(format!(
+            "{}: cannot create the output folder ({e}); choose a writable --out",
+            dir.display()
+        ))
+    })?;
+    let pid = std::process::id();
+    let mut temps = Vec::new();
+    let cleanup = |temps: &[PathBuf]| {
+        for t in temps {
+            let _ = fs::remove_file(t);
+        }
+    };
+    for (name, bytes) in files {
+        let tmp = dir.join(format!(".{name}.tmp-{pid}"));
+        let res = (|| -> std::io::Result<()> {
+            use std::io::Write;
+            let mut f = fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        })();
+        temps.push(tmp);
+        if let Err(e) = res {
+            cleanup(&temps);
+            return Err(Failure::input(format!(
+                "{}: cannot write {name} ({e}); choose a writable --out with free space",
+                dir.display()
+            )));
+        }
+    }
+    let mut done = Vec::new();
+    for ((name, _), tmp) in files.iter().zip(&temps) {
+        let dst = dir.join(name);
+        if let Err(e) = fs::rename(tmp, &dst) {
+            cleanup(&temps);
+            return Err(Failure::input(format!(
+                "{}: cannot move {name} into place ({e})",
+                dir.display()
+            )));
+        }
+        done.push(dst);
+    }
+    Ok(done)
+}
+
+fn output_files(out: &PlanOutput, inputs: &Inputs) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+    let legs = legs_geojson(&out.plan.legs, &inputs.crs)
+        .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
+    let roi = polygons_geojson(&inputs.roi_proj, &inputs.crs)
+        .map_err(|e| Failure::internal(format!("exporting roi.geojson: {e}")))?;
+    let summary =
+        serde_json::to_vec_pretty(&out.summary).map_err(|e| Failure::internal(e.to_string()))?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        (
+            "plan.geojson".into(),
+            serde_json::to_vec(&legs).map_err(|e| Failure::internal(e.to_string()))?,
+        ),
+        (
+            "roi.geojson".into(),
+            serde_json::to_vec(&roi).map_err(|e| Failure::internal(e.to_string()))?,
+        ),
+        ("summary.json".into(), summary),
+    ];
+    if let Some(cov) = &out.coverage {
+        let tif = swathplan_core::export::coverage_geotiff(cov, &inputs.depth)
+            .map_err(|e| Failure::internal(format!("exporting coverage.tif: {e}")))?;
+        files.push(("coverage.tif".into(), tif));
+    }
+    Ok(files)
+}
+
+fn human_summary(out: &PlanOutput) -> String {
+    let s = &out.summary;
+    let mut t = format!(
+        "{}: {} regions, {} gates, {} aperture changes, {} legs ({} survey), path {:.0} m, survey time {:.1} min, footprint W = {:.1} m, plan {:.0} ms\n",
+        s.planner,
+        s.regions.len(),
+        s.gates,
+        s.aperture_changes,
+        s.legs,
+        s.survey_legs,
+        s.path_length_m,
+        s.survey_time_s / 60.0,
+        s.footprint_width_m,
+        s.plan_ms
+    );
+    for r in &s.regions {
+        t +=
+            &format!(
+            "  region {:>2}: depth {:6.2}–{:6.2} m (mean {:6.2}), aperture {:6.2}°{}, {} faces\n",
+            r.id,
+            r.depth_min_m,
+            r.depth_max_m,
+            r.depth_mean_m,
+            r.aperture_deg,
+            if r.clamped { " (clamped: swath < W)" } else { "" },
+            r.faces
+        );
+    }
+    t
+}
+
+fn finish(
+    out: &PlanOutput,
+    inputs: &Inputs,
+    o: &OutputArgs,
+    rep: &mut Reporter,
+) -> Result<(), Failure> {
+    for w in &out.summary.warnings {
+        rep.note(&format!("warning: {w}"));
+    }
+    if let Some(dir) = &o.out {
+        let files = output_files(out, inputs)?;
+        let written = write_atomic(dir, &files)?;
+        rep.note(&format!(
+            "wrote {} files to {}",
+            written.len(),
+            dir.display()
+        ));
+    }
+    if let Some(c) = &out.summary.coverage {
+        rep.note(&format!(
+            "coverage: swath {:.2} %, soundings {:.2} %, overlap {:.2} %, {:.1} soundings/cell, gaps {:.0} m² ({} cells at {} m, {:.0} ms)",
+            c.coverage_pct, c.sounding_coverage_pct, c.overlap_pct, c.soundings_per_cell, c.gap_area_m2, c.valid_cells, out.summary.resolution_m, c.evaluate_ms
+        ));
+    }
+    if o.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out.summary)
+                .map_err(|e| Failure::internal(e.to_string()))?
+        );
+    } else if !o.quiet {
+        print!("{}", human_summary(out));
+    }
+    Ok(())
+}
+
+pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
+    let config = a.survey.to_config()?;
+    if a.band == 0 {
+        return Err(Failure::input(
+            "--band is 1-based; use --band 1 for the first band",
+        ));
+    }
+    let epsg = match &a.crs {
+        Some(c) => Some(
+            swathplan_core::crs::parse_crs(c).map_err(|e| Failure::input(format!("--crs: {e}")))?,
+        ),
+        None => None,
+    };
+    let mut rep = Reporter::new(a.output.progress, a.output.quiet);
+    let dem = read_file(&a.dem, "depth raster")?;
+    let prj = a.dem.with_extension("prj");
+    let prj_text = if prj.exists() {
+        fs::read_to_string(&prj).ok()
+    } else {
+        None
+    };
+    let roi_text = match &a.roi {
+        Some(p) => Some(String::from_utf8(read_file(p, "ROI")?).map_err(|_| {
+            Failure::input(format!(
+                "{}: the ROI is not UTF-8 text; give GeoJSON or WKT",
+                p.display()
+            ))
+        })?),
+        None => None,
+    };
+    let ropts = RasterOptions {
+        epsg,
+        prj: prj_text,
+        band: a.band,
+    };
+    let inputs = Inputs::load(&dem, &ropts, a.values.convention(), roi_text.as_deref())
+        .map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
+    for n in &inputs.notes {
+        rep.note(n);
+    }
+    let opts = PlanOptions {
+        config,
+        start_lonlat: a.survey.start,
+        evaluate: a.eval.to_options()?,
+    };
+    let out =
+        plan(&inputs, &opts, &mut rep).map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
+    rep.finish();
+    finish(&out, &inputs, &a.output, &mut rep)
+}
+
+pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
+    use swathplan_core::scene::{scene, SceneKind};
+    let s = scene(SceneKind::Harbour, 1.0, None).map_err(|e| Failure::internal(e.to_string()))?;
+    let mut rep = Reporter::new(a.output.progress, a.output.quiet);
+    let crs = swathplan_core::crs::Crs::from_epsg(s.raster.epsg.unwrap_or(25830))
+        .map_err(|e| Failure::internal(e.to_string()))?;
+    let roi_proj = geo::MultiPolygon(vec![s.roi.clone()]);
+    let roi_json = polygons_geojson(&roi_proj, &crs)
+        .map_err(|e| Failure::internal(e.to_string()))?
+        .to_string();
+    let tif = swathplan_core::raster::write_raster_f32(&s.raster, -9999.0)
+        .map_err(|e| Failure::internal(e.to_string()))?;
+    let inputs = Inputs::from_raster(s.raster.clone(), Default::default(), Some(&roi_json))
+        .map_err(|e| Failure::internal(e.to_string()))?;
+    for n in &inputs.notes {
+        rep.note(n);
+    }
+    let config = swathplan_core::plan::PlanConfig {
+        sensor: swathplan_core::sensor::SensorConfig {
+            resolution_m: 0.1,
+            ..Default::default()
+        },
+        banding: swathplan_core::regions::Banding::Breaks(s.depth_breaks_m.clone()),
+        ..Default::default()
+    };
+    config
+        .validate()
+        .map_err(|e| Failure::internal(e.to_string()))?;
+    let out = plan(
+        &inputs,
+        &PlanOptions {
+            config,
+            start_lonlat: None,
+            evaluate: Some(Default::default()),
+        },
+        &mut rep,
+    )
+    .map_err(|e| Failure::internal(e.to_string()))?;
+    rep.finish();
+    let dir = a
+        .output
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("demo"));
+    let mut files = output_files(&out, &inputs)?;
+    files.push(("harbour_depth.tif".into(), tif));
+    files.push(("harbour_roi.geojson".into(), roi_json.into_bytes()));
+    write_atomic(&dir, &files)?;
+    rep.note(&format!(
+        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.geojson, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
+        "350 × 350 m, 3.26–25.96 m deep",
+        dir.display()
+    ));
+    let o = OutputArgs {
+        out: None,
+        ..a.output.clone()
+    };
+    finish(&out, &inputs, &o, &mut rep)
+}

@@ -1,0 +1,70 @@
+//! The top-level error: every stage's error folded into one enum, each
+//! tagged with the input it concerns so adapters can name the file.
+
+use crate::crs::CrsError;
+use crate::depth::DepthError;
+use crate::plan::PlanError;
+use crate::raster::RasterError;
+use crate::roi::RoiError;
+use thiserror::Error;
+
+/// Which input an error is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    Dem,
+    Roi,
+    Settings,
+    Plan,
+}
+
+#[derive(Debug, Error)]
+pub enum Error {
+    #[error("{0}")]
+    Raster(#[from] RasterError),
+    #[error("{0}")]
+    Depth(#[from] DepthError),
+    #[error("{0}")]
+    DemCrs(CrsError),
+    #[error("{0}")]
+    Roi(#[from] RoiError),
+    #[error("{0}")]
+    Plan(#[from] PlanError),
+    #[error("{0}")]
+    Coverage(#[from] crate::coverage::CoverageError),
+    #[error("start point: {0}")]
+    Start(String),
+    #[error("{0}")]
+    Settings(String),
+}
+
+impl Error {
+    /// The input the user should look at.
+    pub fn input(&self) -> Input {
+        match self {
+            Error::Raster(_) | Error::Depth(_) | Error::DemCrs(_) => Input::Dem,
+            Error::Roi(_) => Input::Roi,
+            Error::Plan(PlanError::Config(_)) | Error::Start(_) | Error::Settings(_) => {
+                Input::Settings
+            }
+            Error::Plan(PlanError::Mesh(_)) => Input::Roi,
+            Error::Plan(_) | Error::Coverage(_) => Input::Plan,
+        }
+    }
+
+    /// Bad input (exit code 2) rather than cancellation or an internal fault.
+    pub fn is_user_error(&self) -> bool {
+        !matches!(
+            self,
+            Error::Plan(PlanError::Cancelled | PlanError::Invariant { .. })
+                | Error::Coverage(crate::coverage::CoverageError::Cancelled)
+        )
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        matches!(
+            self,
+            Error::Plan(PlanError::Cancelled)
+                | Error::Coverage(crate::coverage::CoverageError::Cancelled)
+        )
+    }
+}

@@ -1,0 +1,367 @@
+//! End-to-end tests of the `swathplan` binary: each runs the real program in
+//! a temporary folder, on inputs the tests make themselves (the built-in
+//! harbour scene) or, when present, the real grids in ../shared/data.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_swathplan"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("swathplan runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Demo output (harbour raster + ROI) made once per test that needs it.
+fn demo(dir: &Path) -> (PathBuf, PathBuf) {
+    let o = run(&["demo", "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "demo failed: {}", stderr(&o));
+    (
+        dir.join("harbour_depth.tif"),
+        dir.join("harbour_roi.geojson"),
+    )
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
+        .unwrap()
+}
+
+#[test]
+fn demo_writes_a_complete_plan() {
+    let t = tempfile::tempdir().unwrap();
+    let o = run(&["demo", "--out", t.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read_json(&t.path().join("summary.json"));
+    for key in [
+        "planner",
+        "resolution_m",
+        "beams",
+        "footprint_width_m",
+        "regions",
+        "gates",
+        "aperture_changes",
+        "legs",
+        "path_length_m",
+        "survey_time_s",
+        "plan_ms",
+    ] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(s["planner"], "mdnuc");
+    let regions = s["regions"].as_array().unwrap();
+    assert!(
+        regions.len() >= 2,
+        "the harbour has shallow and deep regions"
+    );
+    for r in regions {
+        for key in [
+            "id",
+            "depth_min_m",
+            "depth_mean_m",
+            "depth_max_m",
+            "aperture_deg",
+            "faces",
+            "clamped",
+        ] {
+            assert!(r.get(key).is_some(), "region lacks {key}");
+        }
+    }
+    assert_eq!(
+        s["aperture_changes"].as_u64().unwrap(),
+        2 * (regions.len() as u64 - s["parts"].as_u64().unwrap())
+    );
+    let g = read_json(&t.path().join("plan.geojson"));
+    let feats = g["features"].as_array().unwrap();
+    assert_eq!(feats.len() as u64, s["legs"].as_u64().unwrap());
+    let p = &feats[0]["properties"];
+    for key in [
+        "leg_id",
+        "planner",
+        "region",
+        "aperture_deg",
+        "swath_m",
+        "depth_min_m",
+        "depth_mean_m",
+        "depth_max_m",
+        "length_m",
+        "heading_deg",
+        "speed_ms",
+        "duration_s",
+        "logging",
+    ] {
+        assert!(p.get(key).is_some(), "leg lacks {key}");
+    }
+    // RFC 7946: WGS 84 lon/lat, here off Pasaia (43.3 N, 1.9 W).
+    let c = &feats[0]["geometry"]["coordinates"][0];
+    let (lon, lat) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+    assert!(
+        (-2.1..-1.7).contains(&lon) && (43.2..43.5).contains(&lat),
+        "{lon},{lat}"
+    );
+    // No temporary files left behind.
+    for e in std::fs::read_dir(t.path()).unwrap() {
+        let n = e.unwrap().file_name().into_string().unwrap();
+        assert!(!n.starts_with('.'), "leftover {n}");
+    }
+}
+
+#[test]
+fn plan_json_matches_summary_file_and_planners_differ() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    for planner in ["mdnuc", "nuc", "bf", "mdbf"] {
+        let out = t.path().join(planner);
+        let o = run(&[
+            "plan",
+            "--dem",
+            dem.to_str().unwrap(),
+            "--roi",
+            roi.to_str().unwrap(),
+            "--planner",
+            planner,
+            "--resolution",
+            "0.1",
+            "--depth-breaks",
+            "15",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{planner}: {}", stderr(&o));
+        let printed: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let file = read_json(&out.join("summary.json"));
+        assert_eq!(printed, file);
+        assert_eq!(file["planner"], planner);
+        let apertures: std::collections::BTreeSet<String> = read_json(&out.join("plan.geojson"))
+            ["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["properties"]["aperture_deg"].to_string())
+            .collect();
+        match planner {
+            "nuc" | "bf" => assert_eq!(apertures.len(), 1, "{planner} uses one aperture"),
+            _ => assert!(apertures.len() >= 2, "{planner} adapts the aperture"),
+        }
+    }
+}
+
+/// Runs a bad invocation: exit code 2, one line on stderr naming `needle`,
+/// and nothing written to `out`.
+fn refuses(args: &[&str], needle: &str, out: &Path) {
+    let o = run(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let e = stderr(&o);
+    // Notes (what was detected) may precede it; the error is one line, last.
+    let errors: Vec<&str> = e.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(errors.len(), 1, "{args:?} printed {e}");
+    assert!(
+        e.trim_end().lines().last().unwrap().starts_with("error: "),
+        "{e}"
+    );
+    assert!(
+        e.to_lowercase().contains(&needle.to_lowercase()),
+        "{args:?}: '{e}' lacks '{needle}'"
+    );
+    assert!(
+        !out.exists() || std::fs::read_dir(out).unwrap().next().is_none(),
+        "{args:?} left output behind"
+    );
+}
+
+#[test]
+fn bad_inputs_get_one_line_errors_and_no_output() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    let out = t.path().join("out");
+    let o = out.to_str().unwrap();
+    let junk = t.path().join("junk.tif");
+    std::fs::write(&junk, b"this is not a raster").unwrap();
+    let far = t.path().join("far.geojson");
+    std::fs::write(&far, r#"{"type":"Polygon","coordinates":[[[10,10],[10.01,10],[10.01,10.01],[10,10.01],[10,10]]]}"#).unwrap();
+    let empty = t.path().join("points.geojson");
+    std::fs::write(&empty, r#"{"type":"Point","coordinates":[1,2]}"#).unwrap();
+
+    refuses(
+        &["plan", "--dem", "/nonexistent/dem.tif", "--out", o],
+        "/nonexistent/dem.tif",
+        &out,
+    );
+    refuses(
+        &["plan", "--dem", junk.to_str().unwrap(), "--out", o],
+        "junk.tif",
+        &out,
+    );
+    refuses(
+        &["plan", "--dem", dem, "--resolution", "0", "--out", o],
+        "resolution",
+        &out,
+    );
+    refuses(
+        &["plan", "--dem", dem, "--resolution", "-1", "--out", o],
+        "resolution",
+        &out,
+    );
+    refuses(
+        &["plan", "--dem", dem, "--beams", "0", "--out", o],
+        "beam",
+        &out,
+    );
+    refuses(
+        &[
+            "plan",
+            "--dem",
+            dem,
+            "--aperture-min",
+            "120",
+            "--aperture-max",
+            "60",
+            "--out",
+            o,
+        ],
+        "aperture",
+        &out,
+    );
+    refuses(
+        &[
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            roi,
+            "--depth-breaks",
+            "20,10",
+            "--out",
+            o,
+        ],
+        "breaks",
+        &out,
+    );
+    refuses(
+        &[
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            roi,
+            "--depth-breaks",
+            "99",
+            "--out",
+            o,
+        ],
+        "break",
+        &out,
+    );
+    refuses(
+        &[
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            far.to_str().unwrap(),
+            "--out",
+            o,
+        ],
+        "far.geojson",
+        &out,
+    );
+    refuses(
+        &[
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            empty.to_str().unwrap(),
+            "--out",
+            o,
+        ],
+        "polygon",
+        &out,
+    );
+    refuses(
+        &["plan", "--dem", dem, "--min-depth", "500", "--out", o],
+        "min-depth",
+        &out,
+    );
+}
+
+#[test]
+fn help_has_examples() {
+    for sub in ["plan", "demo"] {
+        let o = run(&[sub, "--help"]);
+        assert!(o.status.success());
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("Example"),
+            "{sub} --help lacks an example"
+        );
+    }
+}
+
+/// The real grids in ../shared/data, when present (they live outside the
+/// project; a fresh clone without them still runs every other test).
+fn shared_data() -> Option<PathBuf> {
+    let p = std::env::var_os("SWATHPLAN_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    p.is_dir().then_some(p)
+}
+
+#[test]
+fn real_grids_plan_when_present() {
+    let Some(data) = shared_data() else {
+        eprintln!(
+            "skipped: ../shared/data not found (set SWATHPLAN_DATA to run the real-grid checks)"
+        );
+        return;
+    };
+    let t = tempfile::tempdir().unwrap();
+    let cases: [(&str, Option<&str>, &[&str]); 3] = [
+        (
+            "medes_islands_10m/medes_islands_10m_elev.tif",
+            Some("medes_islands_10m/roi_cove_wgs84.geojson"),
+            &["--depth-breaks", "15", "--resolution", "0.25"],
+        ),
+        (
+            "puget_sound_F00788_8m/F00788_SR_8m_elev.tif",
+            None,
+            &["--resolution", "0.25"],
+        ),
+        (
+            "portsmouth_tiny_0p5m/tiny_sr_elev.tif",
+            None,
+            &["--resolution", "0.05", "--beams", "128"],
+        ),
+    ];
+    for (i, (dem, roi, extra)) in cases.iter().enumerate() {
+        let out = t.path().join(i.to_string());
+        let mut args = vec![
+            "plan".to_string(),
+            "--dem".into(),
+            data.join(dem).to_string_lossy().into_owned(),
+            "--out".into(),
+            out.to_string_lossy().into_owned(),
+            "--quiet".into(),
+        ];
+        if let Some(r) = roi {
+            args.extend(["--roi".into(), data.join(r).to_string_lossy().into_owned()]);
+        }
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let o = bin().args(&args).output().unwrap();
+        assert!(o.status.success(), "{dem}: {}", stderr(&o));
+        let s = read_json(&out.join("summary.json"));
+        assert_eq!(
+            s["value_convention"], "elevation",
+            "{dem}: shared grids store elevation"
+        );
+        assert!(s["legs"].as_u64().unwrap() > 0);
+    }
+}
