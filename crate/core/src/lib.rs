@@ -15,6 +15,7 @@ pub mod plan;
 pub mod progress;
 pub mod raster;
 pub mod regions;
+pub mod render;
 pub mod sensor;
 pub mod summary;
 pub mod tour;
