@@ -104,8 +104,10 @@ impl Canvas {
         let end = (hi + hw + 1.0).ceil().min(lim) as i64;
         let (major_d, minor_d) = if x_major { (dx, dy) } else { (dy, dx) };
         let (major_a, minor_a) = if x_major { (a[0], a[1]) } else { (a[1], a[0]) };
-        let extent = if major_d.abs() > 1e-12 {
-            (hw + 1.0) * len / major_d.abs() + hw
+        // Within the segment's major range the band around the line is
+        // (hw + 1)/cos wide; beyond it only the round caps remain.
+        let band = if major_d.abs() > 1e-12 {
+            (hw + 1.0) * len / major_d.abs()
         } else {
             hw + 1.0
         };
@@ -118,6 +120,7 @@ impl Canvas {
                 0.0
             };
             let vc = minor_a + tc * minor_d;
+            let extent = if u >= lo && u <= hi { band } else { hw + 1.0 };
             let j0 = (vc - extent).floor().max(0.0) as i64;
             let j1 = (vc + extent).ceil().min(minor_lim) as i64;
             for j in j0..j1 {
@@ -131,8 +134,11 @@ impl Canvas {
         }
     }
 
+    /// Draws the segments of `pts`, skipping vertices closer than half a
+    /// pixel to the last one drawn (dense paths cost per segment, and such
+    /// vertices cannot be seen).
     pub fn polyline(&mut self, pts: &[[f64; 2]], width: f64, c: Rgba) {
-        for w in pts.windows(2) {
+        for w in decimate(pts, 0.5).windows(2) {
             self.line(w[0], w[1], width, c);
         }
     }
@@ -208,6 +214,22 @@ impl Canvas {
             }
         }
     }
+}
+
+/// `pts` without the vertices within `tol` of the previous kept one; the
+/// last vertex is always kept.
+pub(crate) fn decimate(pts: &[[f64; 2]], tol: f64) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(pts.len().min(4096));
+    for (k, &p) in pts.iter().enumerate() {
+        let keep = match out.last() {
+            None => true,
+            Some(q) => k + 1 == pts.len() || (p[0] - q[0]).hypot(p[1] - q[1]) >= tol,
+        };
+        if keep {
+            out.push(p);
+        }
+    }
+    out
 }
 
 /// `src` with alpha scaled by `cov` composited over `dst`.
