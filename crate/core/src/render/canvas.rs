@@ -338,9 +338,9 @@ mod tests {
     fn square_coverage_is_exact_inside_and_fractional_on_the_edge() {
         let ring = vec![[1.0, 1.0], [3.5, 1.0], [3.5, 3.0], [1.0, 3.0]];
         let cov = coverage_mask(&[ring], 0, 0, 5, 4);
-        assert_eq!(cov[1 * 5 + 1], 1.0);
+        assert_eq!(cov[5 + 1], 1.0);
         assert_eq!(cov[2 * 5 + 2], 1.0);
-        assert!((cov[1 * 5 + 3] - 0.5).abs() < 1e-6);
+        assert!((cov[5 + 3] - 0.5).abs() < 1e-6);
         assert_eq!(cov[0], 0.0);
         assert_eq!(cov[3 * 5 + 4], 0.0);
     }

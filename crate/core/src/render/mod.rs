@@ -269,6 +269,8 @@ struct LegendInfo<'a> {
     opts: &'a RenderOptions,
     depth_range: (f64, f64),
     aperture_range: Option<(f64, f64)>,
+    /// Every survey leg has the same aperture (the range is padded).
+    single_aperture: bool,
     coverage: bool,
     has_transit: bool,
     has_gates: bool,
@@ -310,6 +312,9 @@ pub(crate) fn render_canvas(
         .filter(|l| l.logging)
         .map(|l| l.aperture_deg)
         .collect();
+    let single_aperture = survey.iter().copied().fold(f64::MIN, f64::max)
+        - survey.iter().copied().fold(f64::MAX, f64::min)
+        < 0.5;
     let aperture_range = (!survey.is_empty()).then(|| {
         let lo = survey.iter().copied().fold(f64::MAX, f64::min);
         let hi = survey.iter().copied().fold(f64::MIN, f64::max);
@@ -485,7 +490,7 @@ pub(crate) fn render_canvas(
             .collect();
         for (l, pts) in plan.legs.iter().zip(&legs) {
             if l.logging {
-                map.polyline(pts, 5.0, [255, 255, 255, 210]);
+                map.polyline(pts, 4.5, [255, 255, 255, 190]);
             }
         }
         for (l, pts) in plan.legs.iter().zip(&legs) {
@@ -523,6 +528,7 @@ pub(crate) fn render_canvas(
         opts,
         depth_range: (lo, hi),
         aperture_range,
+        single_aperture,
         coverage: coverage.is_some(),
         has_transit,
         has_gates,
@@ -546,10 +552,10 @@ pub(crate) fn render_canvas(
     Ok((page, lay))
 }
 
-/// Survey leg colour: viridis without its darkest fifth, which would vanish
+/// Survey leg colour: viridis without its darkest 30 %, which would vanish
 /// on deep water.
 fn aperture_colour(deg: f64, lo: f64, hi: f64) -> Rgba {
-    viridis(0.18 + 0.82 * (deg - lo) / (hi - lo))
+    viridis(0.3 + 0.7 * (deg - lo) / (hi - lo))
 }
 
 fn draw_gates(map: &mut Canvas, plan: &Plan, lay: &Layout) {
@@ -610,7 +616,7 @@ fn nice_ceil(x: f64) -> f64 {
 
 /// Round tick values inside [lo, hi], at most `n` + 1 of them.
 fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if !(hi > lo) {
+    if hi.is_nan() || lo.is_nan() || hi <= lo {
         return vec![lo];
     }
     let step = nice_ceil((hi - lo) / n.max(1) as f64);
@@ -870,7 +876,16 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
     };
     if let Some((lo, hi)) = info.aperture_range.filter(|_| info.opts.show_path) {
         pen.heading("Aperture (deg)");
-        pen.bar(&|t| aperture_colour(lo + t * (hi - lo), lo, hi), lo, hi);
+        if info.single_aperture {
+            // One setting: a bar would invent a range.
+            let ap = (lo + hi) / 2.0;
+            pen.row(
+                Symbol::Line(aperture_colour(ap, lo, hi)),
+                &format!("all legs {ap:.1}°"),
+            );
+        } else {
+            pen.bar(&|t| aperture_colour(lo + t * (hi - lo), lo, hi), lo, hi);
+        }
     }
     let (dlo, dhi) = info.depth_range;
     pen.heading("Depth (m)");
