@@ -30,6 +30,7 @@ pub mod plan;
 pub mod progress;
 pub mod raster;
 pub mod regions;
+pub mod render;
 pub mod roi;
 pub mod scene;
 pub mod sensor;
