@@ -113,6 +113,9 @@ fn output_files(out: &PlanOutput, inputs: &Inputs) -> Result<Vec<(String, Vec<u8
             .map_err(|e| Failure::internal(format!("exporting coverage.tif: {e}")))?;
         files.push(("coverage.tif".into(), tif));
     }
+    let png = swathplan_core::export::picture::plan_png(out, inputs, 1400, false)
+        .map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
+    files.push(("plan.png".into(), png));
     Ok(files)
 }
 
@@ -283,7 +286,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
     files.push(("harbour_roi.geojson".into(), roi_json.into_bytes()));
     write_atomic(&dir, &files)?;
     rep.note(&format!(
-        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.geojson, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
+        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.png, plan.geojson, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
         "350 × 350 m, 3.26–25.96 m deep",
         dir.display()
     ));

@@ -21,16 +21,34 @@ fn main() {
         let raster = Raster {
             width: n + 2,
             height: n + 2,
-            transform: GeoTransform { x0: 500_000.0, y0: 4_600_000.0, dx: 1.0, dy: 1.0 },
+            transform: GeoTransform {
+                x0: 500_000.0,
+                y0: 4_600_000.0,
+                dx: 1.0,
+                dy: 1.0,
+            },
             epsg: Some(32631),
             values: vec![10.0; (n + 2) * (n + 2)],
         };
         let depth = DepthModel::from_raster(&raster, ValueConvention::Depth).unwrap();
         let b = depth.bounds();
-        let area = MultiPolygon(vec![polygon![(x: b[0] + 1.0, y: b[1] + 1.0), (x: b[2] - 1.0, y: b[1] + 1.0), (x: b[2] - 1.0, y: b[3] - 1.0), (x: b[0] + 1.0, y: b[3] - 1.0)]]);
-        let cfg = MeshConfig { face_side_m: 1.0, heading_deg: 90.0, min_depth_m: 0.0, tide_m: 0.0, max_faces: 10_000_000 };
+        let area = MultiPolygon(vec![
+            polygon![(x: b[0] + 1.0, y: b[1] + 1.0), (x: b[2] - 1.0, y: b[1] + 1.0), (x: b[2] - 1.0, y: b[3] - 1.0), (x: b[0] + 1.0, y: b[3] - 1.0)],
+        ]);
+        let cfg = MeshConfig {
+            face_side_m: 1.0,
+            heading_deg: 90.0,
+            min_depth_m: 0.0,
+            tide_m: 0.0,
+            max_faces: 10_000_000,
+        };
         let mesh = Mesh::build(&depth, &area, &cfg).unwrap();
-        let rcfg = RegionConfig { banding: Banding::Single, min_region_faces: 3, draft_m: 0.0, tide_m: 0.0 };
+        let rcfg = RegionConfig {
+            banding: Banding::Single,
+            min_region_faces: 3,
+            draft_m: 0.0,
+            tide_m: 0.0,
+        };
         let regions = partition(&mesh, &SensorConfig::default(), &rcfg).unwrap();
         let rtree = gates::build(&mesh, &regions, &[0]);
         let mut best = (f64::MAX, f64::MAX);
@@ -51,7 +69,14 @@ fn main() {
         let check_ms = tc.elapsed().as_secs_f64() * 1e3;
         let per_face = (best.0 + best.1) * 1e9 / mesh.len() as f64;
         first.get_or_insert(per_face);
-        println!("| {} | {:.1} | {:.1} | {:.0} | {:.0} |", mesh.len(), best.0 * 1e3, best.1 * 1e3, per_face, check_ms);
+        println!(
+            "| {} | {:.1} | {:.1} | {:.0} | {:.0} |",
+            mesh.len(),
+            best.0 * 1e3,
+            best.1 * 1e3,
+            per_face,
+            check_ms
+        );
     }
     println!("\n(ns/face constant across sizes = linear growth; best of 3 runs, one core)");
 }

@@ -3,6 +3,7 @@
 //! downloads from the same code.
 
 pub mod geojson;
+pub mod picture;
 
 use crate::coverage::Coverage;
 use crate::depth::DepthModel;
