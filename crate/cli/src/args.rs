@@ -27,6 +27,23 @@ pub enum Command {
     /// Plan the built-in example (a synthetic harbour) and write the results.
     #[command(after_help = "Example:\n  swathplan demo --out demo")]
     Demo(DemoArgs),
+    /// Run all four planners on the same input and compare them.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  swathplan compare --dem cove.tif --roi cove.geojson --resolution 0.1 --depth-breaks 15 --out cmp/"
+    )]
+    Compare(CompareArgs),
+    /// Score any line plan (GeoJSON) on the seabed: swath and sounding coverage.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  swathplan evaluate --dem cove.tif --roi cove.geojson --plan lines.geojson --aperture 120 --resolution 0.25 --json"
+    )]
+    Evaluate(EvaluateArgs),
+    /// Write a synthetic test seabed (saddle, shaft, harbour) as a GeoTIFF.
+    #[command(
+        after_help = "Example:\n  swathplan scene saddle --out saddle.tif --roi-out saddle_roi.geojson"
+    )]
+    Scene(SceneArgs),
 }
 
 #[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
@@ -284,4 +301,93 @@ impl SurveyArgs {
         cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
         Ok(cfg)
     }
+}
+
+/// The depth raster and ROI, shared by `compare` and `evaluate`.
+#[derive(Args, Debug, Clone)]
+pub struct InputArgs {
+    /// Depth raster: GeoTIFF or ESRI ASCII grid (.asc with .prj, or --crs).
+    #[arg(long)]
+    pub dem: PathBuf,
+    /// Region of interest: GeoJSON (WGS 84 or with a crs member) or WKT; default: the data footprint.
+    #[arg(long)]
+    pub roi: Option<PathBuf>,
+    /// Raster band (1-based).
+    #[arg(long, default_value_t = 1)]
+    pub band: usize,
+    /// Raster values: auto-detected, depth (positive down) or elevation (positive up).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub values: ValuesArg,
+    /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
+    #[arg(long)]
+    pub crs: Option<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub survey: SurveyArgs,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct EvaluateArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Line plan to score: GeoJSON LineStrings with aperture_deg per feature (e.g. a plan.geojson).
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Aperture for features without an aperture_deg property, degrees.
+    #[arg(long)]
+    pub aperture: Option<f64>,
+    /// Target sounding spacing (coverage grid cell), metres.
+    #[arg(long, default_value_t = 0.25)]
+    pub resolution: f64,
+    /// Number of beams across the fan.
+    #[arg(long, default_value_t = 256)]
+    pub beams: u32,
+    /// Transducer draft below the surface, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub draft: f64,
+    /// Tide above chart datum, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub tide: f64,
+    /// Speed for features without a speed_ms property, m/s.
+    #[arg(long, default_value_t = 2.0)]
+    pub speed: f64,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum SceneArg {
+    Saddle,
+    Shaft,
+    Harbour,
+}
+
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// Which synthetic seabed (ALGORITHM.md §6).
+    #[arg(value_enum)]
+    pub kind: SceneArg,
+    /// Multiplies the horizontal size (depths stay the same).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Cell size, metres (default per scene).
+    #[arg(long)]
+    pub cell: Option<f64>,
+    /// Output GeoTIFF (elevation, EPSG:25830).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the scene's survey area as GeoJSON (WGS 84).
+    #[arg(long)]
+    pub roi_out: Option<PathBuf>,
 }

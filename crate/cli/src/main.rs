@@ -5,6 +5,7 @@
 //! failure, 130 = cancelled) and one-line messages naming the input.
 
 mod args;
+mod commands;
 mod output;
 mod progress;
 
@@ -61,6 +62,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(a) => output::run_plan(&a),
         Command::Demo(a) => output::run_demo(&a),
+        Command::Compare(a) => commands::run_compare(&a),
+        Command::Evaluate(a) => commands::run_evaluate(&a),
+        Command::Scene(a) => commands::run_scene(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

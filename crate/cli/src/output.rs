@@ -11,7 +11,7 @@ use swathplan_core::export::geojson::{legs_geojson, polygons_geojson};
 use swathplan_core::raster::RasterOptions;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
 
-fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
+pub(crate) fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
     fs::read(path).map_err(|e| {
         Failure::input(format!(
             "{}: cannot read the {what} ({e}); check the path",
@@ -21,7 +21,7 @@ fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
 }
 
 /// Maps a core error to a failure naming the file it concerns.
-fn core_failure(e: swathplan_core::Error, dem: &Path, roi: Option<&Path>) -> Failure {
+pub(crate) fn core_failure(e: swathplan_core::Error, dem: &Path, roi: Option<&Path>) -> Failure {
     let msg = match e.input() {
         Input::Dem => format!("{}: {e}", dem.display()),
         Input::Roi => match roi {

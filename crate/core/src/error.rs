@@ -15,6 +15,8 @@ pub enum Input {
     Roi,
     Settings,
     Plan,
+    /// A line plan given to `evaluate`.
+    Lines,
 }
 
 #[derive(Debug, Error)]
@@ -31,6 +33,8 @@ pub enum Error {
     Plan(#[from] PlanError),
     #[error("{0}")]
     Coverage(#[from] crate::coverage::CoverageError),
+    #[error("{0}")]
+    Lines(#[from] crate::lines::LinesError),
     #[error("start point: {0}")]
     Start(String),
     #[error("{0}")]
@@ -43,6 +47,7 @@ impl Error {
         match self {
             Error::Raster(_) | Error::Depth(_) | Error::DemCrs(_) => Input::Dem,
             Error::Roi(_) => Input::Roi,
+            Error::Lines(_) => Input::Lines,
             Error::Plan(PlanError::Config(_)) | Error::Start(_) | Error::Settings(_) => {
                 Input::Settings
             }

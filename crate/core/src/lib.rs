@@ -22,6 +22,7 @@ pub mod facetree;
 pub mod gates;
 pub mod inputs;
 pub mod legs;
+pub mod lines;
 pub mod mask;
 pub mod mesh;
 pub mod path;

@@ -499,7 +499,7 @@ fn strip_serde_position(msg: &str) -> String {
 }
 
 /// Reads a 2008-style GeoJSON `crs` member to an EPSG code.
-fn legacy_crs(c: &serde_json::Value) -> Result<u32, RoiError> {
+pub(crate) fn legacy_crs(c: &serde_json::Value) -> Result<u32, RoiError> {
     let bad = || RoiError::BadCrsMember(c.to_string().chars().take(120).collect());
     let props = c.get("properties").ok_or_else(bad)?;
     match c.get("type").and_then(|t| t.as_str()) {
