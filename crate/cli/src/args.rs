@@ -225,6 +225,12 @@ pub struct OutputArgs {
     /// Progress style on stderr.
     #[arg(long, value_enum, default_value = "bar")]
     pub progress: ProgressArg,
+    /// Width of the PNG pictures, pixels (default 1400; 1000 per panel for compare).
+    #[arg(long)]
+    pub png_width: Option<u32>,
+    /// Draw the mesh faces in the pictures.
+    #[arg(long)]
+    pub png_mesh: bool,
 }
 
 #[derive(Args, Debug)]

@@ -102,9 +102,13 @@ pub fn run_compare(a: &CompareArgs) -> Result<(), Failure> {
         let out = plan(&inputs, &opts, &mut rep)
             .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
         if a.output.out.is_some() {
-            let png = plan_png(&out, &inputs, 1000, false).map_err(|e| {
-                Failure::internal(format!("rendering {}.png: {e}", planner.as_str()))
-            })?;
+            let png = plan_png(
+                &out,
+                &inputs,
+                a.output.png_width.unwrap_or(1000),
+                a.output.png_mesh,
+            )
+            .map_err(|e| Failure::internal(format!("rendering {}.png: {e}", planner.as_str())))?;
             files.push((format!("{}.png", planner.as_str()), png.clone()));
             pngs.push(png);
         }

@@ -90,7 +90,11 @@ pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
     Ok(done)
 }
 
-fn output_files(out: &PlanOutput, inputs: &Inputs) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+fn output_files(
+    out: &PlanOutput,
+    inputs: &Inputs,
+    o: &OutputArgs,
+) -> Result<Vec<(String, Vec<u8>)>, Failure> {
     let legs = legs_geojson(&out.plan.legs, &inputs.crs)
         .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
     let roi = polygons_geojson(&inputs.roi_proj, &inputs.crs)
@@ -113,8 +117,13 @@ fn output_files(out: &PlanOutput, inputs: &Inputs) -> Result<Vec<(String, Vec<u8
             .map_err(|e| Failure::internal(format!("exporting coverage.tif: {e}")))?;
         files.push(("coverage.tif".into(), tif));
     }
-    let png = swathplan_core::export::picture::plan_png(out, inputs, 1400, false)
-        .map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
+    let png = swathplan_core::export::picture::plan_png(
+        out,
+        inputs,
+        o.png_width.unwrap_or(1400),
+        o.png_mesh,
+    )
+    .map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
     files.push(("plan.png".into(), png));
     Ok(files)
 }
@@ -160,7 +169,7 @@ fn finish(
         rep.note(&format!("warning: {w}"));
     }
     if let Some(dir) = &o.out {
-        let files = output_files(out, inputs)?;
+        let files = output_files(out, inputs, o)?;
         let written = write_atomic(dir, &files)?;
         rep.note(&format!(
             "wrote {} files to {}",
@@ -281,7 +290,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("demo"));
-    let mut files = output_files(&out, &inputs)?;
+    let mut files = output_files(&out, &inputs, &a.output)?;
     files.push(("harbour_depth.tif".into(), tif));
     files.push(("harbour_roi.geojson".into(), roi_json.into_bytes()));
     write_atomic(&dir, &files)?;

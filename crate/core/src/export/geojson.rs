@@ -76,8 +76,11 @@ pub fn polygons_geojson(area: &geo::MultiPolygon<f64>, crs: &Crs) -> Result<Valu
             pts.iter().map(|p| json!([deg(p[0]), deg(p[1])])).collect(),
         ))
     };
+    use geo::orient::{Direction, Orient};
+    // RFC 7946 §3.1.6: exterior rings counter-clockwise, holes clockwise.
+    let area = area.orient(Direction::Default);
     let mut polys = Vec::new();
-    for p in area {
+    for p in &area {
         let mut rings = vec![ring(p.exterior())?];
         for h in p.interiors() {
             rings.push(ring(h)?);
