@@ -365,3 +365,131 @@ fn real_grids_plan_when_present() {
         assert!(s["legs"].as_u64().unwrap() > 0);
     }
 }
+
+#[test]
+fn scenes_have_their_specified_depths() {
+    let t = tempfile::tempdir().unwrap();
+    for (kind, lo, hi) in [
+        ("saddle", 10.0, 60.0),
+        ("shaft", 5.0, 30.0),
+        ("harbour", 3.26, 25.96),
+    ] {
+        let tif = t.path().join(format!("{kind}.tif"));
+        let roi = t.path().join(format!("{kind}.geojson"));
+        let o = run(&[
+            "scene",
+            kind,
+            "--out",
+            tif.to_str().unwrap(),
+            "--roi-out",
+            roi.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{kind}: {}", stderr(&o));
+        let r =
+            swathplan_core::raster::read_raster(&std::fs::read(&tif).unwrap(), &Default::default())
+                .unwrap();
+        assert_eq!(r.epsg, Some(25830));
+        let d = swathplan_core::depth::DepthModel::from_raster(&r, Default::default()).unwrap();
+        assert!(
+            (d.stats.min_m - lo).abs() < 0.2 && (d.stats.max_m - hi).abs() < 0.2,
+            "{kind}: {:?}",
+            d.stats
+        );
+        let g = read_json(&roi);
+        assert_eq!(g["features"][0]["geometry"]["type"], "MultiPolygon");
+    }
+}
+
+#[test]
+fn compare_runs_four_planners_and_evaluate_agrees_with_plan() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    let cmp = t.path().join("cmp");
+    let o = run(&[
+        "compare",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--resolution",
+        "0.25",
+        "--depth-breaks",
+        "15",
+        "--no-soundings",
+        "--json",
+        "--quiet",
+        "--out",
+        cmp.to_str().unwrap(),
+        "--png-width",
+        "400",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["planner"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["bf", "mdbf", "nuc", "mdnuc"]);
+    for r in &rows {
+        let c = r["coverage_pct"].as_f64().unwrap();
+        assert!((0.0..=100.0).contains(&c));
+    }
+    for f in [
+        "bf.png",
+        "mdbf.png",
+        "nuc.png",
+        "mdnuc.png",
+        "compare.png",
+        "compare.md",
+        "compare.json",
+    ] {
+        assert!(cmp.join(f).is_file(), "compare --out lacks {f}");
+    }
+    // Scoring the written plan.geojson again reproduces the plan's own figure.
+    let out = t.path().join("plan");
+    let o = run(&[
+        "plan",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--resolution",
+        "0.25",
+        "--depth-breaks",
+        "15",
+        "--no-soundings",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read_json(&out.join("summary.json"));
+    let o = run(&[
+        "evaluate",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--plan",
+        out.join("plan.geojson").to_str().unwrap(),
+        "--resolution",
+        "0.25",
+        "--no-soundings",
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (a, b) = (
+        s["coverage_pct"].as_f64().unwrap(),
+        e["coverage"]["coverage_pct"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 0.05, "plan says {a} %, evaluate says {b} %");
+    // Without apertures in the file and without --aperture: a clear refusal.
+    let bare = t.path().join("bare.geojson");
+    std::fs::write(&bare, r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[-1.93,43.33],[-1.929,43.33]]}}]}"#).unwrap();
+    let o = run(&["evaluate", "--dem", dem, "--plan", bare.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--aperture"), "{}", stderr(&o));
+}
