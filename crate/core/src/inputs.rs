@@ -215,3 +215,66 @@ fn bilinear(r: &Raster, gx: f64, gy: f64) -> f32 {
         g(gx.round().max(0.0) as usize, gy.round().max(0.0) as usize)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lon/lat grid near the Medes Islands (3.22 E, 42.05 N), depth
+    /// growing eastward, is resampled into UTM 31N with the same depths.
+    #[test]
+    fn geographic_raster_is_resampled_to_utm() {
+        let (w, h) = (60, 40);
+        let values = (0..w * h).map(|i| -(10.0 + (i % w) as f32 * 0.5)).collect();
+        let r = Raster {
+            width: w,
+            height: h,
+            transform: GeoTransform {
+                x0: 3.20,
+                y0: 42.06,
+                dx: 0.0001,
+                dy: 0.0001,
+            },
+            epsg: Some(4326),
+            values,
+        };
+        let inp = Inputs::from_raster(r, ValueConvention::Auto, None).unwrap();
+        assert_eq!(inp.crs.epsg(), 32631);
+        assert_eq!(inp.resampled_from, Some(4326));
+        assert_eq!(inp.depth.convention, ValueConvention::Elevation);
+        // 0.0001° of latitude ≈ 11.1 m; of longitude at 42° ≈ 8.3 m.
+        assert!((inp.depth.dx - 8.3).abs() < 0.3, "cell {}", inp.depth.dx);
+        assert!(
+            (inp.depth.stats.min_m - 10.0).abs() < 0.6
+                && (inp.depth.stats.max_m - 39.5).abs() < 0.6,
+            "{:?}",
+            inp.depth.stats
+        );
+        // The footprint ROI covers about the source area (660 m × 444 m).
+        use geo::Area;
+        let area = inp.roi_proj.unsigned_area();
+        let expect =
+            60.0 * 0.0001 * 111_320.0 * 42.05f64.to_radians().cos() * 40.0 * 0.0001 * 111_000.0;
+        assert!((area / expect - 1.0).abs() < 0.05, "{area} vs {expect}");
+    }
+
+    #[test]
+    fn raster_without_crs_is_refused_with_the_fix() {
+        let r = Raster {
+            width: 3,
+            height: 3,
+            transform: GeoTransform {
+                x0: 0.0,
+                y0: 3.0,
+                dx: 1.0,
+                dy: 1.0,
+            },
+            epsg: None,
+            values: vec![-5.0; 9],
+        };
+        let e = Inputs::from_raster(r, ValueConvention::Auto, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--crs"), "{e}");
+    }
+}
