@@ -326,10 +326,12 @@ pub fn evaluate(
     let band_cells = match cfg.max_memory_bytes {
         None => band_default,
         Some(limit) => {
-            let room = limit.saturating_sub(fixed) / 4;
+            // One last-hit buffer (4 bytes a cell) per fill thread.
+            let per_cell = 4 * fill_threads() as u64;
+            let room = limit.saturating_sub(fixed) / per_cell;
             if room < grid.width as u64 {
                 return Err(CoverageError::TooLarge {
-                    estimate_bytes: fixed + 4 * band_default as u64,
+                    estimate_bytes: fixed + per_cell * band_default as u64,
                     limit_bytes: limit,
                     width: grid.width,
                     height: grid.height,
@@ -1081,7 +1083,10 @@ fn swath_fans(
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
-/// band by band.
+/// band by band. Bands are independent (each owns its rows of `passes` and
+/// its own last-hit buffer), so natively they run on up to
+/// [`fill_threads`] threads in rounds, with progress and cancellation
+/// between rounds; in wasm there is one thread.
 fn fill_passes(
     grid: &GridSpec,
     valid: &Bitset,
@@ -1092,49 +1097,106 @@ fn fill_passes(
 ) -> Result<Vec<u16>, CoverageError> {
     let w = grid.width;
     let mut passes = try_vec(grid.cells().unwrap_or(0), 0u16)?;
-    let mut last = try_vec(band_rows * w, u32::MAX)?;
-    let mut r0 = 0;
-    while r0 < grid.height {
-        let r1 = (r0 + band_rows).min(grid.height);
-        // Band in y, with a cell of margin (the exact test is per row).
-        let y_top = grid.row_y(r0) + grid.cell_m;
-        let y_bot = grid.row_y(r1 - 1) - grid.cell_m;
-        last.fill(u32::MAX);
-        let base = r0 * w;
-        for (k, ab) in fans.windows(2).enumerate() {
-            let (a, b) = (&ab[0], &ab[1]);
-            if a.stretch != b.stretch || a.stretch == u32::MAX {
-                continue;
+    let band_len = band_rows * w;
+    let threads = fill_threads().min(grid.height.div_ceil(band_rows)).max(1);
+    let mut lasts = Vec::with_capacity(threads);
+    for _ in 0..threads {
+        lasts.push(try_vec(band_len, f32::NEG_INFINITY)?);
+    }
+    let mut bands: Vec<(usize, &mut [u16])> = passes.chunks_mut(band_len).enumerate().collect();
+    let nbands = bands.len();
+    let mut done = 0;
+    for round in bands.chunks_mut(threads) {
+        if threads == 1 {
+            for (bi, chunk) in round.iter_mut() {
+                fill_band(
+                    grid,
+                    valid,
+                    fans,
+                    *bi * band_rows,
+                    gap_m,
+                    chunk,
+                    &mut lasts[0],
+                );
             }
-            let quad = [a.port, a.stbd, b.stbd, b.port];
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for q in &quad {
-                lo = lo.min(q[1]);
-                hi = hi.max(q[1]);
-            }
-            if hi < y_bot || lo > y_top {
-                continue;
-            }
-            let s = a.s;
-            let k = k as u32;
-            for_each_span_ring(&quad, grid, r0..r1, |row, c0, c1| {
-                let off = row * w;
-                for i in off + c0..off + c1 {
-                    if !valid.get(i) {
-                        continue;
-                    }
-                    let l = &mut last[i - base];
-                    if *l == u32::MAX || s - fans[*l as usize].s > gap_m {
-                        passes[i] = passes[i].saturating_add(1);
-                    }
-                    *l = k;
+        } else {
+            std::thread::scope(|sc| {
+                for ((bi, chunk), last) in round.iter_mut().zip(lasts.iter_mut()) {
+                    let r0 = *bi * band_rows;
+                    sc.spawn(move || fill_band(grid, valid, fans, r0, gap_m, chunk, last));
                 }
             });
         }
-        r0 = r1;
-        stage.at(r0 as f64 / grid.height as f64)?;
+        done += round.len();
+        stage.at(done as f64 / nbands as f64)?;
     }
+    drop(bands);
     Ok(passes)
+}
+
+/// Worker threads for the swath fill: the machine's parallelism natively
+/// (at most 8), one in wasm.
+fn fill_threads() -> usize {
+    if cfg!(target_arch = "wasm32") {
+        1
+    } else {
+        std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(8)
+    }
+}
+
+/// One band of rows starting at `r0`; `out` holds exactly its rows.
+fn fill_band(
+    grid: &GridSpec,
+    valid: &Bitset,
+    fans: &[Fan],
+    r0: usize,
+    gap_m: f64,
+    out: &mut [u16],
+    last: &mut [f32],
+) {
+    let w = grid.width;
+    let r1 = r0 + out.len() / w;
+    // Band in y, with a cell of margin (the exact test is per row).
+    let y_top = grid.row_y(r0) + grid.cell_m;
+    let y_bot = grid.row_y(r1 - 1) - grid.cell_m;
+    // Track distance of each cell's last hit in this band. Storing the
+    // distance itself (not the fan index) keeps the inner loop free of a
+    // random load into `fans`; f32 resolves centimetres up to ~100 km of
+    // track, far below the pass gap.
+    last.fill(f32::NEG_INFINITY);
+    let gap = gap_m as f32;
+    let base = r0 * w;
+    for ab in fans.windows(2) {
+        let (a, b) = (&ab[0], &ab[1]);
+        if a.stretch != b.stretch || a.stretch == u32::MAX {
+            continue;
+        }
+        let quad = [a.port, a.stbd, b.stbd, b.port];
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for q in &quad {
+            lo = lo.min(q[1]);
+            hi = hi.max(q[1]);
+        }
+        if hi < y_bot || lo > y_top {
+            continue;
+        }
+        let s = a.s as f32;
+        for_each_span_ring(&quad, grid, r0..r1, |row, c0, c1| {
+            let off = row * w;
+            for i in off + c0..off + c1 {
+                if !valid.get(i) {
+                    continue;
+                }
+                let l = &mut last[i - base];
+                if s - *l > gap {
+                    out[i - base] = out[i - base].saturating_add(1);
+                }
+                *l = s;
+            }
+        });
+    }
 }
 
 // ---------------------------------------------------------------------------
