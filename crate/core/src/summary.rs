@@ -48,9 +48,32 @@ pub struct Summary {
     pub epsg: Option<u32>,
     pub value_convention: Option<String>,
     pub warnings: Vec<String>,
+    /// Where to set the aperture: the first leg and every leg where it
+    /// changes (filled by [`crate::pipeline::plan`], which knows the CRS).
+    pub aperture_schedule: Vec<ApertureStep>,
+    /// Mission items in the autopilot files (home, waypoints, speed
+    /// changes); `null` when none were written.
+    pub waypoints: Option<usize>,
+    /// Path vertices the autopilot thinning removed.
+    pub waypoints_dropped: Option<usize>,
+    /// Douglas–Peucker tolerance of the autopilot thinning, metres.
+    pub thinning_tolerance_m: Option<f64>,
+    /// Swath coverage lost by the thinned autopilot path, percentage points;
+    /// `null` when not thinned or not evaluated.
+    pub thinning_coverage_cost_pp: Option<f64>,
     /// Coverage figures, present when the plan was evaluated.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub coverage: Option<CoverageSummary>,
+}
+
+/// One entry of the aperture schedule: from the start of leg `leg_id`
+/// (at WGS 84 `at_lon`, `at_lat`), set the aperture to `aperture_deg`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ApertureStep {
+    pub leg_id: u32,
+    pub aperture_deg: f64,
+    pub at_lon: f64,
+    pub at_lat: f64,
 }
 
 /// Coverage keys of `summary.json` (ALGORITHM.md §5).
@@ -136,6 +159,11 @@ impl Summary {
             epsg: None,
             value_convention: None,
             warnings: plan.warnings.clone(),
+            aperture_schedule: Vec::new(),
+            waypoints: None,
+            waypoints_dropped: None,
+            thinning_tolerance_m: None,
+            thinning_coverage_cost_pp: None,
             coverage: None,
         }
     }

@@ -1,12 +1,80 @@
 //! Export: one plan, every format. Each writer takes the plan (and the CRS)
 //! and returns bytes, so the CLI writes files and the browser offers
 //! downloads from the same code.
+//!
+//! Owns: one module per format (GeoJSON, shapefile, KML, HYPACK LNW, the
+//! autopilot missions, the legs CSV), the zip container for browser
+//! downloads, the aperture schedule, autopilot thinning and [`ExportError`].
 
+pub mod autopilot;
+pub mod csv;
 pub mod geojson;
+pub mod kml;
+pub mod lnw;
+pub mod schedule;
+pub mod shapefile;
+pub mod thin;
+pub mod zip;
 
 use crate::coverage::Coverage;
+use crate::crs::CrsError;
 use crate::depth::DepthModel;
 use crate::raster::{write_geotiff, GeoTransform, RasterError};
+use thiserror::Error;
+
+/// Why a plan could not be written in some format. Messages are one line.
+#[derive(Debug, Error)]
+pub enum ExportError {
+    #[error("cannot convert the plan to WGS 84: {0}")]
+    Crs(#[from] CrsError),
+    #[error("EPSG:{0} has no WKT in the bundled EPSG table, so the shapefile .prj cannot be written; plan in a UTM or national grid CRS")]
+    NoWkt(u32),
+    #[error("the plan has no legs, so there is no {0} to write")]
+    Empty(&'static str),
+    #[error("the shapefile would exceed the 2 GB format limit; split the plan with a smaller ROI")]
+    TooLarge,
+    #[error("scoring the thinned autopilot path failed: {0}")]
+    Score(String),
+    #[error("encoding {format}: {reason}")]
+    Encode {
+        format: &'static str,
+        reason: String,
+    },
+}
+
+/// Non-finite values become empty text; others are written with `dec`
+/// decimals.
+pub(crate) fn fixed(x: f64, dec: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.dec$}")
+    } else {
+        String::new()
+    }
+}
+
+/// A heading to 0.1°, with 359.95..360 written as 0.0.
+pub(crate) fn heading(deg: f64) -> String {
+    let s = fixed(deg, 1);
+    if s == "360.0" {
+        "0.0".into()
+    } else {
+        s
+    }
+}
+
+/// The legs' vertices in WGS 84 (lon, lat), one vector per leg.
+pub(crate) fn legs_wgs84(
+    legs: &[crate::legs::Leg],
+    crs: &crate::crs::Crs,
+) -> Result<Vec<Vec<[f64; 2]>>, CrsError> {
+    legs.iter()
+        .map(|l| {
+            let mut p = l.points_proj.clone();
+            crate::crs::to_wgs84(crs, &mut p)?;
+            Ok(p)
+        })
+        .collect()
+}
 
 /// The coverage grid as a GeoTIFF of swath passes per cell (0 = gap; cells
 /// outside the ROI or on land are nodata 65535), in the plan's CRS.
@@ -28,4 +96,48 @@ pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, R
         })
         .collect();
     write_geotiff(g.width, g.height, &t, depth.epsg, &data, Some(65535.0))
+}
+
+#[cfg(test)]
+pub(crate) mod testutil {
+    use crate::legs::{Leg, Planner};
+
+    /// Three legs in EPSG:25830 near Cartagena: survey, transit, survey,
+    /// with an aperture change at leg 3.
+    pub fn legs() -> Vec<Leg> {
+        let base = [680_000.0, 4_160_000.0];
+        let mk = |id: u32, logging: bool, ap: f64, pts: &[[f64; 2]]| Leg {
+            leg_id: id,
+            planner: Planner::Mdnuc,
+            region: logging.then_some(id),
+            aperture_deg: ap,
+            swath_m: 40.0,
+            depth_min_m: 10.0,
+            depth_mean_m: 12.5,
+            depth_max_m: 15.0,
+            length_m: crate::path::polyline_length(pts),
+            heading_deg: 90.0,
+            speed_ms: if logging { 2.0 } else { 3.0 },
+            duration_s: 10.0,
+            logging,
+            points_proj: pts
+                .iter()
+                .map(|p| [p[0] + base[0], p[1] + base[1]])
+                .collect(),
+        };
+        vec![
+            mk(1, true, 122.6, &[[0.0, 0.0], [100.0, 0.0], [100.0, 50.0]]),
+            mk(2, false, 122.6, &[[100.0, 50.0], [150.0, 60.0]]),
+            mk(
+                3,
+                true,
+                131.25,
+                &[[150.0, 60.0], [150.0, 160.0], [50.0, 160.0]],
+            ),
+        ]
+    }
+
+    pub fn crs() -> crate::crs::Crs {
+        crate::crs::Crs::from_epsg(25830).unwrap()
+    }
 }

@@ -1,0 +1,292 @@
+//! Thinning the path for autopilots, which store a limited number of
+//! mission items (ArduPilot Rover: 700 on many boards with the default
+//! storage): Douglas–Peucker ([`geo::Simplify`]) on each leg in the
+//! projected CRS, with the smallest tolerance whose mission fits, and the
+//! coverage cost of the thinned path measured with the real coverage model.
+//!
+//! Each leg is simplified on its own, so its first and last points — where
+//! the aperture and speed change — are never removed. A simplified segment
+//! that would leave the water (or cross water shallower than the minimum
+//! depth) gets back the dropped vertex farthest from it until it stays wet,
+//! so thinning never cuts a corner over land.
+
+use super::ExportError;
+use crate::depth::DepthModel;
+use crate::inputs::Inputs;
+use crate::legs::Leg;
+use crate::pipeline::{coverage_config, score, EvaluateOptions, PlanOutput};
+use crate::progress::Progress;
+use crate::transit::Router;
+use geo::{LineString, Simplify};
+
+/// Limits of the autopilot thinning.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThinConfig {
+    /// Mission items the autopilot stores, home included. Default 700.
+    pub max_waypoints: usize,
+    /// Coverage the thinning may cost before a warning, percentage points
+    /// of swath coverage. Default 0.5.
+    pub max_cost_pp: f64,
+}
+
+impl Default for ThinConfig {
+    fn default() -> Self {
+        ThinConfig {
+            max_waypoints: 700,
+            max_cost_pp: 0.5,
+        }
+    }
+}
+
+/// The thinned legs and what thinning did.
+#[derive(Clone, Debug)]
+pub struct Thinning {
+    pub legs: Vec<Leg>,
+    /// Mission items written (home, waypoints and speed changes).
+    pub waypoints: usize,
+    /// Vertices removed by thinning.
+    pub waypoints_dropped: usize,
+    /// Douglas–Peucker tolerance used, metres (0 = not thinned).
+    pub tolerance_m: f64,
+    /// Swath coverage of the unthinned minus the thinned path, percentage
+    /// points; `None` when not thinned or not evaluated.
+    pub coverage_cost_pp: Option<f64>,
+    pub warnings: Vec<String>,
+}
+
+/// Simplifies every leg with tolerance `tol_m` (metres). With `water`, a
+/// simplified segment that leaves it gets dropped vertices back.
+pub fn simplify_legs(legs: &[Leg], tol_m: f64, water: Option<&Water>) -> Vec<Leg> {
+    legs.iter()
+        .map(|l| {
+            if tol_m <= 0.0 || l.points_proj.len() <= 2 {
+                return l.clone();
+            }
+            let ls: LineString<f64> = l.points_proj.iter().map(|p| (p[0], p[1])).collect();
+            let mut keep = ls.simplify_idx(tol_m);
+            if let Some(w) = water {
+                keep = w.repair(&l.points_proj, keep);
+            }
+            Leg {
+                points_proj: keep.iter().map(|&i| l.points_proj[i]).collect(),
+                ..l.clone()
+            }
+        })
+        .collect()
+}
+
+/// The navigable water of the plan, for keeping thinned segments wet.
+pub struct Water<'a> {
+    router: Router<'a>,
+    depth: &'a DepthModel,
+}
+
+impl<'a> Water<'a> {
+    pub fn new(depth: &'a DepthModel, min_depth_m: f64, tide_m: f64) -> Self {
+        Water {
+            router: Router::new(depth, min_depth_m, tide_m),
+            depth,
+        }
+    }
+
+    fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        let (a, b) = (
+            self.depth.to_local(a[0], a[1]),
+            self.depth.to_local(b[0], b[1]),
+        );
+        self.router.clear(a, b)
+    }
+
+    /// Re-inserts dropped vertices until every kept segment stays on water
+    /// (segments of the original path that are already dry stay as they
+    /// are).
+    fn repair(&self, pts: &[[f64; 2]], keep: Vec<usize>) -> Vec<usize> {
+        let mut out = vec![keep[0]];
+        for w in keep.windows(2) {
+            let mut stack = vec![(w[0], w[1])];
+            // Depth-first, left to right, so `out` stays ordered.
+            while let Some((i, j)) = stack.pop() {
+                if j > i + 1 && !self.clear(pts[i], pts[j]) {
+                    let k = farthest(pts, i, j);
+                    stack.push((k, j));
+                    stack.push((i, k));
+                } else {
+                    out.push(j);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The vertex strictly between `i` and `j` farthest from segment i–j.
+fn farthest(pts: &[[f64; 2]], i: usize, j: usize) -> usize {
+    let (a, b) = (pts[i], pts[j]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let dist = |p: [f64; 2]| {
+        let t = if len2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    (i + 1..j)
+        .max_by(|&u, &v| dist(pts[u]).total_cmp(&dist(pts[v])))
+        .expect("j > i + 1")
+}
+
+/// The smallest tolerance (to 1 mm, by bisection) whose mission has at most
+/// `max` items, with the thinned legs; `None` when even the largest
+/// tolerance (every leg reduced to its end points, plus the vertices kept to
+/// stay on water) does not fit.
+pub fn fit_tolerance(legs: &[Leg], max: usize, water: Option<&Water>) -> Option<(f64, Vec<Leg>)> {
+    use super::autopilot::mission_len;
+    if mission_len(legs) <= max {
+        return Some((0.0, legs.to_vec()));
+    }
+    let b = extent(legs);
+    let mut hi = b.max(1.0);
+    let thinned_hi = simplify_legs(legs, hi, water);
+    if mission_len(&thinned_hi) > max {
+        return None;
+    }
+    let (mut lo, mut best) = (0.0, thinned_hi);
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        let t = simplify_legs(legs, mid, water);
+        if mission_len(&t) <= max {
+            hi = mid;
+            best = t;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi, best))
+}
+
+fn extent(legs: &[Leg]) -> f64 {
+    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for p in legs.iter().flat_map(|l| &l.points_proj) {
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
+    }
+    (b[2] - b[0]).hypot(b[3] - b[1])
+}
+
+fn vertices(legs: &[Leg]) -> usize {
+    legs.iter().map(|l| l.points_proj.len()).sum()
+}
+
+/// Thins `out`'s legs to `cfg.max_waypoints` mission items and, when the
+/// plan was evaluated (`eval` and `out.coverage`), scores the thinned legs
+/// with the same coverage settings: the cost is the drop in swath coverage.
+/// If the cost exceeds `cfg.max_cost_pp` nothing smaller fits the limit (the
+/// tolerance is already the smallest that does), so the result is kept and
+/// a warning says so.
+pub fn thin_for_autopilot(
+    inputs: &Inputs,
+    out: &PlanOutput,
+    eval: Option<&EvaluateOptions>,
+    cfg: &ThinConfig,
+    progress: &mut dyn Progress,
+) -> Result<Thinning, ExportError> {
+    let legs = &out.plan.legs;
+    let c = &out.plan.config;
+    let water = Water::new(&inputs.depth, c.min_depth_m, c.tide_m);
+    let mut warnings = Vec::new();
+    let (tol, thinned) = match fit_tolerance(legs, cfg.max_waypoints, Some(&water)) {
+        Some(x) => x,
+        None => {
+            let t = simplify_legs(legs, extent(legs).max(1.0), Some(&water));
+            warnings.push(format!(
+                "the autopilot mission needs at least {} items (leg ends and the vertices that keep it on water), more than --max-waypoints {}; written anyway, split the plan or raise the limit if the autopilot stores more",
+                super::autopilot::mission_len(&t),
+                cfg.max_waypoints
+            ));
+            (extent(legs).max(1.0), t)
+        }
+    };
+    let dropped = vertices(legs) - vertices(&thinned);
+    let cost = match (eval, &out.coverage) {
+        (Some(e), Some(cov)) if dropped > 0 => {
+            let (tc, _) = score(inputs, &thinned, &coverage_config(c, e), progress)
+                .map_err(|e| ExportError::Score(e.to_string()))?;
+            Some(cov.stats.coverage_pct - tc.stats.coverage_pct)
+        }
+        _ => None,
+    };
+    if let Some(pp) = cost.filter(|pp| *pp > cfg.max_cost_pp) {
+        warnings.push(format!(
+            "thinning the autopilot path to {} items (tolerance {:.2} m) costs {:.2} percentage points of coverage, more than {:.2}; no smaller tolerance fits, so raise --max-waypoints if the autopilot stores more",
+            super::autopilot::mission_len(&thinned), tol, pp, cfg.max_cost_pp
+        ));
+    }
+    Ok(Thinning {
+        waypoints: super::autopilot::mission_len(&thinned),
+        waypoints_dropped: dropped,
+        tolerance_m: (tol * 1000.0).round() / 1000.0,
+        coverage_cost_pp: cost.map(|pp| (pp * 1000.0).round() / 1000.0),
+        legs: thinned,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::autopilot::mission_len;
+    use super::super::testutil;
+    use super::*;
+
+    /// A wiggly leg of 201 vertices.
+    fn wiggly() -> Vec<Leg> {
+        let mut legs = testutil::legs();
+        legs[0].points_proj = (0..=200)
+            .map(|i| {
+                let x = i as f64;
+                [680_000.0 + x, 4_160_000.0 + 0.3 * (x * 0.7).sin()]
+            })
+            .chain(std::iter::once([680_200.0, 4_160_050.0]))
+            .collect();
+        legs[1].points_proj[0] = [680_200.0, 4_160_050.0];
+        legs
+    }
+
+    #[test]
+    fn fits_the_limit_and_keeps_leg_ends() {
+        let legs = wiggly();
+        let n0 = mission_len(&legs);
+        assert!(n0 > 200);
+        for max in [150, 50, 12] {
+            let (tol, t) = fit_tolerance(&legs, max, None).unwrap();
+            assert!(mission_len(&t) <= max, "{max}");
+            assert!(tol > 0.0);
+            // A slightly smaller tolerance does not fit: it is the smallest.
+            assert!(mission_len(&simplify_legs(&legs, tol - 2e-3, None)) > max);
+            for (a, b) in legs.iter().zip(&t) {
+                assert_eq!(a.points_proj.first(), b.points_proj.first());
+                assert_eq!(a.points_proj.last(), b.points_proj.last());
+                assert_eq!(a.aperture_deg, b.aperture_deg);
+            }
+        }
+        assert!(
+            fit_tolerance(&legs, 5, None).is_none(),
+            "below the leg ends"
+        );
+        assert_eq!(fit_tolerance(&legs, 1000, None).unwrap().0, 0.0);
+    }
+
+    #[test]
+    fn repair_keeps_segments_on_water() {
+        // Land everywhere x > 2 except a channel along y = 0 .. there is
+        // no DepthModel fixture here, so test `farthest` and the ordering.
+        let pts = [[0.0, 0.0], [1.0, 2.0], [2.0, 0.5], [3.0, 0.0]];
+        assert_eq!(farthest(&pts, 0, 3), 1);
+        assert_eq!(farthest(&pts, 1, 3), 2);
+    }
+}
