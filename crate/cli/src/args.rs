@@ -208,6 +208,69 @@ pub struct OutputArgs {
     /// Progress style on stderr.
     #[arg(long, value_enum, default_value = "bar")]
     pub progress: ProgressArg,
+    /// Export formats to write, comma-separated: shp, kml, geojson, lnw,
+    /// waypoints, plan, csv (default: all). summary.json, roi.geojson and
+    /// coverage.tif are always written.
+    #[arg(long, value_delimiter = ',', value_parser = parse_format)]
+    pub format: Option<Vec<Format>>,
+    /// Most mission items (home included) in the autopilot files; longer
+    /// paths are thinned (Douglas–Peucker) to fit.
+    #[arg(long, default_value_t = 700, value_parser = clap::value_parser!(u64).range(3..))]
+    pub max_waypoints: u64,
+}
+
+/// An export format chosen with `--format`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Format {
+    Shp,
+    Kml,
+    Geojson,
+    Lnw,
+    Waypoints,
+    Plan,
+    Csv,
+}
+
+impl Format {
+    pub const ALL: [Format; 7] = [
+        Format::Shp,
+        Format::Kml,
+        Format::Geojson,
+        Format::Lnw,
+        Format::Waypoints,
+        Format::Plan,
+        Format::Csv,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Shp => "shp",
+            Format::Kml => "kml",
+            Format::Geojson => "geojson",
+            Format::Lnw => "lnw",
+            Format::Waypoints => "waypoints",
+            Format::Plan => "plan",
+            Format::Csv => "csv",
+        }
+    }
+}
+
+fn parse_format(s: &str) -> Result<Format, String> {
+    let t = s.trim().to_ascii_lowercase();
+    Format::ALL
+        .into_iter()
+        .find(|f| f.name() == t)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
+            format!("unknown format '{s}'; valid formats: {}", names.join(", "))
+        })
+}
+
+impl OutputArgs {
+    /// The formats to write (all by default).
+    pub fn formats(&self) -> Vec<Format> {
+        self.format.clone().unwrap_or_else(|| Format::ALL.to_vec())
+    }
 }
 
 #[derive(Args, Debug)]

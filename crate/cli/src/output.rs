@@ -1,14 +1,23 @@
 //! Running the subcommands: read inputs, call the core, write outputs
 //! atomically (temporary files in the target folder, renamed at the end).
 
-use crate::args::{DemoArgs, OutputArgs, PlanArgs};
+use crate::args::{DemoArgs, Format, OutputArgs, PlanArgs};
 use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
 use std::path::{Path, PathBuf};
 use swathplan_core::error::Input;
+use swathplan_core::export::autopilot::{mission, qgc_plan, waypoints_wpl};
+use swathplan_core::export::csv::legs_csv;
 use swathplan_core::export::geojson::{legs_geojson, polygons_geojson};
+use swathplan_core::export::kml::{plan_kml, KmlExtras};
+use swathplan_core::export::lnw::legs_lnw;
+use swathplan_core::export::shapefile::shapefile_files;
+use swathplan_core::export::thin::{thin_for_autopilot, ThinConfig};
+use swathplan_core::export::ExportError;
+use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::raster::RasterOptions;
+use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
 
 fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
@@ -90,34 +99,113 @@ pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
     Ok(done)
 }
 
-fn output_files(out: &PlanOutput, inputs: &Inputs) -> Result<Vec<(String, Vec<u8>)>, Failure> {
-    let legs = legs_geojson(&out.plan.legs, &inputs.crs)
-        .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
-    let roi = polygons_geojson(&inputs.roi_proj, &inputs.crs)
-        .map_err(|e| Failure::internal(format!("exporting roi.geojson: {e}")))?;
-    let summary =
-        serde_json::to_vec_pretty(&out.summary).map_err(|e| Failure::internal(e.to_string()))?;
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        (
+/// Every output file of a plan, and the summary as written (with the
+/// autopilot thinning figures when those files are written).
+fn output_files(
+    out: &PlanOutput,
+    inputs: &Inputs,
+    o: &OutputArgs,
+    eval: Option<&EvaluateOptions>,
+    rep: &mut Reporter,
+) -> Result<(Vec<(String, Vec<u8>)>, Summary), Failure> {
+    let formats = o.formats();
+    let want = |f: Format| formats.contains(&f);
+    let export = |what: &str, e: ExportError| Failure::internal(format!("exporting {what}: {e}"));
+    let legs = &out.plan.legs;
+    let crs = &inputs.crs;
+    let mut summary = out.summary.clone();
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if want(Format::Geojson) {
+        let g = legs_geojson(legs, crs)
+            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
+        files.push((
             "plan.geojson".into(),
-            serde_json::to_vec(&legs).map_err(|e| Failure::internal(e.to_string()))?,
-        ),
-        (
-            "roi.geojson".into(),
-            serde_json::to_vec(&roi).map_err(|e| Failure::internal(e.to_string()))?,
-        ),
-        ("summary.json".into(), summary),
-    ];
+            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
+        ));
+    }
+    let roi = polygons_geojson(&inputs.roi_proj, crs)
+        .map_err(|e| Failure::internal(format!("exporting roi.geojson: {e}")))?;
+    files.push((
+        "roi.geojson".into(),
+        serde_json::to_vec(&roi).map_err(|e| Failure::internal(e.to_string()))?,
+    ));
+    if want(Format::Shp) {
+        files.extend(shapefile_files(legs, crs, "plan").map_err(|e| export("plan.shp", e))?);
+    }
+    if want(Format::Kml) {
+        let extras = KmlExtras {
+            roi_proj: Some(&inputs.roi_proj),
+            gates: &out.plan.gates,
+            depth: Some(&inputs.depth),
+        };
+        let name = format!("SwathPlan {} plan", out.summary.planner);
+        files.push((
+            "plan.kml".into(),
+            plan_kml(legs, crs, &extras, &name).map_err(|e| export("plan.kml", e))?,
+        ));
+    }
+    if want(Format::Lnw) {
+        files.push((
+            "plan.lnw".into(),
+            legs_lnw(legs).map_err(|e| export("plan.lnw", e))?,
+        ));
+    }
+    if want(Format::Csv) {
+        files.push((
+            "legs.csv".into(),
+            legs_csv(legs, crs).map_err(|e| export("legs.csv", e))?,
+        ));
+    }
+    if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
+        let cfg = ThinConfig {
+            max_waypoints: o.max_waypoints as usize,
+            ..ThinConfig::default()
+        };
+        let t = thin_for_autopilot(inputs, out, eval, &cfg, rep)
+            .map_err(|e| export("the autopilot mission", e))?;
+        if t.waypoints_dropped > 0 {
+            rep.note(&format!(
+                "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
+                t.waypoints,
+                cfg.max_waypoints,
+                t.waypoints_dropped,
+                t.tolerance_m,
+                t.coverage_cost_pp
+                    .map_or(String::new(), |pp| format!(", coverage cost {pp:.3} pp"))
+            ));
+        }
+        for w in &t.warnings {
+            rep.note(&format!("warning: {w}"));
+        }
+        summary.warnings.extend(t.warnings.iter().cloned());
+        summary.waypoints = Some(t.waypoints);
+        summary.waypoints_dropped = Some(t.waypoints_dropped);
+        summary.thinning_tolerance_m = Some(t.tolerance_m);
+        summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
+        let m = mission(&t.legs, crs).map_err(|e| export("the autopilot mission", e))?;
+        if want(Format::Waypoints) {
+            files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
+        }
+        if want(Format::Plan) {
+            files.push((
+                "plan.plan".into(),
+                qgc_plan(&m).map_err(|e| export("plan.plan", e))?,
+            ));
+        }
+    }
+    files.push((
+        "summary.json".into(),
+        serde_json::to_vec_pretty(&summary).map_err(|e| Failure::internal(e.to_string()))?,
+    ));
     if let Some(cov) = &out.coverage {
         let tif = swathplan_core::export::coverage_geotiff(cov, &inputs.depth)
             .map_err(|e| Failure::internal(format!("exporting coverage.tif: {e}")))?;
         files.push(("coverage.tif".into(), tif));
     }
-    Ok(files)
+    Ok((files, summary))
 }
 
-fn human_summary(out: &PlanOutput) -> String {
-    let s = &out.summary;
+fn human_summary(s: &Summary) -> String {
     let mut t = format!(
         "{}: {} regions, {} gates, {} aperture changes, {} legs ({} survey), path {:.0} m, survey time {:.1} min, footprint W = {:.1} m, plan {:.0} ms\n",
         s.planner,
@@ -151,13 +239,16 @@ fn finish(
     out: &PlanOutput,
     inputs: &Inputs,
     o: &OutputArgs,
+    eval: Option<&EvaluateOptions>,
     rep: &mut Reporter,
 ) -> Result<(), Failure> {
     for w in &out.summary.warnings {
         rep.note(&format!("warning: {w}"));
     }
+    let mut summary = out.summary.clone();
     if let Some(dir) = &o.out {
-        let files = output_files(out, inputs)?;
+        let (files, s) = output_files(out, inputs, o, eval, rep)?;
+        summary = s;
         let written = write_atomic(dir, &files)?;
         rep.note(&format!(
             "wrote {} files to {}",
@@ -165,6 +256,7 @@ fn finish(
             dir.display()
         ));
     }
+    rep.finish();
     if let Some(c) = &out.summary.coverage {
         rep.note(&format!(
             "coverage: swath {:.2} %, soundings {:.2} %, overlap {:.2} %, {:.1} soundings/cell, gaps {:.0} m² ({} cells at {} m, {:.0} ms)",
@@ -174,11 +266,10 @@ fn finish(
     if o.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&out.summary)
-                .map_err(|e| Failure::internal(e.to_string()))?
+            serde_json::to_string_pretty(&summary).map_err(|e| Failure::internal(e.to_string()))?
         );
     } else if !o.quiet {
-        print!("{}", human_summary(out));
+        print!("{}", human_summary(&summary));
     }
     Ok(())
 }
@@ -230,8 +321,7 @@ pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
     };
     let out =
         plan(&inputs, &opts, &mut rep).map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
-    rep.finish();
-    finish(&out, &inputs, &a.output, &mut rep)
+    finish(&out, &inputs, &a.output, opts.evaluate.as_ref(), &mut rep)
 }
 
 pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
@@ -262,28 +352,28 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
     config
         .validate()
         .map_err(|e| Failure::internal(e.to_string()))?;
+    let eval = EvaluateOptions::default();
     let out = plan(
         &inputs,
         &PlanOptions {
             config,
             start_lonlat: None,
-            evaluate: Some(Default::default()),
+            evaluate: Some(eval.clone()),
         },
         &mut rep,
     )
     .map_err(|e| Failure::internal(e.to_string()))?;
-    rep.finish();
     let dir = a
         .output
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("demo"));
-    let mut files = output_files(&out, &inputs)?;
+    let (mut files, _) = output_files(&out, &inputs, &a.output, Some(&eval), &mut rep)?;
     files.push(("harbour_depth.tif".into(), tif));
     files.push(("harbour_roi.geojson".into(), roi_json.into_bytes()));
     write_atomic(&dir, &files)?;
     rep.note(&format!(
-        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.geojson, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
+        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.geojson, plan.shp, plan.kml, plan.lnw, plan.waypoints, plan.plan, legs.csv, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
         "350 × 350 m, 3.26–25.96 m deep",
         dir.display()
     ));
@@ -291,5 +381,5 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
         out: None,
         ..a.output.clone()
     };
-    finish(&out, &inputs, &o, &mut rep)
+    finish(&out, &inputs, &o, Some(&eval), &mut rep)
 }
