@@ -1,0 +1,610 @@
+//! End-to-end tests of the export formats: the real `swathplan` binary
+//! plans the built-in harbour, then independent judges read what it wrote —
+//! GDAL's `ogrinfo` for the shapefile, KML and GeoJSON, and parsers written
+//! here (not the exporters' code) for the HYPACK line file and the autopilot
+//! missions, checked against `legs.csv` and `plan.geojson`. Golden files in
+//! tests/golden pin `legs.csv` and the LNW (`SWATHPLAN_BLESS=1` rewrites
+//! them).
+
+use serde_json::Value;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use swathplan_core::crs::{to_wgs84, Crs};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swathplan"))
+        .args(args)
+        .output()
+        .expect("swathplan runs")
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "swathplan failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Plans the demo harbour at 0.25 m into `dir/plan` with extra arguments.
+fn plan(dir: &Path, extra: &[&str]) -> PathBuf {
+    let d = dir.join("demo");
+    ok(&run(&["demo", "--out", d.to_str().unwrap(), "--quiet"]));
+    let out = dir.join("plan");
+    let dem = d.join("harbour_depth.tif");
+    let roi = d.join("harbour_roi.geojson");
+    let mut args = vec![
+        "plan",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--roi",
+        roi.to_str().unwrap(),
+        "--resolution",
+        "0.25",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    ok(&run(&args));
+    out
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn json(p: &Path) -> Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+/// legs.csv as one map per row.
+fn csv(p: &Path) -> Vec<HashMap<String, String>> {
+    let text = read(p);
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            assert_eq!(v.len(), head.len(), "{l}");
+            head.iter()
+                .cloned()
+                .zip(v.iter().map(|s| s.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn f(row: &HashMap<String, String>, k: &str) -> f64 {
+    row[k]
+        .parse()
+        .unwrap_or_else(|_| panic!("{k} = {:?}", row[k]))
+}
+
+/// A HYPACK LNW file: (name, vertices) per line, checked against its own
+/// `LNS` and `LIN` counts.
+fn parse_lnw(text: &str) -> Vec<(String, Vec<[f64; 2]>)> {
+    let mut it = text.lines().map(str::trim);
+    let lns: usize = it
+        .next()
+        .unwrap()
+        .strip_prefix("LNS ")
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mut lines = Vec::new();
+    while let Some(l) = it.next() {
+        let k: usize = l.strip_prefix("LIN ").expect("LIN").parse().unwrap();
+        let mut pts = Vec::new();
+        let mut name = None;
+        for l in it.by_ref() {
+            if let Some(p) = l.strip_prefix("PTS ") {
+                let v: Vec<f64> = p.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                pts.push([v[0], v[1]]);
+            } else if let Some(n) = l.strip_prefix("LNN ") {
+                name = Some(n.to_string());
+            } else if l == "EOL" {
+                break;
+            } else {
+                panic!("unexpected LNW line {l:?}");
+            }
+        }
+        assert_eq!(pts.len(), k);
+        lines.push((name.expect("LNN"), pts));
+    }
+    assert_eq!(lines.len(), lns);
+    lines
+}
+
+/// QGC WPL 110 rows as (command, p2, lat, lon), index and field count checked.
+fn parse_wpl(text: &str) -> Vec<(u32, f64, f64, f64)> {
+    let mut it = text.lines();
+    assert_eq!(it.next(), Some("QGC WPL 110"));
+    it.enumerate()
+        .map(|(i, l)| {
+            let v: Vec<&str> = l.split('\t').collect();
+            assert_eq!(v.len(), 12, "{l}");
+            assert_eq!(v[0], i.to_string());
+            assert_eq!(v[11], "1", "autocontinue");
+            let cmd: u32 = v[3].parse().unwrap();
+            if cmd == 16 && i > 0 {
+                assert_eq!((v[2], v[10]), ("3", "0"), "frame 3, altitude 0");
+            }
+            if cmd == 16 {
+                for k in [8, 9] {
+                    assert_eq!(v[k].split('.').nth(1).map(str::len), Some(8), "{l}");
+                }
+            }
+            let p = |k: usize| v[k].parse::<f64>().unwrap();
+            (cmd, p(5), p(8), p(9))
+        })
+        .collect()
+}
+
+/// `ogrinfo` when installed; skips (returns None) only outside CI.
+fn ogrinfo() -> Option<()> {
+    match Command::new("ogrinfo").arg("--version").output() {
+        Ok(o) if o.status.success() => Some(()),
+        _ if std::env::var_os("CI").is_some() => {
+            panic!("ogrinfo is missing in CI; tests/run installs gdal-bin")
+        }
+        _ => {
+            eprintln!(
+                "skipping the GDAL checks: ogrinfo is not installed (apt-get install gdal-bin)"
+            );
+            None
+        }
+    }
+}
+
+fn ogr(args: &[&str], path: &Path) -> String {
+    let o = Command::new("ogrinfo")
+        .args(args)
+        .arg(path)
+        .output()
+        .expect("ogrinfo runs");
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success() && !text.contains("FAILURE"),
+        "ogrinfo {}: {}{}",
+        path.display(),
+        text,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    text
+}
+
+/// Per layer of `ogrinfo -al -so`: feature count, the top-level EPSG code,
+/// extent and `name: type` fields.
+#[derive(Debug, Default)]
+struct Layer {
+    count: usize,
+    epsg: Option<u32>,
+    extent: Option<[f64; 4]>,
+    fields: Vec<(String, String)>,
+}
+
+fn layers(text: &str) -> HashMap<String, Layer> {
+    let mut out = HashMap::new();
+    let mut cur: Option<(String, Layer)> = None;
+    for l in text.lines() {
+        if let Some(n) = l.strip_prefix("Layer name: ") {
+            if let Some((k, v)) = cur.take() {
+                out.insert(k, v);
+            }
+            cur = Some((n.to_string(), Layer::default()));
+            continue;
+        }
+        let Some((_, lay)) = cur.as_mut() else {
+            continue;
+        };
+        if let Some(c) = l.strip_prefix("Feature Count: ") {
+            lay.count = c.trim().parse().unwrap();
+        } else if let Some(e) = l.strip_prefix("Extent: ") {
+            let v: Vec<f64> = e
+                .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+                .filter(|s| !s.is_empty() && *s != "-")
+                .map(|s| s.parse().unwrap())
+                .collect();
+            lay.extent = Some([v[0], v[1], v[2], v[3]]);
+        } else if let Some(id) = l.strip_prefix("    ID[\"EPSG\",") {
+            lay.epsg = id.trim_end_matches(']').parse().ok();
+        } else if let Some((name, ty)) = l.split_once(": ") {
+            if !l.starts_with(' ') && ty.contains('(') && !name.contains(' ') {
+                lay.fields.push((name.to_string(), ty.to_string()));
+            }
+        }
+    }
+    if let Some((k, v)) = cur.take() {
+        out.insert(k, v);
+    }
+    out
+}
+
+#[test]
+fn gdal_reads_shapefile_kml_and_geojson() {
+    if ogrinfo().is_none() {
+        return;
+    }
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(t.path(), &[]);
+    let legs = csv(&out.join("legs.csv"));
+    let summary = json(&out.join("summary.json"));
+    let lnw = parse_lnw(&read(&out.join("plan.lnw")));
+
+    // Shapefile: one feature per leg, the fields and types, EPSG from .prj.
+    let text = ogr(&["-al", "-so"], &out.join("plan.shp"));
+    let shp = &layers(&text)["plan"];
+    eprintln!(
+        "{}",
+        text.lines()
+            .filter(|l| !l.starts_with(' '))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    assert_eq!(shp.count, legs.len());
+    assert_eq!(shp.epsg, Some(25830), "{text}");
+    let want = [
+        ("LEG_ID", "Integer (9.0)"),
+        ("PLANNER", "String (8.0)"),
+        ("REGION", "Integer (6.0)"),
+        ("APERT_DEG", "Real (7.2)"),
+        ("SWATH_M", "Real (10.2)"),
+        ("DEPTH_MIN", "Real (9.2)"),
+        ("DEPTH_MEAN", "Real (9.2)"),
+        ("DEPTH_MAX", "Real (9.2)"),
+        ("LENGTH_M", "Real (12.2)"),
+        ("HEADING", "Real (6.1)"),
+        ("SPEED_MS", "Real (6.2)"),
+        ("DUR_S", "Real (11.1)"),
+    ];
+    for (i, (name, ty)) in want.iter().enumerate() {
+        assert_eq!(
+            (shp.fields[i].0.as_str(), shp.fields[i].1.as_str()),
+            (*name, *ty)
+        );
+    }
+    // dBase logical: GDAL ≥ 3.7 reads it as Integer(Boolean), 3.6 as String.
+    assert_eq!(shp.fields[12].0, "LOGGING");
+    assert!(
+        ["String (1.0)", "Integer(Boolean) (1.0)"].contains(&shp.fields[12].1.as_str()),
+        "{:?}",
+        shp.fields[12]
+    );
+    let dbf = std::fs::read(out.join("plan.dbf")).unwrap();
+    assert_eq!(
+        dbf[32 + 12 * 32 + 11],
+        b'L',
+        "LOGGING is a dBase logical field"
+    );
+    // Extent = the legs' vertices (read from the LNW by our own parser).
+    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for p in lnw.iter().flat_map(|l| &l.1) {
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
+    }
+    let e = shp.extent.unwrap();
+    for k in 0..4 {
+        assert!((e[k] - b[k]).abs() < 0.011, "extent {e:?} vs {b:?}");
+    }
+    // Attribute values per feature match legs.csv.
+    let full = ogr(&["-al", "-geom=NO"], &out.join("plan.shp"));
+    let ap: Vec<f64> = full
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("APERT_DEG (Real) = "))
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let want_ap: Vec<f64> = legs.iter().map(|r| f(r, "set_aperture_deg")).collect();
+    assert_eq!(ap, want_ap);
+    assert_eq!(read(&out.join("plan.cpg")), "UTF-8");
+
+    // KML through LIBKML: a layer per folder, WGS 84, typed leg attributes.
+    let text = ogr(&["-al", "-so"], &out.join("plan.kml"));
+    eprintln!(
+        "{}",
+        text.lines()
+            .filter(|l| l.starts_with("Layer name")
+                || l.starts_with("Feature Count")
+                || l.contains("driver"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    let k = layers(&text);
+    let survey = legs.iter().filter(|r| r["logging"] == "true").count();
+    assert_eq!(k["Survey legs"].count, survey);
+    assert_eq!(k["Transit legs"].count, legs.len() - survey);
+    assert_eq!(k["ROI"].count, 1);
+    assert_eq!(k["Gates"].count as u64, summary["gates"].as_u64().unwrap());
+    assert!(k.contains_key("Legend"));
+    assert_eq!(k["Survey legs"].epsg, Some(4326));
+    let sf = &k["Survey legs"].fields;
+    assert!(
+        sf.contains(&("set_aperture_deg".into(), "Real (0.0)".into())),
+        "{sf:?}"
+    );
+    assert!(
+        sf.contains(&("leg_id".into(), "Integer (0.0)".into())),
+        "{sf:?}"
+    );
+    // And through GDAL's plain KML driver (empty folders are not layers).
+    let o = Command::new("ogrinfo")
+        .args(["--config", "GDAL_SKIP", "LIBKML", "-al", "-so"])
+        .arg(out.join("plan.kml"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("using driver `KML'"), "{text}");
+    assert_eq!(layers(&text)["Survey legs"].count, survey);
+
+    // GeoJSON.
+    let text = ogr(&["-al", "-so"], &out.join("plan.geojson"));
+    let g = &layers(&text)["plan"];
+    assert_eq!(g.count, legs.len());
+    assert_eq!(g.epsg, Some(4326));
+}
+
+#[test]
+fn line_file_and_missions_read_back_to_the_same_coordinates() {
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(t.path(), &[]);
+    let legs = csv(&out.join("legs.csv"));
+    let lnw = parse_lnw(&read(&out.join("plan.lnw")));
+    let gj = json(&out.join("plan.geojson"));
+    let summary = json(&out.join("summary.json"));
+    let crs = Crs::from_epsg(summary["epsg"].as_u64().unwrap() as u32).unwrap();
+    let feats = gj["features"].as_array().unwrap();
+    assert_eq!(lnw.len(), legs.len());
+    assert_eq!(feats.len(), legs.len());
+
+    // LNW against legs.csv (projected, 1 cm) and plan.geojson (1e-7°).
+    for ((name, pts), (row, feat)) in lnw.iter().zip(legs.iter().zip(feats)) {
+        assert_eq!(pts.len(), f(row, "vertices") as usize);
+        let want = format!(
+            "L{:03} AP={:.1}",
+            f(row, "leg_id"),
+            f(row, "set_aperture_deg")
+        );
+        assert!(name.starts_with(&want), "{name} vs {want}");
+        let (a, b) = (pts[0], pts[pts.len() - 1]);
+        for (got, key) in [
+            (a[0], "start_x"),
+            (a[1], "start_y"),
+            (b[0], "end_x"),
+            (b[1], "end_y"),
+        ] {
+            assert!(
+                (got - f(row, key)).abs() <= 0.0051,
+                "{key}: {got} vs {}",
+                row[key]
+            );
+        }
+        let mut geo = pts.clone();
+        to_wgs84(&crs, &mut geo).unwrap();
+        let coords = feat["geometry"]["coordinates"].as_array().unwrap();
+        assert_eq!(coords.len(), geo.len());
+        for (g, c) in geo.iter().zip(coords) {
+            // 5 mm of LNW rounding is ~6e-8°.
+            assert!((g[0] - c[0].as_f64().unwrap()).abs() < 1e-7);
+            assert!((g[1] - c[1].as_f64().unwrap()).abs() < 1e-7);
+        }
+    }
+
+    // WPL: home = first point, then the path's vertices in order, speed
+    // changes as DO_CHANGE_SPEED; every leg's ends as in legs.csv (WGS 84).
+    let rows = parse_wpl(&read(&out.join("plan.waypoints")));
+    let (c0, _, lat0, lon0) = rows[0];
+    assert_eq!(c0, 16);
+    assert!((lat0 - f(&legs[0], "start_lat")).abs() < 1e-7);
+    assert!((lon0 - f(&legs[0], "start_lon")).abs() < 1e-7);
+    assert_eq!(rows.len() as u64, summary["waypoints"].as_u64().unwrap());
+    assert_eq!(
+        summary["waypoints_dropped"], 0,
+        "the demo fits in 700 items"
+    );
+    assert!(summary["thinning_coverage_cost_pp"].is_null());
+    let nav: Vec<[f64; 2]> = rows[1..]
+        .iter()
+        .filter(|r| r.0 == 16)
+        .map(|r| [r.3, r.2])
+        .collect();
+    let mut path: Vec<[f64; 2]> = Vec::new();
+    for feat in feats {
+        for c in feat["geometry"]["coordinates"].as_array().unwrap() {
+            let p = [c[0].as_f64().unwrap(), c[1].as_f64().unwrap()];
+            if path
+                .last()
+                .map_or(true, |q| (q[0] - p[0]).abs() + (q[1] - p[1]).abs() > 2e-8)
+            {
+                path.push(p);
+            }
+        }
+    }
+    assert_eq!(nav.len(), path.len());
+    for (a, b) in nav.iter().zip(&path) {
+        assert!(
+            (a[0] - b[0]).abs() < 1e-7 && (a[1] - b[1]).abs() < 1e-7,
+            "{a:?} vs {b:?}"
+        );
+    }
+    let speeds: Vec<f64> = rows.iter().filter(|r| r.0 == 178).map(|r| r.1).collect();
+    assert_eq!(speeds.first(), Some(&f(&legs[0], "speed_ms")));
+    assert!(speeds.windows(2).all(|w| w[0] != w[1]), "only changes");
+
+    // QGroundControl .plan: the same items after home.
+    let p = json(&out.join("plan.plan"));
+    let m = &p["mission"];
+    assert_eq!(
+        (
+            p["fileType"].as_str(),
+            m["vehicleType"].as_u64(),
+            m["firmwareType"].as_u64()
+        ),
+        (Some("Plan"), Some(11), Some(3))
+    );
+    let home = m["plannedHomePosition"].as_array().unwrap();
+    assert!((home[0].as_f64().unwrap() - lat0).abs() < 1e-7);
+    assert!((home[1].as_f64().unwrap() - lon0).abs() < 1e-7);
+    let items = m["items"].as_array().unwrap();
+    assert_eq!(items.len(), rows.len() - 1);
+    for (it, r) in items.iter().zip(&rows[1..]) {
+        assert_eq!(it["command"].as_u64(), Some(r.0 as u64));
+        assert_eq!(it["type"], "SimpleItem");
+        if r.0 == 16 {
+            assert_eq!(it["frame"], 3);
+            assert!((it["params"][4].as_f64().unwrap() - r.2).abs() < 1e-7);
+            assert!((it["params"][5].as_f64().unwrap() - r.3).abs() < 1e-7);
+        } else {
+            assert_eq!(it["params"][1].as_f64(), Some(r.1));
+        }
+    }
+
+    // The aperture schedule: first leg, then every change, at the leg starts.
+    let sched = summary["aperture_schedule"].as_array().unwrap();
+    assert_eq!(
+        sched.len() as u64,
+        summary["aperture_changes"].as_u64().unwrap() + 1
+    );
+    for s in sched {
+        let row = &legs[s["leg_id"].as_u64().unwrap() as usize - 1];
+        assert_eq!(s["aperture_deg"].as_f64(), Some(f(row, "set_aperture_deg")));
+        assert!((s["at_lat"].as_f64().unwrap() - f(row, "start_lat")).abs() < 1e-7);
+    }
+}
+
+#[test]
+fn autopilot_files_are_thinned_to_the_limit() {
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(
+        t.path(),
+        &["--max-waypoints", "40", "--format", "waypoints,plan,csv"],
+    );
+    for (name, present) in [
+        ("plan.waypoints", true),
+        ("plan.plan", true),
+        ("legs.csv", true),
+        ("summary.json", true),
+        ("roi.geojson", true),
+        ("plan.geojson", false),
+        ("plan.shp", false),
+        ("plan.kml", false),
+        ("plan.lnw", false),
+    ] {
+        assert_eq!(out.join(name).exists(), present, "{name}");
+    }
+    let s = json(&out.join("summary.json"));
+    eprintln!(
+        "thinning on the demo at 0.25 m, --max-waypoints 40: waypoints {} dropped {} tolerance {} m cost {} pp (coverage {} %)",
+        s["waypoints"], s["waypoints_dropped"], s["thinning_tolerance_m"], s["thinning_coverage_cost_pp"], s["coverage_pct"]
+    );
+    let rows = parse_wpl(&read(&out.join("plan.waypoints")));
+    assert!(rows.len() <= 40);
+    assert_eq!(rows.len() as u64, s["waypoints"].as_u64().unwrap());
+    assert!(s["waypoints_dropped"].as_u64().unwrap() > 0);
+    assert!(s["thinning_tolerance_m"].as_f64().unwrap() > 0.0);
+    let cost = s["thinning_coverage_cost_pp"].as_f64().expect("evaluated");
+    assert!(cost.is_finite());
+    if cost > 0.5 {
+        assert!(s["warnings"].to_string().contains("percentage points"));
+    }
+    // Leg ends, where the aperture changes, survive in order.
+    let nav: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.0 == 16)
+        .map(|r| (r.2, r.3))
+        .collect();
+    let mut k = 0;
+    for row in csv(&out.join("legs.csv")) {
+        for (la, lo) in [("start_lat", "start_lon"), ("end_lat", "end_lon")] {
+            let want = (f(&row, la), f(&row, lo));
+            while k < nav.len()
+                && ((nav[k].0 - want.0).abs() > 1e-7 || (nav[k].1 - want.1).abs() > 1e-7)
+            {
+                k += 1;
+            }
+            assert!(
+                k < nav.len(),
+                "leg {} {la} missing from the thinned mission",
+                row["leg_id"]
+            );
+        }
+    }
+}
+
+#[test]
+fn unknown_formats_are_refused_with_the_valid_list() {
+    let o = run(&["demo", "--out", "unused", "--format", "shp,gpx"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("gpx") && e.contains("shp, kml, geojson, lnw, waypoints, plan, csv"),
+        "{e}"
+    );
+}
+
+/// Compares text token by token; numbers may differ by 1.5 units in the
+/// golden file's last decimal place.
+fn same_within_last_digit(got: &str, want: &str) -> Result<(), String> {
+    let (g, w): (Vec<&str>, Vec<&str>) = (got.lines().collect(), want.lines().collect());
+    if g.len() != w.len() {
+        return Err(format!("{} lines, golden has {}", g.len(), w.len()));
+    }
+    for (i, (gl, wl)) in g.iter().zip(&w).enumerate() {
+        let split =
+            |s: &'_ str| -> Vec<String> { s.split([',', ' ', '=']).map(String::from).collect() };
+        let (gt, wt) = (split(gl), split(wl));
+        let same = gt.len() == wt.len()
+            && gt
+                .iter()
+                .zip(&wt)
+                .all(|(a, b)| match (a.parse::<f64>(), b.parse::<f64>()) {
+                    (Ok(x), Ok(y)) => {
+                        let dec = b.split('.').nth(1).map_or(0, str::len) as i32;
+                        (x - y).abs() <= 1.5 * 10f64.powi(-dec)
+                    }
+                    _ => a == b,
+                });
+        if !same {
+            return Err(format!("line {}: {gl:?}\n golden: {wl:?}", i + 1));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn legs_csv_and_lnw_match_the_golden_files() {
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(t.path(), &["--no-evaluate", "--format", "csv,lnw"]);
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden");
+    let bless = std::env::var_os("SWATHPLAN_BLESS").is_some();
+    for (file, gold) in [
+        ("legs.csv", "harbour_legs.csv"),
+        ("plan.lnw", "harbour_plan.lnw"),
+    ] {
+        let got = read(&out.join(file));
+        let g = golden.join(gold);
+        if bless {
+            std::fs::create_dir_all(&golden).unwrap();
+            std::fs::write(&g, &got).unwrap();
+            eprintln!("blessed {}", g.display());
+            continue;
+        }
+        let want = read(&g);
+        if let Err(e) = same_within_last_digit(&got, &want) {
+            panic!("{file} differs from {} ({e}); if the change is intended, rerun with SWATHPLAN_BLESS=1 and commit the file", g.display());
+        }
+    }
+}
+
+#[test]
+fn the_tolerant_comparison_catches_real_differences() {
+    assert!(same_within_last_digit("PTS 1.00 2.00", "PTS 1.01 2.00").is_ok());
+    assert!(same_within_last_digit("PTS 1.00 2.00", "PTS 1.02 2.00").is_err());
+    assert!(same_within_last_digit("LNN L001 AP=120.0", "LNN L002 AP=120.0").is_err());
+    assert!(same_within_last_digit("a\nb", "a").is_err());
+}
