@@ -283,8 +283,45 @@ mod tests {
 
     #[test]
     fn repair_keeps_segments_on_water() {
-        // Land everywhere x > 2 except a channel along y = 0 .. there is
-        // no DepthModel fixture here, so test `farthest` and the ordering.
+        // 100 m × 100 m of 10 m water with a pier (land) at 40 < x < 60,
+        // y < 50; the leg goes round it.
+        let depth = crate::mesh::tests::model(100, 100, 1.0, |x, y| {
+            if x > 40.0 && x < 60.0 && y < 50.0 {
+                f32::NAN
+            } else {
+                10.0
+            }
+        });
+        let p = |x: f64, y: f64| [500_000.0 + x, 4_600_000.0 + y];
+        let mut pts = Vec::new();
+        for i in 0..=10 {
+            pts.push(p(30.0, 10.0 + 5.0 * i as f64));
+        }
+        for i in 1..=8 {
+            pts.push(p(30.0 + 5.0 * i as f64, 60.0 + 0.2 * (i % 2) as f64));
+        }
+        for i in 1..=10 {
+            pts.push(p(70.0, 60.0 - 5.0 * i as f64));
+        }
+        let mut legs = testutil::legs();
+        legs.truncate(1);
+        legs[0].points_proj = pts;
+        let water = Water::new(&depth, 0.0, 0.0);
+        assert!(legs[0]
+            .points_proj
+            .windows(2)
+            .all(|w| water.clear(w[0], w[1])));
+        let plain = simplify_legs(&legs, 100.0, None);
+        assert_eq!(plain[0].points_proj.len(), 2, "plain DP cuts over the pier");
+        assert!(!water.clear(plain[0].points_proj[0], plain[0].points_proj[1]));
+        let wet = simplify_legs(&legs, 100.0, Some(&water));
+        let q = &wet[0].points_proj;
+        assert!(q.len() > 2 && q.len() < 10, "{q:?}");
+        assert!(q.windows(2).all(|w| water.clear(w[0], w[1])), "{q:?}");
+        assert_eq!(
+            (q[0], q[q.len() - 1]),
+            (legs[0].points_proj[0], *legs[0].points_proj.last().unwrap())
+        );
         let pts = [[0.0, 0.0], [1.0, 2.0], [2.0, 0.5], [3.0, 0.0]];
         assert_eq!(farthest(&pts, 0, 3), 1);
         assert_eq!(farthest(&pts, 1, 3), 2);
