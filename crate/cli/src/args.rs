@@ -83,12 +83,9 @@ pub enum ProgressArg {
     None,
 }
 
-/// Sensor and survey settings shared by `plan` (and later `compare`).
+/// The sonar and vessel, shared by `plan`, `compare` and `evaluate`.
 #[derive(Args, Debug, Clone)]
-pub struct SurveyArgs {
-    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F).
-    #[arg(long, value_enum, default_value = "mdnuc")]
-    pub planner: PlannerArg,
+pub struct SensorArgs {
     /// Target sounding spacing on the seabed, metres (footprint width = beams × resolution).
     #[arg(long, default_value_t = 0.25)]
     pub resolution: f64,
@@ -110,6 +107,16 @@ pub struct SurveyArgs {
     /// Survey speed, m/s.
     #[arg(long, default_value_t = 2.0)]
     pub speed: f64,
+}
+
+/// Planner and survey settings shared by `plan` and `compare`.
+#[derive(Args, Debug, Clone)]
+pub struct SurveyArgs {
+    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F).
+    #[arg(long, value_enum, default_value = "mdnuc")]
+    pub planner: PlannerArg,
+    #[command(flatten)]
+    pub sensor: SensorArgs,
     /// Transit speed (not logging), m/s; default: the survey speed.
     #[arg(long)]
     pub transit_speed: Option<f64>,
@@ -298,21 +305,8 @@ impl OutputArgs {
 
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// Depth raster: GeoTIFF or ESRI ASCII grid (.asc with .prj, or --crs).
-    #[arg(long)]
-    pub dem: PathBuf,
-    /// Region of interest: GeoJSON (WGS 84 or with a crs member) or WKT; default: the data footprint.
-    #[arg(long)]
-    pub roi: Option<PathBuf>,
-    /// Raster band (1-based).
-    #[arg(long, default_value_t = 1)]
-    pub band: usize,
-    /// Raster values: auto-detected, depth (positive down) or elevation (positive up).
-    #[arg(long, value_enum, default_value = "auto")]
-    pub values: ValuesArg,
-    /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
-    #[arg(long)]
-    pub crs: Option<String>,
+    #[command(flatten)]
+    pub input: InputArgs,
     #[command(flatten)]
     pub survey: SurveyArgs,
     #[command(flatten)]
@@ -337,6 +331,17 @@ impl ValuesArg {
     }
 }
 
+impl SensorArgs {
+    pub fn to_sensor(&self) -> SensorConfig {
+        SensorConfig {
+            beams: self.beams,
+            resolution_m: self.resolution,
+            aperture_min_deg: self.aperture_min,
+            aperture_max_deg: self.aperture_max,
+        }
+    }
+}
+
 impl SurveyArgs {
     /// Validated core settings.
     pub fn to_config(&self) -> Result<PlanConfig, Failure> {
@@ -348,16 +353,11 @@ impl SurveyArgs {
         };
         let cfg = PlanConfig {
             planner: self.planner.into(),
-            sensor: SensorConfig {
-                beams: self.beams,
-                resolution_m: self.resolution,
-                aperture_min_deg: self.aperture_min,
-                aperture_max_deg: self.aperture_max,
-            },
+            sensor: self.sensor.to_sensor(),
             banding,
-            draft_m: self.draft,
-            tide_m: self.tide,
-            speed_ms: self.speed,
+            draft_m: self.sensor.draft,
+            tide_m: self.sensor.tide,
+            speed_ms: self.sensor.speed,
             transit_speed_ms: self.transit_speed,
             min_depth_m: self.min_depth,
             heading_deg: self.heading,
@@ -372,7 +372,7 @@ impl SurveyArgs {
     }
 }
 
-/// The depth raster and ROI, shared by `compare` and `evaluate`.
+/// The depth raster and ROI, shared by `plan`, `compare` and `evaluate`.
 #[derive(Args, Debug, Clone)]
 pub struct InputArgs {
     /// Depth raster: GeoTIFF or ESRI ASCII grid (.asc with .prj, or --crs).
@@ -414,21 +414,9 @@ pub struct EvaluateArgs {
     /// Aperture for features without an aperture_deg property, degrees.
     #[arg(long)]
     pub aperture: Option<f64>,
-    /// Target sounding spacing (coverage grid cell), metres.
-    #[arg(long, default_value_t = 0.25)]
-    pub resolution: f64,
-    /// Number of beams across the fan.
-    #[arg(long, default_value_t = 256)]
-    pub beams: u32,
-    /// Transducer draft below the surface, metres.
-    #[arg(long, default_value_t = 0.0)]
-    pub draft: f64,
-    /// Tide above chart datum, metres.
-    #[arg(long, default_value_t = 0.0)]
-    pub tide: f64,
-    /// Speed for features without a speed_ms property, m/s.
-    #[arg(long, default_value_t = 2.0)]
-    pub speed: f64,
+    /// Sonar and vessel (--speed applies to features without a speed_ms property).
+    #[command(flatten)]
+    pub sensor: SensorArgs,
     #[command(flatten)]
     pub eval: EvalArgs,
     #[command(flatten)]

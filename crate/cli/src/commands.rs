@@ -135,12 +135,15 @@ pub fn run_compare(a: &CompareArgs) -> Result<(), Failure> {
 
 pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
     let eval = a.eval.to_options()?.unwrap_or_default();
-    if !(a.resolution.is_finite() && a.resolution > 0.0) {
-        return Err(Failure::input(format!(
-            "--resolution {} must be a positive number of metres",
-            a.resolution
-        )));
-    }
+    // Validated before any reading, like `plan`.
+    let cfg = swathplan_core::plan::PlanConfig {
+        sensor: a.sensor.to_sensor(),
+        draft_m: a.sensor.draft,
+        tide_m: a.sensor.tide,
+        speed_ms: a.sensor.speed,
+        ..Default::default()
+    };
+    cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
     let inputs = load_inputs(&a.input, &mut rep)?;
     let text = String::from_utf8(read_file(&a.plan, "line plan")?).map_err(|_| {
@@ -149,26 +152,15 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
             a.plan.display()
         ))
     })?;
-    let legs = swathplan_core::lines::parse_lines(&text, &inputs.crs, a.aperture, a.speed)
+    let legs = swathplan_core::lines::parse_lines(&text, &inputs.crs, a.aperture, a.sensor.speed)
         .map_err(|e| Failure::input(format!("{}: {e}", a.plan.display())))?;
-    let cfg = swathplan_core::plan::PlanConfig {
-        sensor: swathplan_core::sensor::SensorConfig {
-            beams: a.beams,
-            resolution_m: a.resolution,
-            ..Default::default()
-        },
-        draft_m: a.draft,
-        tide_m: a.tide,
-        ..Default::default()
-    };
-    cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
     let (cov, s) = score(&inputs, &legs, &coverage_config(&cfg, &eval), &mut rep)
         .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
     rep.finish();
     let report = serde_json::json!({
         "plan": a.plan.display().to_string(),
-        "resolution_m": a.resolution,
-        "beams": a.beams,
+        "resolution_m": a.sensor.resolution,
+        "beams": a.sensor.beams,
         "legs": legs.len(),
         "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
         "coverage": s,

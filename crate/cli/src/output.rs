@@ -16,7 +16,6 @@ use swathplan_core::export::shapefile::shapefile_files;
 use swathplan_core::export::thin::{thin_for_autopilot, ThinConfig};
 use swathplan_core::export::ExportError;
 use swathplan_core::pipeline::EvaluateOptions;
-use swathplan_core::raster::RasterOptions;
 use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
 
@@ -284,51 +283,16 @@ fn finish(
 
 pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
     let config = a.survey.to_config()?;
-    if a.band == 0 {
-        return Err(Failure::input(
-            "--band is 1-based; use --band 1 for the first band",
-        ));
-    }
-    let epsg = match &a.crs {
-        Some(c) => Some(
-            swathplan_core::crs::parse_crs(c).map_err(|e| Failure::input(format!("--crs: {e}")))?,
-        ),
-        None => None,
-    };
+    let evaluate = a.eval.to_options()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
-    let dem = read_file(&a.dem, "depth raster")?;
-    let prj = a.dem.with_extension("prj");
-    let prj_text = if prj.exists() {
-        fs::read_to_string(&prj).ok()
-    } else {
-        None
-    };
-    let roi_text = match &a.roi {
-        Some(p) => Some(String::from_utf8(read_file(p, "ROI")?).map_err(|_| {
-            Failure::input(format!(
-                "{}: the ROI is not UTF-8 text; give GeoJSON or WKT",
-                p.display()
-            ))
-        })?),
-        None => None,
-    };
-    let ropts = RasterOptions {
-        epsg,
-        prj: prj_text,
-        band: a.band,
-    };
-    let inputs = Inputs::load(&dem, &ropts, a.values.convention(), roi_text.as_deref())
-        .map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
-    for n in &inputs.notes {
-        rep.note(n);
-    }
+    let inputs = crate::commands::load_inputs(&a.input, &mut rep)?;
     let opts = PlanOptions {
         config,
         start_lonlat: a.survey.start,
-        evaluate: a.eval.to_options()?,
+        evaluate,
     };
-    let out =
-        plan(&inputs, &opts, &mut rep).map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
+    let out = plan(&inputs, &opts, &mut rep)
+        .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
     finish(&out, &inputs, &a.output, opts.evaluate.as_ref(), &mut rep)
 }
 

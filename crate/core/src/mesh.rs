@@ -339,6 +339,32 @@ impl Mesh {
         self.neighbours[f as usize].iter().position(|&n| n == g)
     }
 
+    /// Edge-connected components of the faces, joining neighbours `f`, `g`
+    /// only where `joined(f, g)` holds: a label per face and the count.
+    /// Iterative flood fill, O(F).
+    pub fn components(&self, joined: impl Fn(u32, u32) -> bool) -> (Vec<u32>, usize) {
+        let mut label = vec![NONE; self.len()];
+        let mut count = 0u32;
+        let mut stack = Vec::new();
+        for s in 0..self.len() {
+            if label[s] != NONE {
+                continue;
+            }
+            label[s] = count;
+            stack.push(s as u32);
+            while let Some(f) = stack.pop() {
+                for &g in &self.neighbours[f as usize] {
+                    if g != NONE && label[g as usize] == NONE && joined(f, g) {
+                        label[g as usize] = count;
+                        stack.push(g);
+                    }
+                }
+            }
+            count += 1;
+        }
+        (label, count as usize)
+    }
+
     /// Invariants: counter-clockwise faces, symmetric adjacency, shared edges
     /// really shared. Used by tests and debug builds.
     pub fn sanity_check(&self) -> Result<(), String> {

@@ -10,7 +10,7 @@ use crate::depth::DepthModel;
 use crate::facetree;
 use crate::gates;
 use crate::legs::{self, Leg, LegConfig, Planner};
-use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError, NONE};
+use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError};
 use crate::path::{self, Path};
 use crate::progress::Progress;
 use crate::regions::{self, Banding, Region, RegionConfig, RegionError};
@@ -211,30 +211,6 @@ fn stage(progress: &mut dyn Progress, name: &str, f: f64) -> Result<(), PlanErro
     }
 }
 
-/// Connected parts of the mesh: label per face and count.
-fn components(mesh: &Mesh) -> (Vec<u32>, usize) {
-    let mut label = vec![NONE; mesh.len()];
-    let mut count = 0;
-    let mut stack = Vec::new();
-    for s in 0..mesh.len() {
-        if label[s] != NONE {
-            continue;
-        }
-        label[s] = count;
-        stack.push(s as u32);
-        while let Some(f) = stack.pop() {
-            for &g in &mesh.neighbours[f as usize] {
-                if g != NONE && label[g as usize] == NONE {
-                    label[g as usize] = count;
-                    stack.push(g);
-                }
-            }
-        }
-        count += 1;
-    }
-    (label, count as usize)
-}
-
 fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -> Option<u32> {
     let mut best = (f64::MAX, None);
     for (f, c) in mesh.centroids.iter().enumerate() {
@@ -315,7 +291,7 @@ pub fn plan_area(
     }
 
     // Parts of the area, visited nearest-first from the launch point.
-    let (part_of, nparts) = components(&mesh);
+    let (part_of, nparts) = mesh.components(|_, _| true);
     let mut pos = cfg.start_local.unwrap_or(mesh.centroids[0]);
     let mut part_done = vec![false; nparts];
     let mut roots = Vec::with_capacity(nparts);

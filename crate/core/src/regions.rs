@@ -102,26 +102,9 @@ pub fn partition(
     };
     let band: Vec<u32> = mesh.depth_mean_m.iter().map(|&d| band_of(d)).collect();
 
-    // Connected components within a band (iterative flood fill).
-    let mut label = vec![NONE; n];
-    let mut count = 0u32;
-    let mut stack = Vec::new();
-    for s in 0..n {
-        if label[s] != NONE {
-            continue;
-        }
-        label[s] = count;
-        stack.push(s as u32);
-        while let Some(f) = stack.pop() {
-            for &g in &mesh.neighbours[f as usize] {
-                if g != NONE && label[g as usize] == NONE && band[g as usize] == band[s] {
-                    label[g as usize] = count;
-                    stack.push(g);
-                }
-            }
-        }
-        count += 1;
-    }
+    // Connected components within a band.
+    let (mut label, count) = mesh.components(|f, g| band[f as usize] == band[g as usize]);
+    let count = count as u32;
 
     merge_small(mesh, &mut label, count as usize, cfg.min_region_faces);
 
