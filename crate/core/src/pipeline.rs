@@ -97,7 +97,7 @@ pub fn plan(
     let mut summary = Summary::from_plan(&plan);
     summary.epsg = Some(inputs.crs.epsg());
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
-    summary.aperture_schedule = crate::export::schedule::aperture_schedule(&plan.legs, &inputs.crs)
+    summary.aperture_schedule = crate::summary::aperture_schedule(&plan.legs, &inputs.crs)
         .map_err(|e| Error::Settings(format!("aperture schedule: {e}")))?;
     let coverage = match &opts.evaluate {
         Some(e) => {

@@ -12,7 +12,6 @@ pub mod geojson;
 pub mod kml;
 pub mod lnw;
 pub mod picture;
-pub mod schedule;
 pub mod shapefile;
 pub mod thin;
 pub mod zip;
