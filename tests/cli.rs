@@ -493,3 +493,45 @@ fn compare_runs_four_planners_and_evaluate_agrees_with_plan() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--aperture"), "{}", stderr(&o));
 }
+
+#[test]
+fn footprint_roi_and_start_point() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, _) = demo(&t.path().join("demo"));
+    let out = t.path().join("fp");
+    // Launch near the harbour's north-east corner.
+    let start = "-1.9313,43.3580";
+    let o = run(&[
+        "plan",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--resolution",
+        "0.25",
+        "--no-evaluate",
+        "--start",
+        start,
+        "--format",
+        "geojson",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let roi = read_json(&out.join("roi.geojson"));
+    assert_eq!(roi["features"][0]["geometry"]["type"], "MultiPolygon");
+    let g = read_json(&out.join("plan.geojson"));
+    let c = &g["features"][0]["geometry"]["coordinates"][0];
+    let (lon, lat) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+    // Within about one mesh face (89 m at 25 cm) of the launch point.
+    let dx = (lon - -1.9313) * 111_320.0 * 43.357f64.to_radians().cos();
+    let dy = (lat - 43.3580) * 111_000.0;
+    assert!(
+        dx.hypot(dy) < 130.0,
+        "tour starts {:.0} m from the launch point",
+        dx.hypot(dy)
+    );
+    assert!(
+        !out.join("coverage.tif").exists(),
+        "--no-evaluate writes no coverage"
+    );
+}

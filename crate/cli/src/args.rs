@@ -136,7 +136,7 @@ pub struct SurveyArgs {
     #[arg(long)]
     pub heading: Option<f64>,
     /// Launch point "lon,lat" (WGS 84): the tour starts and ends nearest to it.
-    #[arg(long, value_parser = parse_lonlat)]
+    #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
     pub start: Option<[f64; 2]>,
     /// Water shallower than this (after tide) is a no-go hole, metres.
     #[arg(long, default_value_t = 0.0)]
