@@ -32,7 +32,7 @@ pub enum Command {
         allow_negative_numbers = true,
         after_help = "Example:\n  swathplan compare --dem cove.tif --roi cove.geojson --resolution 0.1 --depth-breaks 15 --out cmp/"
     )]
-    Compare(CompareArgs),
+    Compare(PlanArgs),
     /// Score any line plan (GeoJSON) on the seabed: swath and sounding coverage.
     #[command(
         allow_negative_numbers = true,
@@ -303,6 +303,7 @@ impl OutputArgs {
     }
 }
 
+/// Inputs and settings of `plan`, and of `compare` (all four planners).
 #[derive(Args, Debug)]
 pub struct PlanArgs {
     #[command(flatten)]
@@ -390,18 +391,6 @@ pub struct InputArgs {
     /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
     #[arg(long)]
     pub crs: Option<String>,
-}
-
-#[derive(Args, Debug)]
-pub struct CompareArgs {
-    #[command(flatten)]
-    pub input: InputArgs,
-    #[command(flatten)]
-    pub survey: SurveyArgs,
-    #[command(flatten)]
-    pub eval: EvalArgs,
-    #[command(flatten)]
-    pub output: OutputArgs,
 }
 
 #[derive(Args, Debug)]

@@ -1,6 +1,6 @@
 //! `compare`, `evaluate` and `scene`: the experiment and scoring commands.
 
-use crate::args::{CompareArgs, EvaluateArgs, InputArgs, SceneArg, SceneArgs};
+use crate::args::{EvaluateArgs, InputArgs, PlanArgs, SceneArg, SceneArgs};
 use crate::output::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
@@ -81,7 +81,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
     t
 }
 
-pub fn run_compare(a: &CompareArgs) -> Result<(), Failure> {
+pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     let base = a.survey.to_config()?;
     let evaluate = a.eval.to_options()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
