@@ -212,18 +212,55 @@ pub fn thin_for_autopilot(
             (extent(legs).max(1.0), t)
         }
     };
-    let dropped = vertices(legs) - vertices(&thinned);
-    let cost = match (eval, &out.coverage) {
-        (Some(e), Some(cov)) if dropped > 0 => {
-            let (tc, _) = score(inputs, &thinned, &coverage_config(c, e), progress)
-                .map_err(|e| ExportError::Score(e.to_string()))?;
-            Some(cov.stats.coverage_pct - tc.stats.coverage_pct)
+    let (mut tol, mut thinned) = (tol, thinned);
+    // Swath coverage is what thinning can lose; soundings are not needed.
+    let score_cost = |cand: &[Leg],
+                      cov: &crate::coverage::Coverage,
+                      e: &EvaluateOptions,
+                      progress: &mut dyn Progress|
+     -> Result<f64, ExportError> {
+        let e = EvaluateOptions {
+            sounding: false,
+            ..e.clone()
+        };
+        let (tc, _) = score(inputs, cand, &coverage_config(c, &e), progress)
+            .map_err(|e| ExportError::Score(e.to_string()))?;
+        Ok(cov.stats.coverage_pct - tc.stats.coverage_pct)
+    };
+    let mut cost = match (eval, &out.coverage) {
+        (Some(e), Some(cov)) if vertices(legs) > vertices(&thinned) => {
+            Some(score_cost(&thinned, cov, e, progress)?)
         }
         _ => None,
     };
+    // The cost is not monotone in the tolerance (a coarser line can fall
+    // where the swath edges still meet): when the smallest fitting
+    // tolerance costs too much, try a few coarser ones (which fit too) and
+    // keep the cheapest.
+    if let (Some(pp), Some(e), Some(cov)) = (cost, eval, &out.coverage) {
+        if pp > cfg.max_cost_pp {
+            let mut best = (pp, tol, None);
+            for f in [1.15, 1.35, 1.6] {
+                let cand = simplify_legs(legs, tol * f, Some(&water));
+                let cpp = score_cost(&cand, cov, e, progress)?;
+                if cpp < best.0 {
+                    best = (cpp, tol * f, Some(cand));
+                }
+                if cpp <= cfg.max_cost_pp {
+                    break;
+                }
+            }
+            if let (cpp, t, Some(cand)) = best {
+                cost = Some(cpp);
+                tol = t;
+                thinned = cand;
+            }
+        }
+    }
+    let dropped = vertices(legs) - vertices(&thinned);
     if let Some(pp) = cost.filter(|pp| *pp > cfg.max_cost_pp) {
         warnings.push(format!(
-            "thinning the autopilot path to {} items (tolerance {:.2} m) costs {:.2} percentage points of coverage, more than {:.2}; no smaller tolerance fits, so raise --max-waypoints if the autopilot stores more",
+            "thinning the autopilot path to {} items (tolerance {:.2} m) costs {:.2} percentage points of coverage, more than {:.2} (the cheapest of the tolerances tried); raise --max-waypoints if the autopilot stores more",
             super::autopilot::mission_len(&thinned), tol, pp, cfg.max_cost_pp
         ));
     }
