@@ -296,7 +296,7 @@ fn bad_inputs_get_one_line_errors_and_no_output() {
 
 #[test]
 fn help_has_examples() {
-    for sub in ["plan", "demo"] {
+    for sub in ["plan", "demo", "compare", "evaluate", "scene"] {
         let o = run(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(
