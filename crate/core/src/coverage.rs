@@ -870,6 +870,12 @@ struct Caster<'a> {
     zt: f64,
     /// Floor of the march step: half a depth cell.
     h: f64,
+    /// Step of the sounding profile walk: 8 survey cells, but between half
+    /// and one depth cell. The profile is interpolated linearly between
+    /// steps; bilinear depth is linear along grid-parallel lines and nearly
+    /// so within a cell otherwise, and the cap at 8·r keeps coarse grids
+    /// (10 m cells under a 0.1 m survey) at the half-cell walk.
+    walk: f64,
     /// Bound on |dz/dt| along any horizontal direction.
     slope: f64,
     /// Bisection tolerance, metres.
@@ -912,6 +918,7 @@ impl<'a> Caster<'a> {
             seabed: Seabed::new(depth),
             zt: cfg.draft_m - cfg.tide_m,
             h,
+            walk: (8.0 * res).clamp(h, 2.0 * h),
             slope: gx / depth.dx + gy / depth.dy,
             tol: 0.01 * res.min(h),
         }
@@ -976,13 +983,13 @@ impl<'a> Caster<'a> {
         let (mut t, mut z) = (0.0, z0);
         let mut k = 0;
         let mut last = None;
-        let far = SKIP_STEPS * self.h;
+        let far = SKIP_STEPS * self.walk;
         let mut guard = 0u32;
         while k < tans.len() && guard < 10_000_000 {
             guard += 1;
             let tan = tans[k];
             let skip = (z * tan - t) / (1.0 + tan * self.slope);
-            let tn = t + if skip > far { skip } else { self.h };
+            let tn = t + if skip > far { skip } else { self.walk };
             let zn = self.z(p[0] + u[0] * tn, p[1] + u[1] * tn)?;
             while k < tans.len() {
                 let tk = tans[k];
