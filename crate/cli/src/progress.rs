@@ -38,11 +38,7 @@ impl Reporter {
         match self {
             Reporter::Quiet => {}
             Reporter::Json => {
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "{}",
-                    serde_json::json!({ "message": text })
-                );
+                json_line(serde_json::json!({ "message": text }));
             }
             Reporter::Bar { bar, .. } => bar.suspend(|| eprintln!("{text}")),
         }
@@ -55,15 +51,18 @@ impl Reporter {
     }
 }
 
+/// One JSON Lines record on stderr (what `--progress json` readers parse).
+fn json_line(v: serde_json::Value) {
+    let _ = writeln!(std::io::stderr(), "{v}");
+}
+
 impl Progress for Reporter {
     fn update(&mut self, stage: &str, fraction: f64) -> bool {
         match self {
             Reporter::Quiet => {}
             Reporter::Json => {
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "{}",
-                    serde_json::json!({ "stage": stage, "fraction": (fraction * 1000.0).round() / 1000.0 })
+                json_line(
+                    serde_json::json!({ "stage": stage, "fraction": (fraction * 1000.0).round() / 1000.0 }),
                 );
             }
             Reporter::Bar { bar, stage: cur } => {

@@ -196,33 +196,7 @@ impl DepthModel {
     #[inline]
     pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
         let (gx, gy) = self.grid_coords(x, y);
-        if !(gx > -0.5
-            && gy > -0.5
-            && gx < self.width as f64 - 0.5
-            && gy < self.height as f64 - 0.5)
-        {
-            return None;
-        }
-        let c0 = (gx.floor().max(0.0) as usize).min(self.width - 2);
-        let r0 = (gy.floor().max(0.0) as usize).min(self.height - 2);
-        let fx = (gx - c0 as f64).clamp(0.0, 1.0);
-        let fy = (gy - r0 as f64).clamp(0.0, 1.0);
-        let i = r0 * self.width + c0;
-        let (a, b, c, d) = (
-            self.depth[i],
-            self.depth[i + 1],
-            self.depth[i + self.width],
-            self.depth[i + self.width + 1],
-        );
-        if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
-            let top = a as f64 * (1.0 - fx) + b as f64 * fx;
-            let bot = c as f64 * (1.0 - fx) + d as f64 * fx;
-            return Some(top * (1.0 - fy) + bot * fy);
-        }
-        let nc = (gx.round().max(0.0) as usize).min(self.width - 1);
-        let nr = (gy.round().max(0.0) as usize).min(self.height - 1);
-        let v = self.cell(nc, nr);
-        v.is_finite().then_some(v as f64)
+        crate::raster::sample_bilinear(&self.depth, self.width, self.height, gx, gy)
     }
 
     /// Local bounding box of the grid (cell edges): [xmin, ymin, xmax, ymax].

@@ -215,12 +215,7 @@ mod tests {
             }
         });
         let m = Mesh::build(&d, &full_area(&d), &cfg(10.0, 90.0)).unwrap();
-        let rc = RegionConfig {
-            banding: Banding::Breaks(vec![10.0]),
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        };
+        let rc = RegionConfig::new(Banding::Breaks(vec![10.0]));
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         assert_eq!(r.regions.len(), 4);
         let t = build(&m, &r, &[0]);
@@ -248,12 +243,7 @@ mod tests {
             }
         });
         let m = Mesh::build(&d, &full_area(&d), &cfg(10.0, 90.0)).unwrap();
-        let rc = RegionConfig {
-            banding: Banding::Breaks(vec![10.0]),
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        };
+        let rc = RegionConfig::new(Banding::Breaks(vec![10.0]));
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         let t = build(&m, &r, &[0]);
         assert_eq!(t.gates.len(), 1);

@@ -10,7 +10,7 @@
 use crate::crs::{utm_epsg_for, Crs, Transformer};
 use crate::depth::{DepthModel, ValueConvention};
 use crate::error::Error;
-use crate::raster::{read_raster, GeoTransform, Raster, RasterOptions};
+use crate::raster::{read_raster, sample_bilinear, GeoTransform, Raster, RasterOptions};
 use crate::roi;
 use geo::MultiPolygon;
 
@@ -182,7 +182,8 @@ fn resample_to_utm(r: &Raster, src: &Crs) -> Result<(Raster, Crs), Error> {
         for (c, p) in row_pts.iter().enumerate() {
             let gx = (p[0] - t.x0) / t.dx - 0.5;
             let gy = (t.y0 - p[1]) / t.dy - 0.5;
-            values[row * w + c] = bilinear(r, gx, gy);
+            values[row * w + c] = sample_bilinear(&r.values, r.width, r.height, gx, gy)
+                .map_or(f32::NAN, |v| v as f32);
         }
     }
     Ok((
@@ -195,25 +196,6 @@ fn resample_to_utm(r: &Raster, src: &Crs) -> Result<(Raster, Crs), Error> {
         },
         dst,
     ))
-}
-
-fn bilinear(r: &Raster, gx: f64, gy: f64) -> f32 {
-    if !(gx > -0.5 && gy > -0.5 && gx < r.width as f64 - 0.5 && gy < r.height as f64 - 0.5) {
-        return f32::NAN;
-    }
-    let c0 = (gx.floor().max(0.0) as usize).min(r.width.saturating_sub(2));
-    let r0 = (gy.floor().max(0.0) as usize).min(r.height.saturating_sub(2));
-    let (fx, fy) = (
-        (gx - c0 as f64).clamp(0.0, 1.0) as f32,
-        (gy - r0 as f64).clamp(0.0, 1.0) as f32,
-    );
-    let g = |c: usize, rr: usize| r.values[rr.min(r.height - 1) * r.width + c.min(r.width - 1)];
-    let (a, b, c, d) = (g(c0, r0), g(c0 + 1, r0), g(c0, r0 + 1), g(c0 + 1, r0 + 1));
-    if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
-        (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy
-    } else {
-        g(gx.round().max(0.0) as usize, gy.round().max(0.0) as usize)
-    }
 }
 
 #[cfg(test)]

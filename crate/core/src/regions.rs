@@ -34,6 +34,19 @@ pub struct RegionConfig {
     pub tide_m: f64,
 }
 
+impl RegionConfig {
+    /// `banding` with the usual defaults: regions under 3 faces merge, no
+    /// draft or tide.
+    pub fn new(banding: Banding) -> Self {
+        RegionConfig {
+            banding,
+            min_region_faces: 3,
+            draft_m: 0.0,
+            tide_m: 0.0,
+        }
+    }
+}
+
 #[derive(Debug, Error, PartialEq)]
 pub enum RegionError {
     #[error("depth breaks {0:?} are not strictly increasing; give them shallow to deep, e.g. --depth-breaks 10,20")]
@@ -281,12 +294,7 @@ mod tests {
     use crate::mesh::tests::{cfg, full_area, model};
 
     fn rc(banding: Banding) -> RegionConfig {
-        RegionConfig {
-            banding,
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        }
+        RegionConfig::new(banding)
     }
 
     #[test]

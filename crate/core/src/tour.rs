@@ -189,12 +189,7 @@ mod tests {
     fn tour_on_a_flat_square_satisfies_invariants() {
         let d = model(60, 40, 1.0, |_, _| 10.0);
         let m = Mesh::build(&d, &full_area(&d), &cfg(5.0, 90.0)).unwrap();
-        let rc = RegionConfig {
-            banding: Banding::Single,
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        };
+        let rc = RegionConfig::new(Banding::Single);
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         let rt = gates::build(&m, &r, &[0]);
         let ft = crate::facetree::build(&m, &r, &rt, &[0]);
@@ -208,12 +203,7 @@ mod tests {
     fn root_with_three_children_closes_the_loop() {
         let d = model(60, 60, 1.0, |_, _| 10.0);
         let m = Mesh::build(&d, &full_area(&d), &cfg(5.0, 90.0)).unwrap();
-        let rc = RegionConfig {
-            banding: Banding::Single,
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        };
+        let rc = RegionConfig::new(Banding::Single);
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         let rt = gates::build(&m, &r, &[0]);
         // An interior face has three neighbours: all become its children.

@@ -43,12 +43,7 @@ fn main() {
             max_faces: 10_000_000,
         };
         let mesh = Mesh::build(&depth, &area, &cfg).unwrap();
-        let rcfg = RegionConfig {
-            banding: Banding::Single,
-            min_region_faces: 3,
-            draft_m: 0.0,
-            tide_m: 0.0,
-        };
+        let rcfg = RegionConfig::new(Banding::Single);
         let regions = partition(&mesh, &SensorConfig::default(), &rcfg).unwrap();
         let rtree = gates::build(&mesh, &regions, &[0]);
         let mut best = (f64::MAX, f64::MAX);

@@ -42,6 +42,42 @@ pub struct Raster {
     pub values: Vec<f32>,
 }
 
+/// Bilinear value at continuous cell coordinates `(gx, gy)` of a row-major
+/// grid ((0, 0) is the centre of the north-west cell). Where one of the four
+/// surrounding cells is NaN, the nearest cell decides: its value if finite,
+/// `None` otherwise. Outside the grid (beyond the outer cell centres by
+/// more than half a cell): `None`. Shared by depth sampling and raster
+/// resampling so both treat nodata edges alike.
+#[inline]
+pub fn sample_bilinear(
+    values: &[f32],
+    width: usize,
+    height: usize,
+    gx: f64,
+    gy: f64,
+) -> Option<f64> {
+    if !(gx > -0.5 && gy > -0.5 && gx < width as f64 - 0.5 && gy < height as f64 - 0.5) {
+        return None;
+    }
+    let c0 = (gx.floor().max(0.0) as usize).min(width.saturating_sub(2));
+    let r0 = (gy.floor().max(0.0) as usize).min(height.saturating_sub(2));
+    let (c1, r1) = ((c0 + 1).min(width - 1), (r0 + 1).min(height - 1));
+    let fx = (gx - c0 as f64).clamp(0.0, 1.0);
+    let fy = (gy - r0 as f64).clamp(0.0, 1.0);
+    let at = |c: usize, r: usize| values[r * width + c];
+    let (a, b, c, d) = (at(c0, r0), at(c1, r0), at(c0, r1), at(c1, r1));
+    if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
+        let top = a as f64 * (1.0 - fx) + b as f64 * fx;
+        let bot = c as f64 * (1.0 - fx) + d as f64 * fx;
+        return Some(top * (1.0 - fy) + bot * fy);
+    }
+    let v = at(
+        (gx.round().max(0.0) as usize).min(width - 1),
+        (gy.round().max(0.0) as usize).min(height - 1),
+    );
+    v.is_finite().then_some(v as f64)
+}
+
 impl Raster {
     pub fn get(&self, col: usize, row: usize) -> f32 {
         self.values[row * self.width + col]
