@@ -55,7 +55,8 @@ pub struct PlanConfig {
     pub max_leg_m: Option<f64>,
     /// Refuse meshes larger than this many faces.
     pub max_faces: usize,
-    /// Check the stage invariants (always on in debug builds).
+    /// Check the costlier stage invariants (mesh; on in debug builds). The
+    /// tour check runs always.
     pub check_invariants: bool,
 }
 
@@ -331,12 +332,12 @@ pub fn plan_area(
             stage(progress, "tour", 0.0)?;
             let ftree = facetree::build(&mesh, &regions, &rtree, &roots);
             let t = tour::build(&mesh, &ftree);
-            if cfg.check_invariants {
-                tour::check(&mesh, &ftree, &t).map_err(|detail| PlanError::Invariant {
-                    stage: "tour",
-                    detail,
-                })?;
-            }
+            // Always on (O(F), ~10% of the tour build): a broken tour is an
+            // error, never a plan file.
+            tour::check(&mesh, &ftree, &t).map_err(|detail| PlanError::Invariant {
+                stage: "tour",
+                detail,
+            })?;
             stage(progress, "path", 0.0)?;
             path::from_tour(&mesh, &regions, &t, &router)
         }

@@ -130,11 +130,16 @@ fn adjacent(mesh: &Mesh, a: Quad, b: Quad) -> bool {
     ca.iter().filter(|x| cb.contains(x)).count() == 2
 }
 
-/// Checks the tour invariants; `Err` names the first violation.
+/// Checks the tour invariants; `Err` names the first violation: every quad
+/// visited exactly once, consecutive quads adjacent, and the tour crossing
+/// every face-tree edge exactly twice and no other face edge. O(F) with
+/// flat arrays (crossings are counted on the child face of each tree edge),
+/// cheap enough to run on every plan, release builds included.
 pub fn check(mesh: &Mesh, tree: &FaceTree, tour: &Tour) -> Result<(), String> {
     let n = mesh.len();
     let mut seen = vec![false; n * 3];
-    let mut crossings = std::collections::HashMap::new();
+    // Crossings of the tree edge (parent[f], f), stored at the child f.
+    let mut crossings = vec![0u8; n];
     for part in &tour.parts {
         for (i, &q) in part.iter().enumerate() {
             if q as usize >= n * 3 || std::mem::replace(&mut seen[q as usize], true) {
@@ -149,12 +154,17 @@ pub fn check(mesh: &Mesh, tree: &FaceTree, tour: &Tour) -> Result<(), String> {
             }
             let (f, g) = (q / 3, next / 3);
             if part.len() > 1 && f != g {
-                if !tree.is_tree_edge(f, g) {
+                let child = if tree.parent[g as usize] == f {
+                    g
+                } else if tree.parent[f as usize] == g {
+                    f
+                } else {
                     return Err(format!(
                         "tour crosses non-tree edge between faces {f} and {g}"
                     ));
-                }
-                *crossings.entry((f.min(g), f.max(g))).or_insert(0) += 1;
+                };
+                let c = &mut crossings[child as usize];
+                *c = c.saturating_add(1);
             }
         }
     }
@@ -164,15 +174,13 @@ pub fn check(mesh: &Mesh, tree: &FaceTree, tour: &Tour) -> Result<(), String> {
     // Counted on the closed loop: the closing link (last → first) is left
     // out of the path; it stays inside the root face when the root has a
     // boundary side, else it crosses back from the last child.
-    if crossings.len() != tree.tree_edges() {
-        return Err(format!(
-            "{} tree edges crossed, tree has {}",
-            crossings.len(),
-            tree.tree_edges()
-        ));
-    }
-    if let Some((e, c)) = crossings.iter().find(|(_, &c)| c != 2) {
-        return Err(format!("tree edge {e:?} crossed {c} times"));
+    for (f, (&p, &c)) in tree.parent.iter().zip(&crossings).enumerate() {
+        let expected = if p == NONE { 0 } else { 2 };
+        if c != expected {
+            return Err(format!(
+                "tree edge ({p}, {f}) crossed {c} times, expected {expected}"
+            ));
+        }
     }
     Ok(())
 }
@@ -213,5 +221,38 @@ mod tests {
         let ft = crate::facetree::build(&m, &r, &rt, &[root]);
         let t = build(&m, &ft);
         check(&m, &ft, &t).unwrap();
+    }
+
+    #[test]
+    fn check_rejects_broken_tours() {
+        let d = model(40, 30, 1.0, |_, _| 10.0);
+        let m = Mesh::build(&d, &full_area(&d), &cfg(5.0, 90.0)).unwrap();
+        let rc = RegionConfig::new(Banding::Single);
+        let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
+        let rt = gates::build(&m, &r, &[0]);
+        let ft = crate::facetree::build(&m, &r, &rt, &[0]);
+        let good = build(&m, &ft);
+        check(&m, &ft, &good).unwrap();
+
+        let mut dup = good.clone();
+        // The first quad again at the end: the closing link stays adjacent.
+        let q = dup.parts[0][0];
+        dup.parts[0].push(q);
+        assert!(check(&m, &ft, &dup).unwrap_err().contains("twice"));
+
+        let mut short = good.clone();
+        short.parts[0].pop();
+        let e = check(&m, &ft, &short).unwrap_err();
+        assert!(e.contains("never visited") || e.contains("adjacent"), "{e}");
+
+        let mut swapped = good.clone();
+        swapped.parts[0].swap(3, 40);
+        assert!(check(&m, &ft, &swapped).unwrap_err().contains("adjacent"));
+
+        // A tree that disagrees with the tour: cut one tree edge.
+        let mut cut = ft.clone();
+        let child = cut.parent.iter().position(|&p| p != NONE).unwrap();
+        cut.parent[child] = NONE;
+        assert!(check(&m, &cut, &good).is_err());
     }
 }
