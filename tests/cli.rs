@@ -294,6 +294,236 @@ fn bad_inputs_get_one_line_errors_and_no_output() {
     );
 }
 
+/// Issue 7's hostile-input catalogue (crate/testkit; the wasm and QGIS
+/// suites run the same manifest): every case gets its one-line error and
+/// leaves no output, or plans with the expected warning.
+#[test]
+fn hostile_input_catalogue() {
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("catalogue");
+    let cases = swathplan_testkit::write_catalogue(&dir).unwrap();
+    assert!(cases.len() >= 30, "{} cases", cases.len());
+    for (i, c) in cases.iter().enumerate() {
+        let out = t.path().join(format!("out{i}"));
+        let dem = dir.join(&c.dem);
+        let roi = c.roi.as_ref().map(|r| dir.join(r));
+        let mut args: Vec<&str> = vec!["plan", "--dem", dem.to_str().unwrap()];
+        if let Some(r) = &roi {
+            args.extend(["--roi", r.to_str().unwrap()]);
+        }
+        args.extend(c.args.iter().map(String::as_str));
+        args.extend(["--out", out.to_str().unwrap()]);
+        if c.expect == "error" {
+            refuses(&args, c.needle, &out);
+        } else {
+            let o = run(&args);
+            assert_eq!(o.status.code(), Some(0), "{}: {}", c.name, stderr(&o));
+            let e = stderr(&o).to_lowercase();
+            assert!(
+                e.contains(&c.needle.to_lowercase()),
+                "{}: '{e}' lacks '{}'",
+                c.name,
+                c.needle
+            );
+            assert!(out.join("plan.geojson").exists(), "{}", c.name);
+        }
+    }
+}
+
+#[test]
+fn unwritable_output_folder_is_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let file = t.path().join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    // A folder under a regular file, and one in /proc: not writable even
+    // for root, so the test holds in CI containers.
+    for out in [file.join("out"), PathBuf::from("/proc/swathplan-out")] {
+        let o = run(&[
+            "plan",
+            "--dem",
+            dem.to_str().unwrap(),
+            "--roi",
+            roi.to_str().unwrap(),
+            "--no-evaluate",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(
+            e.lines().filter(|l| l.starts_with("error")).count(),
+            1,
+            "{e}"
+        );
+        assert!(
+            e.contains("--out") && e.contains(out.to_str().unwrap()),
+            "{e}"
+        );
+        assert!(!out.exists());
+    }
+}
+
+/// Every file of one run's output folder, by name (staging folders aside).
+fn folder_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| {
+            let n = e.file_name().into_string().unwrap();
+            (n, std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+/// `summary.json` without its wall-clock timings.
+fn summary_without_timings(bytes: &[u8]) -> Value {
+    let mut v: Value = serde_json::from_slice(bytes).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("plan_ms");
+    o.remove("evaluate_ms");
+    v
+}
+
+#[test]
+fn the_same_inputs_give_byte_identical_outputs() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let run_into = |name: &str| {
+        let out = t.path().join(name);
+        let o = run(&[
+            "plan",
+            "--dem",
+            dem.to_str().unwrap(),
+            "--roi",
+            roi.to_str().unwrap(),
+            "--resolution",
+            "0.25",
+            "--track-error-m",
+            "0.5",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        folder_files(&out)
+    };
+    let (a, b) = (run_into("a"), run_into("b"));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    assert!(a.len() >= 12, "{:?}", a.keys());
+    for (name, bytes) in &a {
+        if name == "summary.json" {
+            assert_eq!(
+                summary_without_timings(bytes),
+                summary_without_timings(&b[name])
+            );
+        } else {
+            assert!(
+                bytes == &b[name],
+                "{name} differs between two identical runs"
+            );
+        }
+    }
+}
+
+/// SIGKILL in the middle of writing: every output name holds either the
+/// previous run's bytes or the new run's, never a partial file, and the
+/// staging folder left behind is cleared by the next run.
+#[test]
+fn a_run_killed_while_writing_leaves_no_partial_file() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let args = |planner: &str, out: &Path| -> Vec<String> {
+        [
+            "plan",
+            "--dem",
+            dem.to_str().unwrap(),
+            "--roi",
+            roi.to_str().unwrap(),
+            "--planner",
+            planner,
+            "--resolution",
+            "0.25",
+            "--no-soundings",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let reference = |planner: &str| {
+        let out = t.path().join(format!("ref-{planner}"));
+        let o = bin().args(args(planner, &out)).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        folder_files(&out)
+    };
+    let (old, new) = (reference("bf"), reference("mdnuc"));
+    let out = t.path().join("out");
+    let staged = |d: &Path| {
+        std::fs::read_dir(d)
+            .map(|r| {
+                r.flatten().any(|e| {
+                    e.file_name()
+                        .to_string_lossy()
+                        .starts_with(".swathplan-partial-")
+                })
+            })
+            .unwrap_or(false)
+    };
+    // Kill points: while files are being staged, and while they are being
+    // renamed into place (writing pauses 40 ms per step; ~16 files).
+    for wait_ms in [0u64, 300, 700, 900, 1100, 1500] {
+        // The previous run's files in place.
+        std::fs::remove_dir_all(&out).ok();
+        let o = bin().args(args("bf", &out)).output().unwrap();
+        assert!(o.status.success());
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swathplan"))
+            .args(args("mdnuc", &out))
+            .env("SWATHPLAN_TEST_WRITE_PAUSE_MS", "40")
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        while !staged(&out) && t0.elapsed() < std::time::Duration::from_secs(60) {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        let same = |name: &str, a: &[u8], b: Option<&Vec<u8>>| match b {
+            Some(b) if name == "summary.json" => {
+                summary_without_timings(a) == summary_without_timings(b)
+            }
+            Some(b) => a == &b[..],
+            None => false,
+        };
+        let (mut from_old, mut from_new) = (0, 0);
+        for (name, bytes) in folder_files(&out) {
+            if same(&name, &bytes, old.get(&name)) {
+                from_old += 1;
+            } else if same(&name, &bytes, new.get(&name)) {
+                from_new += 1;
+            } else {
+                panic!(
+                    "{name} is neither the previous nor the new file (killed after {wait_ms} ms)"
+                );
+            }
+        }
+        assert!(from_old + from_new >= old.len().min(new.len()));
+        if wait_ms == 0 {
+            assert!(staged(&out), "the kill should land while staging");
+            assert_eq!(from_new, 0);
+        }
+        eprintln!("killed after {wait_ms} ms: {from_old} previous, {from_new} new files");
+    }
+    // The next run clears what the killed one left.
+    let o = bin().args(args("mdnuc", &out)).output().unwrap();
+    assert!(o.status.success());
+    assert!(!staged(&out));
+}
+
 #[test]
 fn help_has_examples() {
     for sub in ["plan", "demo", "compare", "evaluate", "scene"] {

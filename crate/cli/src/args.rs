@@ -184,7 +184,8 @@ pub struct EvalArgs {
     /// Seed of the tracking error.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Refuse evaluations estimated to need more memory than this, MB.
+    /// Refuse evaluations estimated to need more memory than this, MB
+    /// (default: 80% of the memory available when the run starts).
     #[arg(long)]
     pub max_memory: Option<u64>,
     /// Skip the (slower) per-sounding simulation; swath coverage only.
@@ -211,10 +212,30 @@ impl EvalArgs {
             },
             track_error_m: self.track_error_m,
             seed: self.seed,
-            max_memory_bytes: self.max_memory.map(|mb| mb.saturating_mul(1 << 20)),
+            max_memory_bytes: self
+                .max_memory
+                .map(|mb| mb.saturating_mul(1 << 20))
+                .or_else(default_memory_limit),
             sounding: !self.no_soundings,
         }))
     }
+}
+
+/// 80% of the memory the kernel says is available now (`MemAvailable` in
+/// `/proc/meminfo`), so a too-large evaluation is refused with its estimate
+/// instead of being killed. `None` where that file does not exist. Read by
+/// hand: one line of one file does not warrant a system-information crate.
+pub fn default_memory_limit() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb: u64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("MemAvailable:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024 / 10 * 8)
 }
 
 /// Where outputs go and how the run talks.

@@ -14,6 +14,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 /// A failure with its exit code and a one-line message.
+#[derive(Debug)]
 pub struct Failure {
     pub code: u8,
     pub message: String,

@@ -82,6 +82,7 @@ impl Inputs {
         let (roi_proj, roi_local, roi_is_footprint) = match roi_text {
             Some(text) => {
                 let r = roi::parse_roi(text, &crs)?;
+                outside_check(&r.area, &depth, crs.epsg())?;
                 notes.extend(r.warnings.iter().cloned());
                 let local = r.translated(-depth.origin[0], -depth.origin[1]);
                 (r.area, local, false)
@@ -109,6 +110,23 @@ impl Inputs {
         crate::crs::from_wgs84(&self.crs, &mut p).map_err(|e| Error::Start(e.to_string()))?;
         Ok(self.depth.to_local(p[0][0], p[0][1]))
     }
+}
+
+/// Refuses an ROI whose bounding box misses the raster's (both projected),
+/// the usual sign of a CRS mix-up, with both extents in the message.
+fn outside_check(area: &MultiPolygon<f64>, depth: &DepthModel, epsg: u32) -> Result<(), Error> {
+    use geo::BoundingRect;
+    let Some(b) = area.bounding_rect() else {
+        return Ok(());
+    };
+    let l = depth.bounds();
+    let (o0, o1) = (depth.origin[0], depth.origin[1]);
+    let raster = [l[0] + o0, l[1] + o1, l[2] + o0, l[3] + o1];
+    let roi = [b.min().x, b.min().y, b.max().x, b.max().y];
+    if roi[2] < raster[0] || roi[0] > raster[2] || roi[3] < raster[1] || roi[1] > raster[3] {
+        return Err(roi::RoiError::OutsideRaster { roi, raster, epsg }.into());
+    }
+    Ok(())
 }
 
 fn translate(mp: &MultiPolygon<f64>, dx: f64, dy: f64) -> MultiPolygon<f64> {

@@ -22,6 +22,13 @@ use thiserror::Error;
 /// Errors of reading an ROI. Each message names the input and the fix.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum RoiError {
+    /// The ROI's bounding box misses the raster altogether.
+    #[error("the ROI (E {:.0}–{:.0}, N {:.0}–{:.0}) does not overlap the depth raster (E {:.0}–{:.0}, N {:.0}–{:.0}, EPSG:{epsg}); check the ROI's CRS or draw it over the data", roi[0], roi[2], roi[1], roi[3], raster[0], raster[2], raster[1], raster[3])]
+    OutsideRaster {
+        roi: [f64; 4],
+        raster: [f64; 4],
+        epsg: u32,
+    },
     /// The text is neither GeoJSON nor WKT.
     #[error("the ROI is neither GeoJSON (starting with '{{') nor WKT (POLYGON/MULTIPOLYGON); give the survey area in one of these formats")]
     UnknownFormat,
