@@ -62,6 +62,10 @@ pub enum RoiError {
         "the ROI has a non-finite coordinate ({x}, {y}) in {place}; fix or remove that vertex"
     )]
     NonFinite { x: f64, y: f64, place: String },
+    /// A vertex is finite but far off the Earth in the planning CRS (found
+    /// by fuzzing: the polygon repair cannot represent such a span).
+    #[error("the ROI has a vertex at ({x:e}, {y:e}) in {place}, beyond ±{MAX_COORD:e} m of any projected CRS; fix that vertex or give the ROI's CRS")]
+    OutOfRange { x: f64, y: f64, place: String },
     /// A position has fewer than two numbers.
     #[error("the ROI has a position with {n} number(s) in {place}; every position needs x and y")]
     ShortPosition { n: usize, place: String },
@@ -122,6 +126,10 @@ struct RawPolygon {
     place: String,
     rings: Vec<Vec<[f64; 2]>>,
 }
+
+/// Largest coordinate magnitude accepted in the planning CRS, metres. The
+/// Earth fits within ±2·10⁷ m in any projected CRS; this leaves room.
+pub const MAX_COORD: f64 = 1e9;
 
 /// Reads an ROI from `text` and returns it in `target` (a projected CRS).
 ///
@@ -235,6 +243,17 @@ pub fn parse_roi(text: &str, target: &Crs) -> Result<Roi, RoiError> {
                     .map(|[x, y]| Coord { x, y })
                     .collect::<Vec<_>>(),
             ));
+        }
+        if let Some(c) = rings
+            .iter()
+            .flat_map(|r| r.coords())
+            .find(|c| !(c.x.abs() <= MAX_COORD && c.y.abs() <= MAX_COORD))
+        {
+            return Err(RoiError::OutOfRange {
+                x: c.x,
+                y: c.y,
+                place: p.place,
+            });
         }
         let mut it = rings.into_iter();
         let ext = it.next().unwrap_or_else(|| LineString::new(vec![]));
@@ -1284,5 +1303,18 @@ mod tests {
         if !cfg!(debug_assertions) {
             assert!(el.as_secs_f64() < 1.0, "{el:?}");
         }
+    }
+
+    /// Regression (fuzz target `roi`, fuzz/regressions/roi-huge-hole-coordinate.wkt):
+    /// a hole vertex at 2·10²¹⁵ m made the polygon repair panic inside
+    /// i_overlay ("CoordinatesOutOfRange").
+    #[test]
+    fn fuzz_regression_huge_coordinate_is_an_error() {
+        let text = include_str!("../../../fuzz/regressions/roi-huge-hole-coordinate.wkt");
+        let e = parse_roi(text, &utm31()).unwrap_err();
+        assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
+        assert!(e.to_string().contains("fix that vertex"), "{e}");
+        let e = parse_roi("POLYGON((0 0, 1e12 0, 1e12 1e12, 0 1e12, 0 0))", &utm31()).unwrap_err();
+        assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
     }
 }
