@@ -535,3 +535,111 @@ fn footprint_roi_and_start_point() {
         "--no-evaluate writes no coverage"
     );
 }
+
+#[test]
+fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path().join("demo");
+    demo(&d);
+    let summary = read_json(&d.join("summary.json"));
+    let out = t.path().join("nav");
+    let o = run(&[
+        "export",
+        "--plan",
+        d.join("plan.geojson").to_str().unwrap(),
+        "--crs",
+        "EPSG:25830",
+        "--format",
+        "lnw,waypoints,plan,csv",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["legs"], summary["legs"]);
+    assert_eq!(r["epsg"], 25830);
+    // The HYPACK file carries no thinning: the same lines and names as
+    // plan's own, coordinates within a centimetre (they went through WGS 84
+    // at 1e-8° and back, and LNW prints centimetres).
+    same_within(&out.join("plan.lnw"), &d.join("plan.lnw"), 0.0101);
+    if summary["waypoints_dropped"] == 0 {
+        same_within(&out.join("plan.waypoints"), &d.join("plan.waypoints"), 1e-7);
+    }
+    assert!(out.join("legs.csv").exists() && out.join("plan.plan").exists());
+    assert!(!out.join("plan.kml").exists(), "--format chose a subset");
+
+    // Thinning to a small mission: the WPL file has at most that many rows.
+    let small = t.path().join("small");
+    let o = run(&[
+        "export",
+        "--plan",
+        d.join("plan.geojson").to_str().unwrap(),
+        "--dem",
+        d.join("harbour_depth.tif").to_str().unwrap(),
+        "--format",
+        "waypoints",
+        "--max-waypoints",
+        "30",
+        "--out",
+        small.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["epsg"], 25830, "the --dem's CRS is the default");
+    let rows = std::fs::read_to_string(small.join("plan.waypoints"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(rows <= 30, "{rows} mission items");
+    assert!(r["waypoints_dropped"].as_u64().unwrap() > 0);
+
+    let (geo, nolines) = (t.path().join("geo"), t.path().join("nolines"));
+    refuses(
+        &[
+            "export",
+            "--plan",
+            d.join("plan.geojson").to_str().unwrap(),
+            "--crs",
+            "EPSG:4326",
+            "--out",
+            geo.to_str().unwrap(),
+        ],
+        "projected CRS",
+        &geo,
+    );
+    refuses(
+        &[
+            "export",
+            "--plan",
+            d.join("summary.json").to_str().unwrap(),
+            "--out",
+            nolines.to_str().unwrap(),
+        ],
+        "no LineString",
+        &nolines,
+    );
+}
+
+/// Two text files with the same tokens, numbers equal within `tol`.
+fn same_within(a: &Path, b: &Path, tol: f64) {
+    let (ta, tb) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    let (wa, wb): (Vec<&str>, Vec<&str>) = (
+        ta.split_whitespace().collect(),
+        tb.split_whitespace().collect(),
+    );
+    assert_eq!(wa.len(), wb.len(), "{} vs {}", a.display(), b.display());
+    for (x, y) in wa.iter().zip(&wb) {
+        match (x.parse::<f64>(), y.parse::<f64>()) {
+            (Ok(u), Ok(v)) => assert!((u - v).abs() <= tol, "{x} vs {y} in {}", a.display()),
+            _ => assert_eq!(x, y, "in {}", a.display()),
+        }
+    }
+}

@@ -44,6 +44,11 @@ pub enum Command {
         after_help = "Example:\n  swathplan scene saddle --out saddle.tif --roi-out saddle_roi.geojson"
     )]
     Scene(SceneArgs),
+    /// Write HYPACK, autopilot and GIS files from a line plan (e.g. edited in QGIS).
+    #[command(
+        after_help = "Example:\n  swathplan export --plan lines.geojson --format lnw,waypoints,plan --out nav/"
+    )]
+    Export(ExportArgs),
 }
 
 #[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
@@ -436,4 +441,42 @@ pub struct SceneArgs {
     /// Also write the scene's survey area as GeoJSON (WGS 84).
     #[arg(long)]
     pub roi_out: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Line plan: GeoJSON LineStrings with aperture_deg (and speed_ms, logging) per feature, e.g. a plan.geojson.
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Formats to write, comma-separated: shp, kml, geojson, lnw, waypoints, plan, csv (default: all).
+    #[arg(long, value_delimiter = ',', value_parser = parse_format)]
+    pub format: Option<Vec<Format>>,
+    /// Aperture for features without an aperture_deg property, degrees.
+    #[arg(long)]
+    pub aperture: Option<f64>,
+    /// Speed for features without a speed_ms property, m/s.
+    #[arg(long, default_value_t = 2.0)]
+    pub speed: f64,
+    /// Projected CRS of the HYPACK and shapefile output, e.g. EPSG:25830
+    /// (default: the --dem's CRS, else the UTM zone of the plan's first point).
+    #[arg(long)]
+    pub crs: Option<String>,
+    /// Depth raster: thinned autopilot segments then stay on water.
+    #[arg(long)]
+    pub dem: Option<PathBuf>,
+    /// Most mission items (home included) in the autopilot files.
+    #[arg(long, default_value_t = 700, value_parser = clap::value_parser!(u64).range(3..))]
+    pub max_waypoints: u64,
+    /// Print what was written as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// No notes on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Progress style on stderr.
+    #[arg(long, value_enum, default_value = "bar")]
+    pub progress: ProgressArg,
 }

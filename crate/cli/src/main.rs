@@ -6,6 +6,7 @@
 
 mod args;
 mod commands;
+mod export;
 mod output;
 mod progress;
 
@@ -65,6 +66,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => commands::run_compare(&a),
         Command::Evaluate(a) => commands::run_evaluate(&a),
         Command::Scene(a) => commands::run_scene(&a),
+        Command::Export(a) => export::run_export(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@ use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
 use std::path::{Path, PathBuf};
+use swathplan_core::crs::Crs;
 use swathplan_core::error::Input;
 use swathplan_core::export::autopilot::{mission, qgc_plan, waypoints_wpl};
 use swathplan_core::export::csv::legs_csv;
@@ -15,6 +16,7 @@ use swathplan_core::export::lnw::legs_lnw;
 use swathplan_core::export::shapefile::shapefile_files;
 use swathplan_core::export::thin::{thin_for_autopilot, ThinConfig};
 use swathplan_core::export::ExportError;
+use swathplan_core::legs::Leg;
 use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
@@ -98,6 +100,78 @@ pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
     Ok(done)
 }
 
+fn export_failure(what: &str, e: ExportError) -> Failure {
+    Failure::internal(format!("exporting {what}: {e}"))
+}
+
+/// The files of the chosen formats that need only the legs: GeoJSON,
+/// shapefile, KML, HYPACK LNW and legs.csv (shared by `plan` and `export`).
+pub(crate) fn leg_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+    extras: &KmlExtras,
+    kml_name: &str,
+) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+    let want = |f: Format| formats.contains(&f);
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if want(Format::Geojson) {
+        let g = legs_geojson(legs, crs)
+            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
+        files.push((
+            "plan.geojson".into(),
+            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
+        ));
+    }
+    if want(Format::Shp) {
+        files
+            .extend(shapefile_files(legs, crs, "plan").map_err(|e| export_failure("plan.shp", e))?);
+    }
+    if want(Format::Kml) {
+        files.push((
+            "plan.kml".into(),
+            plan_kml(legs, crs, extras, kml_name).map_err(|e| export_failure("plan.kml", e))?,
+        ));
+    }
+    if want(Format::Lnw) {
+        files.push((
+            "plan.lnw".into(),
+            legs_lnw(legs).map_err(|e| export_failure("plan.lnw", e))?,
+        ));
+    }
+    if want(Format::Csv) {
+        files.push((
+            "legs.csv".into(),
+            legs_csv(legs, crs).map_err(|e| export_failure("legs.csv", e))?,
+        ));
+    }
+    Ok(files)
+}
+
+/// The autopilot files of the chosen formats (ArduPilot waypoints, QGC
+/// .plan) from already thinned legs.
+pub(crate) fn autopilot_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+    let mut files = Vec::new();
+    if !(formats.contains(&Format::Waypoints) || formats.contains(&Format::Plan)) {
+        return Ok(files);
+    }
+    let m = mission(legs, crs).map_err(|e| export_failure("the autopilot mission", e))?;
+    if formats.contains(&Format::Waypoints) {
+        files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
+    }
+    if formats.contains(&Format::Plan) {
+        files.push((
+            "plan.plan".into(),
+            qgc_plan(&m).map_err(|e| export_failure("plan.plan", e))?,
+        ));
+    }
+    Ok(files)
+}
+
 /// Every output file of a plan, and the summary as written (with the
 /// autopilot thinning figures when those files are written).
 fn output_files(
@@ -109,59 +183,30 @@ fn output_files(
 ) -> Result<(Vec<(String, Vec<u8>)>, Summary), Failure> {
     let formats = o.formats();
     let want = |f: Format| formats.contains(&f);
-    let export = |what: &str, e: ExportError| Failure::internal(format!("exporting {what}: {e}"));
     let legs = &out.plan.legs;
     let crs = &inputs.crs;
     let mut summary = out.summary.clone();
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if want(Format::Geojson) {
-        let g = legs_geojson(legs, crs)
-            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
-        files.push((
-            "plan.geojson".into(),
-            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
-        ));
-    }
     let roi = polygons_geojson(&inputs.roi_proj, crs)
         .map_err(|e| Failure::internal(format!("exporting roi.geojson: {e}")))?;
     files.push((
         "roi.geojson".into(),
         serde_json::to_vec(&roi).map_err(|e| Failure::internal(e.to_string()))?,
     ));
-    if want(Format::Shp) {
-        files.extend(shapefile_files(legs, crs, "plan").map_err(|e| export("plan.shp", e))?);
-    }
-    if want(Format::Kml) {
-        let extras = KmlExtras {
-            roi_proj: Some(&inputs.roi_proj),
-            gates: &out.plan.gates,
-            depth: Some(&inputs.depth),
-        };
-        let name = format!("SwathPlan {} plan", out.summary.planner);
-        files.push((
-            "plan.kml".into(),
-            plan_kml(legs, crs, &extras, &name).map_err(|e| export("plan.kml", e))?,
-        ));
-    }
-    if want(Format::Lnw) {
-        files.push((
-            "plan.lnw".into(),
-            legs_lnw(legs).map_err(|e| export("plan.lnw", e))?,
-        ));
-    }
-    if want(Format::Csv) {
-        files.push((
-            "legs.csv".into(),
-            legs_csv(legs, crs).map_err(|e| export("legs.csv", e))?,
-        ));
-    }
+    let extras = KmlExtras {
+        roi_proj: Some(&inputs.roi_proj),
+        gates: &out.plan.gates,
+        depth: Some(&inputs.depth),
+    };
+    let name = format!("SwathPlan {} plan", out.summary.planner);
+    files.extend(leg_files(legs, crs, &formats, &extras, &name)?);
     if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
         let cfg = ThinConfig {
             max_waypoints: o.max_waypoints as usize,
             ..ThinConfig::default()
         };
         let t = thin_for_autopilot(inputs, out, eval, &cfg, rep)
-            .map_err(|e| export("the autopilot mission", e))?;
+            .map_err(|e| export_failure("the autopilot mission", e))?;
         if t.waypoints_dropped > 0 {
             rep.note(&format!(
                 "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
@@ -181,16 +226,7 @@ fn output_files(
         summary.waypoints_dropped = Some(t.waypoints_dropped);
         summary.thinning_tolerance_m = Some(t.tolerance_m);
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
-        let m = mission(&t.legs, crs).map_err(|e| export("the autopilot mission", e))?;
-        if want(Format::Waypoints) {
-            files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
-        }
-        if want(Format::Plan) {
-            files.push((
-                "plan.plan".into(),
-                qgc_plan(&m).map_err(|e| export("plan.plan", e))?,
-            ));
-        }
+        files.extend(autopilot_files(&t.legs, crs, &formats)?);
     }
     files.push((
         "summary.json".into(),
