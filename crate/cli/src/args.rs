@@ -462,7 +462,7 @@ pub struct ExportArgs {
     pub speed: f64,
     /// Projected CRS of the HYPACK and shapefile output, e.g. EPSG:25830
     /// (default: the --dem's CRS, else the UTM zone of the plan's first point).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "dem")]
     pub crs: Option<String>,
     /// Depth raster: thinned autopilot segments then stay on water.
     #[arg(long)]

@@ -55,9 +55,10 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         ))
     })?;
     let lines_failure = |e| Failure::input(format!("{}: {e}", a.plan.display()));
+    // clap refuses --crs with --dem: the thinning's water check works in the raster's CRS.
     let crs = match (given_crs, &inputs) {
-        (Some(c), _) => c,
-        (None, Some(i)) => i.crs.clone(),
+        (_, Some(i)) => i.crs.clone(),
+        (Some(c), None) => c,
         (None, None) => {
             let wgs =
                 parse_lines(&text, &Crs::wgs84(), a.aperture, a.speed).map_err(lines_failure)?;

@@ -1,0 +1,384 @@
+"""What the SwathPlan algorithms share: the parameters (with their help
+text, units and survey meaning), the CLI arguments they become, the
+temporary folder, and ``canExecute()``."""
+
+import os
+import shutil
+import tempfile
+
+from qgis.core import (
+    QgsProcessing,
+    QgsProcessingAlgorithm,
+    QgsProcessingException,
+    QgsProcessingParameterBand,
+    QgsProcessingParameterBoolean,
+    QgsProcessingParameterDefinition,
+    QgsProcessingParameterEnum,
+    QgsProcessingParameterFeatureSource,
+    QgsProcessingParameterField,
+    QgsProcessingParameterNumber,
+    QgsProcessingParameterPoint,
+    QgsProcessingParameterRasterLayer,
+    QgsProcessingParameterString,
+    QgsProcessingUtils,
+    QgsCoordinateReferenceSystem,
+    QgsWkbTypes,
+)
+from qgis.PyQt.QtGui import QIcon
+
+from .. import inputs, runner
+
+PLUGIN_DIR = os.path.dirname(os.path.dirname(__file__))
+HOMEPAGE = "https://github.com/swathplan/swathplan"
+VALUES = ["auto", "depth", "elevation"]
+BEAM_MODES = ["equiangular", "equidistant"]
+_NUM = QgsProcessingParameterNumber
+
+
+class SwathPlanAlgorithm(QgsProcessingAlgorithm):
+    """Base of the provider's algorithms."""
+
+    #: One paragraph on what the algorithm does, shown above the parameters.
+    ABOUT = ""
+
+    def __init__(self):
+        super().__init__()
+        self._tmpdirs = []
+
+    def createInstance(self):
+        return type(self)()
+
+    def icon(self):
+        return QIcon(os.path.join(PLUGIN_DIR, "icon.svg"))
+
+    def helpUrl(self):
+        return HOMEPAGE
+
+    def canExecute(self):
+        return runner.check()
+
+    def shortHelpString(self):
+        items = []
+        for p in self.parameterDefinitions():
+            text = p.help() if hasattr(p, "help") else ""
+            if text:
+                items.append("<li><b>{}</b>: {}</li>".format(p.description(), text))
+        return "<p>{}</p><ul>{}</ul><p>Runs the <code>swathplan</code> command-line planner ({}).</p>".format(
+            self.ABOUT, "".join(items), HOMEPAGE
+        )
+
+    # -- parameters ----------------------------------------------------
+
+    def add(self, param, help_text, advanced=False):
+        if hasattr(param, "setHelp"):
+            param.setHelp(help_text)
+        if advanced:
+            param.setFlags(param.flags() | QgsProcessingParameterDefinition.FlagAdvanced)
+        self.addParameter(param)
+        return param
+
+    def number(self, name, label, kind, default, help_text, minimum=None, optional=False, advanced=False):
+        p = _NUM(name, label, kind, default, optional)
+        if minimum is not None:
+            p.setMinimum(minimum)
+        return self.add(p, help_text, advanced)
+
+    def add_dem_params(self):
+        self.add(
+            QgsProcessingParameterRasterLayer("DEM", "Depth raster (DEM)"),
+            "the prior bathymetry: any raster QGIS opens (GeoTIFF, BAG, …), depths or elevations in metres. "
+            "Non-GeoTIFF and geographic rasters are converted by GDAL to a temporary GeoTIFF (local UTM zone).",
+        )
+        self.add(
+            # Optional: QGIS 3.22's band parameter refuses a missing value
+            # instead of taking its default.
+            QgsProcessingParameterBand("BAND", "Band", 1, "DEM", optional=True),
+            "the band holding depth; empty: band 1 (BAG: band 1 is elevation, band 2 uncertainty).",
+        )
+        self.add(
+            QgsProcessingParameterEnum("VALUES", "Raster values", VALUES, defaultValue=0),
+            "auto detects the convention and reports it; depth = positive down, elevation = positive up (water negative).",
+        )
+
+    def add_roi_param(self):
+        self.add(
+            QgsProcessingParameterFeatureSource(
+                "ROI", "Survey area (ROI)", [QgsProcessing.TypeVectorPolygon], optional=True
+            ),
+            "polygon(s) to survey, any CRS (reprojected to the raster's); honours 'Selected features only'. "
+            "Empty: the raster's data footprint.",
+        )
+
+    def add_sensor_params(self, apertures=True):
+        self.number(
+            "RESOLUTION", "Target sounding spacing (m)", _NUM.Double, 0.25,
+            "spacing of soundings on the seabed, metres; with the beam count it fixes the footprint W = beams × spacing "
+            "the planner keeps constant by changing the aperture with depth.", minimum=0.001,
+        )
+        self.number(
+            "BEAMS", "Beams", _NUM.Integer, 256,
+            "number of beams across the multibeam fan.", minimum=2,
+        )
+        if apertures:
+            self.number(
+                "APERTURE_MIN", "Smallest aperture (°)", _NUM.Double, 10.0,
+                "narrowest settable opening angle of the fan, degrees; deep water needs narrow fans.", minimum=0.1,
+            )
+            self.number(
+                "APERTURE_MAX", "Largest aperture (°)", _NUM.Double, 150.0,
+                "widest settable opening angle, degrees; shallow water where even this is narrower than W is "
+                "flagged as clamped.", minimum=0.1,
+            )
+        self.number(
+            "DRAFT", "Transducer draft (m)", _NUM.Double, 0.0,
+            "depth of the transducer below the surface, metres (reduces the water under it).",
+        )
+        self.number(
+            "TIDE", "Tide (m)", _NUM.Double, 0.0,
+            "water level above the raster's datum during the survey, metres.",
+        )
+        self.number(
+            "SPEED", "Survey speed (m/s)", _NUM.Double, 2.0,
+            "vessel speed while logging, metres per second (sets survey time).", minimum=0.01,
+        )
+
+    def add_survey_params(self, planner=True):
+        if planner:
+            self.add(
+                QgsProcessingParameterEnum("PLANNER", "Planner", runner.planners(), defaultValue=0),
+                "mdnuc: depth regions, one aperture each, one non-revisiting path (recommended); nuc: the same with "
+                "one depth; bf: back-and-forth lanes at one spacing; mdbf: back-and-forth per depth region.",
+            )
+        self.add(
+            QgsProcessingParameterString("DEPTH_BREAKS", "Depth breaks (m)", optional=True),
+            "depths in metres, shallow to deep, where the survey is split into regions with their own aperture, "
+            "e.g. '15' or '10,20'. Empty: equal bands (see Number of depth bands).",
+        )
+        self.number(
+            "BANDS", "Number of depth bands", _NUM.Integer, None,
+            "split the depth range into this many equal bands (default 2) when no depth breaks are given.",
+            minimum=1, optional=True,
+        )
+        self.number(
+            "MIN_DEPTH", "Minimum depth (m)", _NUM.Double, 0.0,
+            "water shallower than this (after tide and draft) is a no-go hole the boat stays out of, metres.",
+        )
+        self.add(
+            QgsProcessingParameterPoint("START", "Launch point", optional=True),
+            "where the boat is launched: the tour starts and ends nearest to it (any CRS). Empty: a corner.",
+        )
+        self.number(
+            "QUANTILE_BANDS", "Depth bands of equal area", _NUM.Integer, None,
+            "split into this many bands with equal numbers of mesh faces instead.", minimum=1, optional=True,
+            advanced=True,
+        )
+        self.number(
+            "TRANSIT_SPEED", "Transit speed (m/s)", _NUM.Double, None,
+            "speed on legs that do not log, metres per second. Empty: the survey speed.", minimum=0.01,
+            optional=True, advanced=True,
+        )
+        self.number(
+            "HEADING", "Line heading (°)", _NUM.Double, None,
+            "direction of lines and mesh from grid north, degrees. Empty: the ROI's main axis.", optional=True,
+            advanced=True,
+        )
+        self.number(
+            "FACE_FACTOR", "Mesh face factor", _NUM.Double, 1.39,
+            "mesh square side over footprint width W (the paper's rule 1.39; smaller = more overlap).",
+            minimum=0.1, advanced=True,
+        )
+        self.number(
+            "MAX_LEG", "Longest leg (m)", _NUM.Double, None,
+            "split legs longer than this, metres. Empty: no limit.", minimum=1.0, optional=True, advanced=True,
+        )
+        self.number(
+            "MIN_REGION_FACES", "Smallest region (faces)", _NUM.Integer, 3,
+            "depth regions with fewer mesh faces are merged into a neighbour.", minimum=1, advanced=True,
+        )
+
+    def add_eval_params(self, switch=True):
+        if switch:
+            self.add(
+                QgsProcessingParameterBoolean("EVALUATE", "Simulate coverage", True),
+                "ray-cast the swath on the seabed to measure coverage (needed for the coverage raster and %).",
+                advanced=True,
+            )
+        self.add(
+            QgsProcessingParameterBoolean("SOUNDINGS", "Simulate soundings", True),
+            "also count individual soundings per cell (slower); off: swath coverage only.", advanced=True,
+        )
+        self.add(
+            QgsProcessingParameterEnum("BEAM_MODE", "Beam spacing", BEAM_MODES, defaultValue=0),
+            "equiangular or equidistant beams of the simulated sonar.", advanced=True,
+        )
+        self.number(
+            "TRACK_ERROR_M", "Cross-track error σ (m)", _NUM.Double, 0.0,
+            "standard deviation of a simulated steering error, metres (0 = on the line).", minimum=0.0,
+            advanced=True,
+        )
+        self.number("SEED", "Random seed", _NUM.Integer, 1, "seed of the simulated steering error.", minimum=0,
+                    advanced=True)
+
+    def add_lines_params(self):
+        self.add(
+            QgsProcessingParameterFeatureSource("INPUT", "Survey lines", [QgsProcessing.TypeVectorLine]),
+            "line layer to use, any CRS; honours 'Selected features only'. Transit legs (logging = false) are "
+            "kept but not scored.",
+        )
+        self.add(
+            QgsProcessingParameterField(
+                "APERTURE_FIELD", "Aperture field (°)", "aperture_deg", "INPUT",
+                QgsProcessingParameterField.Numeric, optional=True,
+            ),
+            "numeric field with the aperture set on each line, degrees (a SwathPlan plan layer has aperture_deg).",
+        )
+        self.number(
+            "APERTURE", "Fixed aperture (°)", _NUM.Double, None,
+            "aperture for lines without a value in the aperture field, degrees.", minimum=0.1, optional=True,
+        )
+
+    # -- arguments -----------------------------------------------------
+
+    def temp_dir(self):
+        d = tempfile.mkdtemp(prefix="swathplan-", dir=QgsProcessingUtils.tempFolder())
+        self._tmpdirs.append(d)
+        return d
+
+    def cleanup(self):
+        for d in self._tmpdirs:
+            shutil.rmtree(d, ignore_errors=True)
+        self._tmpdirs = []
+
+    def execute_cli(self, parameters, context, feedback):
+        """Checks the binary, runs ``self.process`` and always removes the
+        temporary files."""
+        runner.version()
+        try:
+            return self.process(parameters, context, feedback)
+        finally:
+            self.cleanup()
+
+    def processAlgorithm(self, parameters, context, feedback):
+        return self.execute_cli(parameters, context, feedback)
+
+    @staticmethod
+    def given(parameters, name):
+        v = parameters.get(name)
+        return v is not None and v != "" and not (hasattr(v, "isNull") and v.isNull())
+
+    def opt_number(self, parameters, name, context, integer=False):
+        if not self.given(parameters, name):
+            return None
+        if integer:
+            return self.parameterAsInt(parameters, name, context)
+        return self.parameterAsDouble(parameters, name, context)
+
+    def dem_args(self, parameters, context, feedback, tmp):
+        layer = self.parameterAsRasterLayer(parameters, "DEM", context)
+        band = self.parameterAsInt(parameters, "BAND", context) or 1
+        working = inputs.prepare_raster(layer, band, tmp, context, feedback)
+        values = VALUES[self.parameterAsEnum(parameters, "VALUES", context)]
+        return working, ["--dem", working.path, "--band", working.band, "--values", values]
+
+    def roi_args(self, parameters, context, working, tmp):
+        if not self.given(parameters, "ROI"):
+            return []
+        source = self.parameterAsSource(parameters, "ROI", context)
+        if source is None:
+            raise QgsProcessingException("ROI: the layer cannot be read; check it or leave the ROI empty")
+        path = os.path.join(tmp, "roi.geojson")
+        inputs.write_features(source, working.epsg, context, path, "ROI", QgsWkbTypes.PolygonGeometry)
+        return ["--roi", path]
+
+    def sensor_args(self, parameters, context, apertures=True):
+        a = [
+            "--resolution", self.parameterAsDouble(parameters, "RESOLUTION", context),
+            "--beams", self.parameterAsInt(parameters, "BEAMS", context),
+            "--draft", self.parameterAsDouble(parameters, "DRAFT", context),
+            "--tide", self.parameterAsDouble(parameters, "TIDE", context),
+            "--speed", self.parameterAsDouble(parameters, "SPEED", context),
+        ]
+        if apertures:
+            a += [
+                "--aperture-min", self.parameterAsDouble(parameters, "APERTURE_MIN", context),
+                "--aperture-max", self.parameterAsDouble(parameters, "APERTURE_MAX", context),
+            ]
+        return a
+
+    def survey_args(self, parameters, context, planner=True):
+        a = []
+        if planner:
+            a += ["--planner", runner.planners()[self.parameterAsEnum(parameters, "PLANNER", context)]]
+        breaks = (self.parameterAsString(parameters, "DEPTH_BREAKS", context) or "").strip()
+        bands = self.opt_number(parameters, "BANDS", context, integer=True)
+        quantile = self.opt_number(parameters, "QUANTILE_BANDS", context, integer=True)
+        if sum(x is not None and x != "" for x in (breaks or None, bands, quantile)) > 1:
+            raise QgsProcessingException(
+                "Give one of Depth breaks, Number of depth bands and Depth bands of equal area, not several"
+            )
+        if breaks:
+            try:
+                values = [float(x) for x in breaks.replace(";", ",").replace(" ", ",").split(",") if x]
+            except ValueError:
+                raise QgsProcessingException(
+                    "Depth breaks '{}' are not numbers; give metres separated by commas, e.g. 10,20".format(breaks)
+                )
+            a += ["--depth-breaks", ",".join(repr(v) for v in values)]
+        if bands is not None:
+            a += ["--bands", bands]
+        if quantile is not None:
+            a += ["--quantile-bands", quantile]
+        a += ["--min-depth", self.parameterAsDouble(parameters, "MIN_DEPTH", context)]
+        a += ["--face-factor", self.parameterAsDouble(parameters, "FACE_FACTOR", context)]
+        a += ["--min-region-faces", self.parameterAsInt(parameters, "MIN_REGION_FACES", context)]
+        for name, flag in (("TRANSIT_SPEED", "--transit-speed"), ("HEADING", "--heading"), ("MAX_LEG", "--max-leg")):
+            v = self.opt_number(parameters, name, context)
+            if v is not None:
+                a += [flag, v]
+        if self.given(parameters, "START"):
+            p = self.parameterAsPoint(parameters, "START", context, QgsCoordinateReferenceSystem("EPSG:4326"))
+            a += ["--start", "{:.9f},{:.9f}".format(p.x(), p.y())]
+        return a
+
+    def eval_args(self, parameters, context, switch=True):
+        if switch and not self.parameterAsBoolean(parameters, "EVALUATE", context):
+            return ["--no-evaluate"]
+        a = [
+            "--beam-mode", BEAM_MODES[self.parameterAsEnum(parameters, "BEAM_MODE", context)],
+            "--track-error-m", self.parameterAsDouble(parameters, "TRACK_ERROR_M", context),
+            "--seed", self.parameterAsInt(parameters, "SEED", context),
+        ]
+        if not self.parameterAsBoolean(parameters, "SOUNDINGS", context):
+            a.append("--no-soundings")
+        return a
+
+    def lines_file(self, parameters, context, epsg, path):
+        """The INPUT lines (selected ones when so chosen) as GeoJSON in
+        EPSG:``epsg``, the aperture field as aperture_deg; returns the
+        fixed-aperture arguments."""
+        source = self.parameterAsSource(parameters, "INPUT", context)
+        if source is None:
+            raise QgsProcessingException("Survey lines: the layer cannot be read")
+        names = source.fields().names()
+        field = self.parameterAsString(parameters, "APERTURE_FIELD", context) if self.given(parameters, "APERTURE_FIELD") else ""
+        fixed = self.opt_number(parameters, "APERTURE", context)
+        if not field and fixed is None:
+            raise QgsProcessingException("Give the aperture: an Aperture field or a Fixed aperture")
+        if field and field not in names:
+            raise QgsProcessingException("Survey lines have no field '{}'".format(field))
+
+        def props(f):
+            out = {}
+            for key in ("speed_ms", "logging", "leg_id"):
+                if key in names and f[key] is not None and not _is_null(f[key]):
+                    out[key] = bool(f[key]) if key == "logging" else f[key]
+            if field and not _is_null(f[field]):
+                out["aperture_deg"] = float(f[field])
+            return out
+
+        inputs.write_features(source, epsg, context, path, "Survey lines", QgsWkbTypes.LineGeometry, props)
+        return ["--aperture", fixed] if fixed is not None else []
+
+
+def _is_null(v):
+    return v is None or (hasattr(v, "isNull") and v.isNull())

@@ -1,0 +1,180 @@
+"""swathplan:plan — plan an MBES survey on a depth raster."""
+
+import json
+import os
+import shutil
+
+from osgeo import gdal
+from qgis.core import (
+    QgsCoordinateReferenceSystem,
+    QgsCoordinateTransform,
+    QgsFeature,
+    QgsFeatureSink,
+    QgsField,
+    QgsFields,
+    QgsGeometry,
+    QgsPointXY,
+    QgsProcessing,
+    QgsProcessingOutputNumber,
+    QgsProcessingOutputString,
+    QgsProcessingParameterFeatureSink,
+    QgsProcessingParameterFileDestination,
+    QgsProcessingParameterRasterDestination,
+    QgsWkbTypes,
+)
+from qgis.PyQt.QtCore import QVariant
+
+from .. import runner, style
+from .base import SwathPlanAlgorithm
+
+#: Every leg attribute of plan.geojson (the export issue's schema), typed.
+LEG_FIELDS = [
+    ("leg_id", QVariant.Int),
+    ("planner", QVariant.String),
+    ("region", QVariant.Int),
+    ("aperture_deg", QVariant.Double),
+    ("swath_m", QVariant.Double),
+    ("depth_min_m", QVariant.Double),
+    ("depth_mean_m", QVariant.Double),
+    ("depth_max_m", QVariant.Double),
+    ("length_m", QVariant.Double),
+    ("heading_deg", QVariant.Double),
+    ("speed_ms", QVariant.Double),
+    ("duration_s", QVariant.Double),
+    ("logging", QVariant.Bool),
+]
+
+#: Summary figures returned in the results dict (the coverage ones are
+#: absent when the plan was not evaluated).
+SUMMARY_NUMBERS = [
+    ("coverage_pct", "Swath coverage (%)"),
+    ("sounding_coverage_pct", "Sounding coverage (%)"),
+    ("overlap_pct", "Overlap (%)"),
+    ("gap_area_m2", "Gap area (m²)"),
+    ("path_length_m", "Path length (m)"),
+    ("survey_length_m", "Logging length (m)"),
+    ("survey_time_s", "Survey time (s)"),
+    ("legs", "Legs"),
+    ("survey_legs", "Survey legs"),
+    ("aperture_changes", "Aperture changes"),
+    ("gates", "Gates between regions"),
+    ("footprint_width_m", "Footprint width W (m)"),
+    ("plan_ms", "Planning time (ms)"),
+]
+
+
+def leg_fields():
+    fields = QgsFields()
+    for name, kind in LEG_FIELDS:
+        fields.append(QgsField(name, kind))
+    return fields
+
+
+def summary_results(summary):
+    """The summary figures for the results dict (None when not evaluated)."""
+    out = {name: summary.get(name) for name, _label in SUMMARY_NUMBERS}
+    out["regions"] = len(summary.get("regions") or [])
+    out["planner"] = summary.get("planner")
+    return out
+
+
+def add_legs(sink, plan_geojson, crs, context):
+    """Features of the CLI's plan.geojson (WGS 84) into ``sink`` in ``crs``."""
+    with open(plan_geojson, encoding="utf-8") as fh:
+        doc = json.load(fh)
+    ct = QgsCoordinateTransform(QgsCoordinateReferenceSystem("EPSG:4326"), crs, context.transformContext())
+    fields = leg_fields()
+    n = 0
+    for feat in doc.get("features", []):
+        coords = feat["geometry"]["coordinates"]
+        f = QgsFeature(fields)
+        f.setGeometry(QgsGeometry.fromPolylineXY([ct.transform(QgsPointXY(x, y)) for x, y in coords]))
+        props = feat.get("properties") or {}
+        f.setAttributes([props.get(name) for name, _ in LEG_FIELDS])
+        sink.addFeature(f, QgsFeatureSink.FastInsert)
+        n += 1
+    return n
+
+
+def copy_raster(src, dest):
+    """The CLI's GeoTIFF to the chosen destination (converted by GDAL when
+    the destination is another format)."""
+    if dest.lower().endswith((".tif", ".tiff")):
+        shutil.copyfile(src, dest)
+    elif gdal.Translate(dest, src) is None:
+        raise runner.OutputMissing("GDAL could not write {} ({})".format(dest, gdal.GetLastErrorMsg()))
+
+
+class PlanAlgorithm(SwathPlanAlgorithm):
+    ABOUT = (
+        "Plans a multibeam echo sounder survey over a depth raster: splits the area into depth regions, sets the "
+        "aperture per region so the swath keeps the footprint width W = beams × spacing, and builds one continuous "
+        "non-revisiting path (MDNUC) or a baseline. The survey lines come styled by aperture; the coverage raster "
+        "counts swath passes per cell (0 = gap)."
+    )
+
+    def name(self):
+        return "plan"
+
+    def displayName(self):
+        return "Plan MBES survey"
+
+    def initAlgorithm(self, config=None):
+        self.add_dem_params()
+        self.add_roi_param()
+        self.add_survey_params()
+        self.add_sensor_params()
+        self.add_eval_params()
+        self.add(
+            QgsProcessingParameterFeatureSink("OUTPUT", "Survey lines", QgsProcessing.TypeVectorLine),
+            "one line per leg with its aperture (aperture_deg), swath width, depths, length, heading, speed, "
+            "duration and whether it logs; in the raster's CRS (the UTM zone for geographic rasters).",
+        )
+        self.add(
+            QgsProcessingParameterRasterDestination("COVERAGE", "Coverage", optional=True, createByDefault=True),
+            "swath passes per cell at the target spacing (0 = gap, 65535 = outside the survey area).",
+        )
+        self.add(
+            QgsProcessingParameterFileDestination(
+                "SUMMARY", "Summary (JSON)", "JSON files (*.json)", optional=True, createByDefault=False
+            ),
+            "the full summary: regions with depth range and aperture, gates, aperture schedule, timings, warnings.",
+        )
+        for name, label in SUMMARY_NUMBERS:
+            self.addOutput(QgsProcessingOutputNumber(name, label))
+        self.addOutput(QgsProcessingOutputNumber("regions", "Depth regions"))
+        self.addOutput(QgsProcessingOutputString("planner", "Planner"))
+
+    def process(self, parameters, context, feedback):
+        tmp = self.temp_dir()
+        working, args = self.dem_args(parameters, context, feedback, tmp)
+        args += self.roi_args(parameters, context, working, tmp)
+        args += self.survey_args(parameters, context)
+        args += self.sensor_args(parameters, context)
+        args += self.eval_args(parameters, context)
+        out = os.path.join(tmp, "out")
+        summary = runner.run_json(
+            ["plan"] + args + ["--out", out, "--format", "geojson", "--progress", "json", "--json", "--png-width", "600"],
+            feedback,
+        )
+        sink, dest = self.parameterAsSink(
+            parameters, "OUTPUT", context, leg_fields(), QgsWkbTypes.LineString, working.crs
+        )
+        add_legs(sink, runner.require(os.path.join(out, "plan.geojson"), "plan.geojson"), working.crs, context)
+        results = {"OUTPUT": dest}
+        results.update(summary_results(summary))
+        if context.willLoadLayerOnCompletion(dest):
+            details = context.layerToLoadOnCompletionDetails(dest)
+            details.name = "Survey lines ({})".format(summary.get("planner", "swathplan"))
+            details.setPostProcessor(style.ApertureStyler.create())
+        coverage = self.parameterAsOutputLayer(parameters, "COVERAGE", context)
+        if coverage and summary.get("coverage_pct") is not None:
+            copy_raster(runner.require(os.path.join(out, "coverage.tif"), "coverage.tif"), coverage)
+            results["COVERAGE"] = coverage
+            if context.willLoadLayerOnCompletion(coverage):
+                context.layerToLoadOnCompletionDetails(coverage).setPostProcessor(style.CoverageStyler.create())
+        summary_path = self.parameterAsFileOutput(parameters, "SUMMARY", context)
+        if summary_path:
+            shutil.copyfile(runner.require(os.path.join(out, "summary.json"), "summary.json"), summary_path)
+            results["SUMMARY"] = summary_path
+        return results

@@ -1,0 +1,25 @@
+"""Plugin entry: registers the Processing provider (also headless, where
+``qgis_process`` calls ``initProcessing``)."""
+
+from qgis.core import QgsApplication
+
+from .provider import SwathPlanProvider
+
+
+class SwathPlanPlugin:
+    def __init__(self, iface=None):
+        self.iface = iface
+        self.provider = None
+
+    def initProcessing(self):
+        if self.provider is None:
+            self.provider = SwathPlanProvider()
+            QgsApplication.processingRegistry().addProvider(self.provider)
+
+    def initGui(self):
+        self.initProcessing()
+
+    def unload(self):
+        if self.provider is not None:
+            QgsApplication.processingRegistry().removeProvider(self.provider)
+            self.provider = None

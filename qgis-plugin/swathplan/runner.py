@@ -1,0 +1,326 @@
+"""Running the ``swathplan`` command-line planner the way QGIS's own
+external-tool providers do (GDAL, qgis-processing-r): the binary path is a
+Processing setting, ``--version`` checks it, the process runs without a
+shell, its ``--progress json`` lines (JSON Lines on stderr, see
+crate/cli/src/progress.rs) drive the feedback, cancelling kills it, and each
+kind of failure raises its own exception carrying the CLI's one-line
+message.
+"""
+
+import json
+import os
+import queue
+import re
+import shutil
+import subprocess
+import sys
+import threading
+
+from qgis.core import QgsProcessingException
+
+SETTING_BINARY = "SWATHPLAN_BINARY"
+PLUGIN_DIR = os.path.dirname(__file__)
+#: The four planners every swathplan has; newer binaries may list more.
+DEFAULT_PLANNERS = ["mdnuc", "nuc", "bf", "mdbf"]
+
+# The stages of one plan, in order, and the share of the bar each gets; the
+# coverage simulation is most of the run time.
+_STAGES = ["mesh", "regions", "gates", "tour", "path", "legs"]
+_PLAN_SHARE = 0.3
+
+#: Process id of the last run (tests check a cancelled run is gone).
+last_pid = None
+
+
+class SwathPlanError(QgsProcessingException):
+    """Any failure of a SwathPlan run."""
+
+
+class BinaryNotFound(SwathPlanError):
+    """No swathplan executable where the setting, the plugin or PATH point."""
+
+
+class BinaryBroken(SwathPlanError):
+    """The executable exists but does not run (``--version`` fails)."""
+
+
+class InputRejected(SwathPlanError):
+    """The CLI refused an input (exit code 2); the message names the fix."""
+
+
+class PlannerFailed(SwathPlanError):
+    """The CLI failed inside (exit code 1)."""
+
+
+class Cancelled(SwathPlanError):
+    """The user cancelled; the process was stopped."""
+
+
+class Crashed(SwathPlanError):
+    """The process died (signal) or exited with an unknown code."""
+
+
+class OutputMissing(SwathPlanError):
+    """The run succeeded but a file it must write is not there."""
+
+
+def configured_binary():
+    """The path in the Processing setting ('' when unset)."""
+    try:
+        from processing.core.ProcessingConfig import ProcessingConfig
+
+        value = ProcessingConfig.getSetting(SETTING_BINARY)
+    except Exception:  # Processing not initialised (plain scripts)
+        value = None
+    return (value or "").strip()
+
+
+def bundled_binary():
+    """A binary shipped inside the plugin zip (``bin/swathplan``), if any."""
+    name = "swathplan.exe" if sys.platform == "win32" else "swathplan"
+    p = os.path.join(PLUGIN_DIR, "bin", name)
+    if not os.path.isfile(p):
+        return None
+    if not os.access(p, os.X_OK):
+        # QGIS's "Install from ZIP" does not restore the executable bit.
+        try:
+            os.chmod(p, 0o755)
+        except OSError:
+            return None
+    return p
+
+
+def find_binary():
+    """The executable to run: the setting, else the bundled one, else PATH."""
+    configured = configured_binary()
+    if configured:
+        if os.path.isfile(configured) and os.access(configured, os.X_OK):
+            return configured
+        raise BinaryNotFound(
+            "The swathplan executable set in Processing ▸ Options ▸ Providers ▸ "
+            "SwathPlan ({}) does not exist or is not executable; correct the "
+            "path or clear it to use the one on PATH".format(configured)
+        )
+    found = bundled_binary() or shutil.which("swathplan")
+    if not found:
+        raise BinaryNotFound(
+            "The swathplan executable was not found: install it (cargo install "
+            "--path crate/cli, or a release binary) on PATH, or set its path in "
+            "Processing ▸ Options ▸ Providers ▸ SwathPlan"
+        )
+    return found
+
+
+def _no_window():
+    return {"creationflags": 0x08000000} if sys.platform == "win32" else {}
+
+
+def version(binary=None):
+    """``swathplan --version`` of the binary (e.g. 'swathplan 0.1.0')."""
+    binary = binary or find_binary()
+    try:
+        out = subprocess.run(
+            [binary, "--version"],
+            stdin=subprocess.DEVNULL,
+            capture_output=True,
+            text=True,
+            timeout=30,
+            **_no_window()
+        )
+    except (OSError, subprocess.SubprocessError) as e:
+        raise BinaryBroken("{} does not run ({}); reinstall swathplan".format(binary, e))
+    text = (out.stdout or "").strip()
+    if out.returncode != 0 or not text.startswith("swathplan"):
+        raise BinaryBroken(
+            "{} --version failed (exit {}: {}); it is not a working swathplan".format(
+                binary, out.returncode, (out.stderr or text).strip()[:200]
+            )
+        )
+    return text
+
+
+def check():
+    """(ok, message) for ``canExecute()``."""
+    try:
+        return True, version()
+    except SwathPlanError as e:
+        return False, str(e)
+
+
+_planner_cache = {}
+
+
+def planners():
+    """The planners the installed CLI offers (clap's '[possible values: …]'
+    of ``plan --help``), else the four every version has."""
+    try:
+        binary = find_binary()
+    except SwathPlanError:
+        return list(DEFAULT_PLANNERS)
+    if binary not in _planner_cache:
+        found = None
+        try:
+            out = subprocess.run(
+                [binary, "plan", "--help"],
+                stdin=subprocess.DEVNULL,
+                capture_output=True,
+                text=True,
+                timeout=30,
+                **_no_window()
+            )
+            m = re.search(r"--planner <[A-Z_]+>.*?\[possible values: ([^\]]+)\]", out.stdout, re.S)
+            if m:
+                found = [p.strip() for p in m.group(1).split(",") if p.strip()]
+        except (OSError, subprocess.SubprocessError):
+            pass
+        _planner_cache[binary] = found or list(DEFAULT_PLANNERS)
+    return list(_planner_cache[binary])
+
+
+class _Progress:
+    """Maps the CLI's stage/fraction records onto 0–100 for ``rounds``
+    consecutive plans (compare runs one per planner)."""
+
+    def __init__(self, feedback, rounds):
+        self.feedback = feedback
+        self.rounds = max(1, rounds)
+        self.round = 0
+        self.last_stage = None
+        self.best = 0.0
+
+    def update(self, stage, fraction):
+        if stage == _STAGES[0] and self.last_stage not in (None, _STAGES[0]):
+            self.round = min(self.round + 1, self.rounds - 1)
+        if stage != self.last_stage:
+            self.feedback.setProgressText("SwathPlan: {}".format(stage))
+        self.last_stage = stage
+        f = min(max(float(fraction), 0.0), 1.0)
+        if stage in _STAGES:
+            within = _PLAN_SHARE * (_STAGES.index(stage) + f) / len(_STAGES)
+        elif stage == "coverage":
+            within = _PLAN_SHARE + (1.0 - _PLAN_SHARE) * f
+        else:  # a stage this plugin does not know yet: keep the bar where it is
+            return
+        overall = 100.0 * (self.round + within) / self.rounds
+        # Monotone: the autopilot thinning re-scores coverage after the plan.
+        if overall > self.best:
+            self.best = overall
+            self.feedback.setProgress(overall)
+
+
+def _warn(feedback, text):
+    if hasattr(feedback, "pushWarning"):
+        feedback.pushWarning(text)
+    else:
+        feedback.reportError(text, False)
+
+
+def run(args, feedback, rounds=1):
+    """Runs ``swathplan ARGS`` (a list, no shell) and returns its stdout.
+
+    Progress and notes from ``--progress json`` go to ``feedback``; the
+    process is killed when ``feedback.isCanceled()``; failures raise the
+    exception of their kind with the CLI's message."""
+    global last_pid
+    binary = find_binary()
+    cmd = [binary] + [str(a) for a in args]
+    feedback.pushCommandInfo(" ".join(cmd))
+    try:
+        proc = subprocess.Popen(
+            cmd,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            encoding="utf-8",
+            errors="replace",
+            bufsize=1,
+            **_no_window()
+        )
+    except OSError as e:
+        raise BinaryBroken("{} does not start ({}); reinstall swathplan".format(binary, e))
+    last_pid = proc.pid
+    lines = queue.Queue()
+    stdout = []
+
+    def pump_stderr():
+        for line in proc.stderr:
+            lines.put(line)
+        lines.put(None)
+
+    def pump_stdout():
+        stdout.append(proc.stdout.read())
+
+    threads = [threading.Thread(target=pump_stderr, daemon=True), threading.Thread(target=pump_stdout, daemon=True)]
+    for t in threads:
+        t.start()
+    progress = _Progress(feedback, rounds)
+    errors = []
+    done = False
+    while not done:
+        if feedback is not None and feedback.isCanceled():
+            proc.kill()
+            proc.wait()
+            proc.stdout.close()
+            proc.stderr.close()
+            raise Cancelled("SwathPlan run cancelled; swathplan (pid {}) was stopped".format(proc.pid))
+        try:
+            line = lines.get(timeout=0.1)
+        except queue.Empty:
+            continue
+        if line is None:
+            done = True
+            continue
+        line = line.strip()
+        if not line:
+            continue
+        try:
+            rec = json.loads(line)
+        except ValueError:
+            rec = None
+        if isinstance(rec, dict) and "stage" in rec:
+            progress.update(rec["stage"], rec.get("fraction", 0.0))
+        elif isinstance(rec, dict) and "message" in rec:
+            msg = str(rec["message"])
+            if msg.startswith("warning:"):
+                _warn(feedback, msg)
+            else:
+                feedback.pushInfo(msg)
+        else:
+            if line.startswith("error:"):
+                errors.append(line[len("error:"):].strip())
+            else:
+                feedback.pushConsoleInfo(line)
+    code = proc.wait()
+    for t in threads:
+        t.join(timeout=5)
+    proc.stdout.close()
+    proc.stderr.close()
+    message = errors[-1] if errors else "no message"
+    if code == 0:
+        return "".join(stdout)
+    if code == 2:
+        raise InputRejected("SwathPlan refused the input: {}".format(message))
+    if code == 130:
+        raise Cancelled("SwathPlan run cancelled: {}".format(message))
+    if code == 1:
+        raise PlannerFailed("SwathPlan failed: {}".format(message))
+    if code < 0:
+        raise Crashed("swathplan was killed by signal {} ({})".format(-code, message))
+    raise Crashed("swathplan exited with code {}: {}".format(code, message))
+
+
+def run_json(args, feedback, rounds=1):
+    """``run`` for commands given ``--json``: the parsed stdout."""
+    text = run(args, feedback, rounds)
+    try:
+        return json.loads(text)
+    except ValueError:
+        raise PlannerFailed("swathplan printed no JSON summary (got {!r})".format(text[:200]))
+
+
+def require(path, what):
+    """The path of an output the CLI must have written."""
+    if not os.path.isfile(path):
+        raise OutputMissing("swathplan finished but wrote no {} ({})".format(what, path))
+    return path
