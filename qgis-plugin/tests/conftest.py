@@ -3,7 +3,6 @@ Processing framework with the SwathPlan provider registered and pointed at
 the freshly built CLI, and the test's own rasters."""
 
 import os
-import shutil
 import subprocess
 import sys
 
@@ -51,7 +50,9 @@ def set_binary(path):
     from processing.core.ProcessingConfig import ProcessingConfig
     from swathplan import runner
 
-    ProcessingConfig.setSettingValue(runner.SETTING_BINARY, path)
+    # Assigned directly: the setting's own validator refuses missing files,
+    # and a stale path (binary removed since) is one of the cases tested.
+    ProcessingConfig.settings[runner.SETTING_BINARY].value = path
 
 
 @pytest.fixture(scope="session")
@@ -66,8 +67,9 @@ def harbour(tmp_path_factory):
 
 
 def shared_data():
-    """../shared/data beside the repository, when present."""
-    p = os.path.join(os.path.dirname(REPO), "shared", "data")
+    """$SWATHPLAN_DATA, else ../shared/data beside the repository (as
+    tests/cli.rs), when present."""
+    p = os.environ.get("SWATHPLAN_DATA") or os.path.join(os.path.dirname(REPO), "shared", "data")
     return p if os.path.isdir(p) else None
 
 

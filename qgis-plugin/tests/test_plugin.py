@@ -18,7 +18,6 @@ gdal.UseExceptions()
 
 from qgis.core import (  # noqa: E402
     QgsApplication,
-    QgsCoordinateReferenceSystem,
     QgsFeature,
     QgsGeometry,
     QgsGraduatedSymbolRenderer,
@@ -95,8 +94,20 @@ def plan_params(dem, roi, **kw):
     return p
 
 
+def failure(params, alg="swathplan:plan", feedback=None):
+    """The message of the QgsProcessingException a run raises."""
+    with pytest.raises(QgsProcessingException) as e:
+        processing.run(alg, params, feedback=feedback or Recorder())
+    return str(e.value)
+
+
 def no_temp_left():
     return glob.glob(os.path.join(QgsProcessingUtils.tempFolder(), "swathplan-*")) == []
+
+
+def as_layer(result):
+    """A layer result: processing.run hands file outputs back as paths."""
+    return result if isinstance(result, QgsVectorLayer) else QgsVectorLayer(result, "result", "ogr")
 
 
 def apertures(layer):
@@ -195,3 +206,348 @@ def _srs_epsg(ds):
     s = ds.GetSpatialRef()
     s.AutoIdentifyEPSG()
     return int(s.GetAuthorityCode(None))
+
+
+def test_output_is_styled_by_aperture_when_loaded(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    project = QgsProject.instance()
+    project.clear()
+    r = processing.runAndLoadResults("swathplan:plan", plan_params(tif, roi, COVERAGE="TEMPORARY_OUTPUT"))
+    lines = [l for l in project.mapLayers().values() if isinstance(l, QgsVectorLayer)]
+    assert len(lines) == 1
+    layer = lines[0]
+    renderer = layer.renderer()
+    assert isinstance(renderer, QgsGraduatedSymbolRenderer)
+    assert renderer.classAttribute() == "aperture_deg"
+    values = sorted(set(apertures(layer)))
+    assert len(renderer.ranges()) == len(values) >= 2
+    labels = [rg.label() for rg in renderer.ranges()]
+    assert labels == ["aperture {:.1f}°".format(v) for v in values]
+    # Every feature falls in exactly its class, and the colours differ.
+    for v in values:
+        assert sum(rg.lowerValue() <= v <= rg.upperValue() for rg in renderer.ranges()) == 1
+    assert len({rg.symbol().color().name() for rg in renderer.ranges()}) == len(values)
+    assert layer.name().startswith("Survey lines (mdnuc)")
+    rasters = [l for l in project.mapLayers().values() if l.type() == l.RasterLayer]
+    assert len(rasters) == 1 and rasters[0].renderer().type() == "singlebandpseudocolor"
+    if os.environ.get("SWATHPLAN_PICTURES"):
+        _render(project, [layer, rasters[0]], os.path.join(os.environ["SWATHPLAN_PICTURES"], "plan_styled.png"))
+    assert r["legs"] == layer.featureCount()
+    project.clear()
+
+
+def _render(project, layers, path):
+    """Draws the layers to a PNG (to look at the styling)."""
+    from qgis.core import QgsMapRendererSequentialJob, QgsMapSettings
+    from qgis.PyQt.QtCore import QSize
+
+    ms = QgsMapSettings()
+    ms.setLayers(layers)
+    ms.setDestinationCrs(layers[0].crs())
+    ext = layers[0].extent()
+    ext.grow(20)
+    ms.setExtent(ext)
+    ms.setOutputSize(QSize(700, 700))
+    job = QgsMapRendererSequentialJob(ms)
+    job.start()
+    job.waitForFinished()
+    job.renderedImage().save(path)
+
+
+def make_bag(tif, path):
+    """A BAG made from the GeoTIFF by GDAL's BAG driver (elevation +
+    uncertainty bands, compound CRS)."""
+    gdal.Translate(path, tif, format="BAG")
+    return path
+
+
+def test_plan_on_a_bag_equals_the_geotiff_plan(harbour_utm, reference, tmp_path):
+    tif, roi = harbour_utm
+    summary, legs = reference
+    bag = make_bag(tif, str(tmp_path / "harbour.bag"))
+    assert gdal.Open(bag).GetDriver().ShortName == "BAG"
+    fb = Recorder()
+    r = processing.run("swathplan:plan", plan_params(bag, roi, COVERAGE="TEMPORARY_OUTPUT"), feedback=fb)
+    layer = r["OUTPUT"]
+    assert any("converted to a GeoTIFF in EPSG:25830" in i for i in fb.infos), fb.infos
+    assert layer.crs().authid() == "EPSG:25830"
+    assert layer.featureCount() == summary["legs"]
+    assert apertures(layer) == [f["properties"]["aperture_deg"] for f in legs]
+    assert r["coverage_pct"] == summary["coverage_pct"]
+    assert no_temp_left()
+
+
+def test_plan_on_the_portsmouth_bag_when_present(tmp_path):
+    data = shared_data()
+    bag = data and os.path.join(data, "portsmouth_tiny_0p5m", "tiny_sr.bag")
+    if not bag or not os.path.isfile(bag):
+        pytest.skip("../shared/data/portsmouth_tiny_0p5m/tiny_sr.bag not present")
+    params = {"DEM": bag, "RESOLUTION": 0.1, "BEAMS": 128, "OUTPUT": "TEMPORARY_OUTPUT",
+              "COVERAGE": str(tmp_path / "cov.tif")}
+    r = processing.run("swathplan:plan", params)
+    layer = r["OUTPUT"]
+    assert layer.crs().authid() == "EPSG:32619"
+    # The CLI on the same grid converted by GDAL's own tool.
+    ref_tif = str(tmp_path / "ref.tif")
+    gdal.Translate(ref_tif, bag, bandList=[1], outputSRS="EPSG:32619", creationOptions=["COMPRESS=DEFLATE"])
+    out = subprocess.run([cli_binary(), "plan", "--dem", ref_tif, "--resolution", "0.1", "--beams", "128",
+                          "--json", "--quiet"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    ref = json.loads(out.stdout)
+    assert layer.featureCount() == ref["legs"] > 0
+    assert r["coverage_pct"] == ref["coverage_pct"]
+    assert _srs_epsg(gdal.Open(r["COVERAGE"])) == 32619
+
+
+def test_a_geographic_raster_is_warped_to_its_utm_zone(harbour, tmp_path):
+    tif, roi = harbour
+    geo = str(tmp_path / "harbour_wgs84.tif")
+    gdal.Warp(geo, tif, dstSRS="EPSG:4326", resampleAlg="bilinear")
+    fb = Recorder()
+    r = processing.run("swathplan:plan", plan_params(geo, roi), feedback=fb)
+    layer = r["OUTPUT"]
+    # The harbour lies at 1.93° W, 43.36° N: UTM zone 30 north.
+    assert layer.crs().authid() == "EPSG:32630"
+    assert any("warped to a GeoTIFF in the local UTM zone EPSG:32630" in i for i in fb.infos), fb.infos
+    assert layer.featureCount() == r["legs"] > 0
+    assert r["coverage_pct"] > 80
+
+
+def test_roi_in_another_crs_is_reprojected(harbour, tmp_path):
+    """The scene's ROI is WGS 84; the plugin reprojects it to EPSG:25830."""
+    tif, roi = harbour
+    r = processing.run("swathplan:plan", plan_params(tif, roi))
+    with open(roi) as fh:
+        ring = json.load(fh)["features"][0]["geometry"]["coordinates"][0][0]
+    t = osr.CoordinateTransformation(_srs(4326), _srs(25830))
+    xs = [t.TransformPoint(lon, lat)[0] for lon, lat in ring]
+    ext = r["OUTPUT"].extent()
+    assert r["OUTPUT"].crs().authid() == "EPSG:25830"
+    # Read as degrees the ROI would be nowhere near the raster; reprojected,
+    # the lines lie within half a footprint (W = 64 m) of it.
+    half_w = 0.5 * 256 * RES
+    assert min(xs) - half_w <= ext.xMinimum() and ext.xMaximum() <= max(xs) + half_w
+
+
+def test_selected_features_only(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    # Two polygons in EPSG:25830: the whole area and its south-west quarter.
+    full = QgsVectorLayer(roi, "roi", "ogr")
+    geom = next(full.getFeatures()).geometry()
+    bb = geom.boundingBox()
+    quarter = QgsGeometry.fromPolygonXY([[
+        QgsPointXY(bb.xMinimum(), bb.yMinimum()), QgsPointXY(bb.center().x(), bb.yMinimum()),
+        QgsPointXY(bb.center().x(), bb.center().y()), QgsPointXY(bb.xMinimum(), bb.center().y()),
+        QgsPointXY(bb.xMinimum(), bb.yMinimum())]])
+    layer = QgsVectorLayer("Polygon?crs=EPSG:25830", "two", "memory")
+    feats = []
+    for g in (geom, quarter):
+        f = QgsFeature(layer.fields())
+        f.setGeometry(g)
+        feats.append(f)
+    layer.dataProvider().addFeatures(feats)
+    QgsProject.instance().addMapLayer(layer)
+    ids = [f.id() for f in layer.getFeatures()]
+    layer.selectByIds([ids[1]])
+    source = QgsProcessingFeatureSourceDefinition(layer.id(), True)
+    r_sel = processing.run("swathplan:plan", plan_params(tif, source))
+    # The CLI on the quarter alone.
+    qpath = str(tmp_path / "quarter.geojson")
+    with open(qpath, "w") as fh:
+        json.dump({"type": "FeatureCollection", "crs": {"type": "name", "properties": {
+            "name": "urn:ogc:def:crs:EPSG::25830"}}, "features": [{"type": "Feature", "properties": {},
+            "geometry": json.loads(quarter.asJson(17))}]}, fh)
+    ref, _ = cli_plan(tif, qpath, str(tmp_path / "cli"))
+    assert r_sel["legs"] == ref["legs"]
+    assert r_sel["path_length_m"] == ref["path_length_m"]
+    r_all = processing.run("swathplan:plan", plan_params(tif, QgsProcessingFeatureSourceDefinition(layer.id(), False)))
+    assert r_all["path_length_m"] > 1.5 * r_sel["path_length_m"], "both polygons planned"
+    # No selection at all with 'selected only': a clear error, no run.
+    layer.removeSelection()
+    assert "select at least one" in failure(plan_params(tif, source))
+    QgsProject.instance().removeMapLayer(layer.id())
+
+
+def test_cancel_stops_the_process(harbour_utm):
+    tif, roi = harbour_utm
+    fb = Recorder(cancel_at="coverage")
+    msg = failure(plan_params(tif, roi, RESOLUTION=0.05), feedback=fb)
+    assert msg.startswith("SwathPlan run cancelled; swathplan (pid") and "was stopped" in msg, msg
+    assert fb.isCanceled() and any("coverage" in s for s in fb.stages)
+    pid = runner.last_pid
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)  # killed and reaped
+    assert no_temp_left()
+
+
+def test_missing_and_broken_binary(harbour_utm, tmp_path, monkeypatch):
+    tif, roi = harbour_utm
+    alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+    try:
+        set_binary(str(tmp_path / "nowhere" / "swathplan"))
+        ok, msg = alg.canExecute()
+        assert not ok and "does not exist" in msg and "nowhere" in msg
+        assert "does not exist or is not executable" in failure(plan_params(tif, roi))
+        # Nothing set, nothing bundled, nothing on PATH.
+        set_binary("")
+        monkeypatch.setenv("PATH", str(tmp_path))
+        monkeypatch.setattr(runner, "bundled_binary", lambda: None)
+        with pytest.raises(runner.BinaryNotFound, match="was not found"):
+            runner.find_binary()
+        ok, msg = alg.canExecute()
+        assert not ok and "not found" in msg
+        # Something that is not swathplan.
+        fake = tmp_path / "swathplan"
+        fake.write_text("#!/bin/sh\necho nope >&2\nexit 3\n")
+        fake.chmod(0o755)
+        set_binary(str(fake))
+        ok, msg = alg.canExecute()
+        assert not ok and "--version failed" in msg and "nope" in msg
+        with pytest.raises(runner.BinaryBroken):
+            runner.version()
+    finally:
+        set_binary(cli_binary())
+    assert alg.canExecute()[0]
+
+
+def test_broken_inputs_give_the_cli_message(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    # Apertures the wrong way round: the CLI refuses (exit 2).
+    msg = failure(plan_params(tif, roi, APERTURE_MIN=120, APERTURE_MAX=60))
+    assert msg.startswith("SwathPlan refused the input:") and "aperture" in msg.lower(), msg
+    assert "\n" not in msg, "one line"
+    # A ROI far from the raster.
+    far = str(tmp_path / "far.geojson")
+    with open(far, "w") as fh:
+        json.dump({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": {
+            "type": "Polygon", "coordinates": [[[10, 50], [10.01, 50], [10.01, 50.01], [10, 50.01], [10, 50]]]}}]},
+            fh)
+    msg = failure(plan_params(tif, far))
+    assert msg.startswith("SwathPlan refused the input:") and "roi.geojson" in msg, msg
+    # A raster that is not one (GDAL cannot open it): refused before any run.
+    junk = tmp_path / "junk.tif"
+    junk.write_text("not a raster")
+    assert "DEM" in failure(plan_params(str(junk), roi))
+    # The runner raises the kind of each failure.
+    with pytest.raises(runner.InputRejected, match="cannot read the depth raster"):
+        runner.run(["plan", "--dem", str(tmp_path / "missing.tif")], Recorder())
+    # Bad depth breaks are caught before the CLI runs.
+    assert "are not numbers" in failure(plan_params(tif, roi, BANDS=None, DEPTH_BREAKS="ten"))
+    assert no_temp_left()
+
+
+def test_evaluate_scores_a_plan_layer_like_the_plan(harbour_utm, reference, tmp_path):
+    tif, roi = harbour_utm
+    summary, _ = reference
+    plan = processing.run("swathplan:plan", plan_params(tif, roi, OUTPUT=str(tmp_path / "plan.gpkg")))
+    r = processing.run("swathplan:evaluate", {
+        "INPUT": plan["OUTPUT"], "APERTURE_FIELD": "aperture_deg", "DEM": tif, "ROI": roi, "RESOLUTION": RES,
+        "COVERAGE": str(tmp_path / "cov.tif"), "REPORT": str(tmp_path / "eval.json")})
+    assert r["legs"] == summary["legs"]
+    # Same legs, same seabed: the same coverage within rounding of the
+    # lines to 1e-8° in plan.geojson.
+    assert r["coverage_pct"] == pytest.approx(summary["coverage_pct"], abs=0.05)
+    assert os.path.isfile(r["COVERAGE"]) and os.path.isfile(r["REPORT"])
+    # A hand-drawn line with a fixed aperture.
+    line = QgsVectorLayer("LineString?crs=EPSG:25830&field=name:string", "hand", "memory")
+    bb = as_layer(plan["OUTPUT"]).extent()
+    f = QgsFeature(line.fields())
+    f.setGeometry(QgsGeometry.fromPolylineXY([QgsPointXY(bb.xMinimum(), bb.center().y()),
+                                              QgsPointXY(bb.xMaximum(), bb.center().y())]))
+    line.dataProvider().addFeatures([f])
+    assert "Give the aperture" in failure({"INPUT": line, "DEM": tif, "ROI": roi, "APERTURE_FIELD": None},
+                                          alg="swathplan:evaluate")
+    r = processing.run("swathplan:evaluate", {"INPUT": line, "DEM": tif, "ROI": roi, "APERTURE_FIELD": None,
+                                              "APERTURE": 120, "RESOLUTION": RES})
+    assert r["legs"] == 1 and 0 < r["coverage_pct"] < summary["coverage_pct"]
+
+
+def test_compare_tabulates_every_planner(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    html = str(tmp_path / "compare.html")
+    r = processing.run("swathplan:compare", {"DEM": tif, "ROI": roi, "RESOLUTION": 0.5, "BANDS": 2,
+                                             "SOUNDINGS": False, "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_HTML": html})
+    table = r["OUTPUT"]
+    rows = {f["planner"]: f for f in table.getFeatures()}
+    assert set(runner.planners()) == set(rows)
+    out = subprocess.run([cli_binary(), "compare", "--dem", tif, "--roi", roi, "--resolution", "0.5",
+                          "--bands", "2", "--no-soundings", "--json", "--quiet"], capture_output=True, text=True)
+    for s in json.loads(out.stdout):
+        assert rows[s["planner"]]["legs"] == s["legs"]
+        assert rows[s["planner"]]["coverage_pct"] == s["coverage_pct"]
+    with open(html, encoding="utf-8") as fh:
+        text = fh.read()
+    assert "<table>" in text and text.count("<tr>") == len(rows) + 1 and "data:image/png;base64," in text
+
+
+def test_export_writes_the_navigation_files(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    ref_dir = str(tmp_path / "cli")
+    summary, _ = cli_plan(tif, roi, ref_dir)
+    plan = processing.run("swathplan:plan", plan_params(tif, roi))
+    folder = str(tmp_path / "nav")
+    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [0, 1, 2, 6],
+                                            "OUTPUT_FOLDER": folder})
+    names = sorted(os.path.basename(f) for f in r["FILES"].split(";"))
+    assert names == ["legs.csv", "plan.lnw", "plan.plan", "plan.waypoints"]
+    assert r["legs"] == summary["legs"]
+    # HYPACK: the same lines and names as the CLI's plan, within a centimetre.
+    _same_within(os.path.join(folder, "plan.lnw"), os.path.join(ref_dir, "plan.lnw"), 0.0101)
+    with open(os.path.join(folder, "plan.plan")) as fh:
+        mission = json.load(fh)["mission"]["items"]
+    assert len(mission) >= summary["legs"]
+    # Thinned to a small mission with the raster keeping it on water.
+    small = str(tmp_path / "small")
+    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [1], "MAX_WAYPOINTS": 20,
+                                            "DEM": tif, "OUTPUT_FOLDER": small})
+    with open(os.path.join(small, "plan.waypoints")) as fh:
+        assert len(fh.read().splitlines()) - 1 <= 20
+    assert r["waypoints"] <= 20
+    assert no_temp_left()
+
+
+def _same_within(a, b, tol):
+    with open(a) as fa, open(b) as fb:
+        wa, wb = fa.read().split(), fb.read().split()
+    assert len(wa) == len(wb)
+    for x, y in zip(wa, wb):
+        try:
+            assert abs(float(x) - float(y)) <= tol, (x, y)
+        except ValueError:
+            assert x == y
+
+
+def test_qgis_process_runs_the_installed_zip(harbour_utm, tmp_path):
+    """The packaged plugin (zip with the bundled binary), installed into a
+    fresh profile, run by QGIS's own command-line runner."""
+    tif, roi = harbour_utm
+    here = os.path.dirname(os.path.abspath(__file__))
+    build = os.path.join(os.path.dirname(here), "build.sh")
+    z = subprocess.run([build, "--bundle", cli_binary(), "--out", str(tmp_path / "dist")], capture_output=True,
+                       text=True, check=True).stdout.strip().splitlines()[-1]
+    import zipfile
+
+    plugins = tmp_path / "plugins"
+    with zipfile.ZipFile(z) as zf:
+        assert "swathplan/metadata.txt" in zf.namelist() and "swathplan/bin/swathplan" in zf.namelist()
+        zf.extractall(plugins)  # like QGIS's installer: no executable bits restored
+    env = dict(os.environ, QGIS_PLUGINPATH=str(plugins), QGIS_CUSTOM_CONFIG_PATH=str(tmp_path / "profile"),
+               QT_QPA_PLATFORM="offscreen", PATH="/usr/bin:/bin")
+    qp = "/usr/bin/qgis_process.bin"
+    en = subprocess.run([qp, "plugins", "enable", "swathplan"], env=env, capture_output=True, text=True)
+    assert en.returncode == 0, en.stdout + en.stderr
+    out_gpkg = str(tmp_path / "lines.gpkg")
+    run = subprocess.run([qp, "run", "swathplan:plan", "--json", "--", "DEM=" + tif, "ROI=" + roi,
+                          "RESOLUTION={}".format(RES), "BANDS={}".format(BANDS), "OUTPUT=" + out_gpkg,
+                          "COVERAGE=" + str(tmp_path / "cov.tif")], env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    doc = json.loads(run.stdout[run.stdout.index("{"):])
+    results = doc["results"]
+    ref = subprocess.run([cli_binary(), "plan", "--dem", tif, "--roi", roi, "--resolution", str(RES), "--bands",
+                          str(BANDS), "--json", "--quiet"], capture_output=True, text=True)
+    summary = json.loads(ref.stdout)
+    assert results["legs"] == summary["legs"]
+    assert results["coverage_pct"] == summary["coverage_pct"]
+    ds = ogr.Open(out_gpkg)
+    assert ds.GetLayer(0).GetFeatureCount() == summary["legs"]
+    assert os.path.isfile(str(tmp_path / "cov.tif"))

@@ -252,9 +252,14 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def execute_cli(self, parameters, context, feedback):
         """Checks the binary, runs ``self.process`` and always removes the
         temporary files."""
-        runner.version()
         try:
+            runner.version()
             return self.process(parameters, context, feedback)
+        except runner.SwathPlanError as e:
+            # sip passes only the QgsProcessingException class itself to
+            # QGIS as a processing error (a Python subclass shows up as a
+            # traceback), so the kind travels in the message.
+            raise QgsProcessingException(str(e)) from e
         finally:
             self.cleanup()
 
@@ -360,12 +365,16 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         if source is None:
             raise QgsProcessingException("Survey lines: the layer cannot be read")
         names = source.fields().names()
-        field = self.parameterAsString(parameters, "APERTURE_FIELD", context) if self.given(parameters, "APERTURE_FIELD") else ""
+        field = self.parameterAsString(parameters, "APERTURE_FIELD", context) or ""
+        if field == "aperture_deg" and field not in names:
+            field = ""  # the default names a SwathPlan plan layer's field; other layers may lack it
         fixed = self.opt_number(parameters, "APERTURE", context)
         if not field and fixed is None:
-            raise QgsProcessingException("Give the aperture: an Aperture field or a Fixed aperture")
+            raise QgsProcessingException(
+                "Give the aperture: an Aperture field (the layer has no aperture_deg) or a Fixed aperture"
+            )
         if field and field not in names:
-            raise QgsProcessingException("Survey lines have no field '{}'".format(field))
+            raise QgsProcessingException("Survey lines have no field '{}'; choose another Aperture field".format(field))
 
         def props(f):
             out = {}
