@@ -148,6 +148,8 @@ def prepare_raster(layer, band, tmpdir, context, feedback):
         note = "DEM {} ({}, {}) warped to a GeoTIFF in the local UTM zone EPSG:{} for swathplan".format(
             layer.name(), driver, srs.GetName(), epsg
         )
+    if feedback.isCanceled():
+        raise QgsProcessingException("SwathPlan run cancelled while GDAL converted the DEM")
     if r is None:
         raise QgsProcessingException(
             "DEM '{}': GDAL could not convert it ({}); check the file".format(layer.name(), gdal.GetLastErrorMsg())

@@ -97,7 +97,7 @@ def find_binary():
         if os.path.isfile(configured) and os.access(configured, os.X_OK):
             return configured
         raise BinaryNotFound(
-            "The swathplan executable set in Processing ▸ Options ▸ Providers ▸ "
+            "The swathplan executable set in Settings ▸ Options ▸ Processing ▸ Providers ▸ "
             "SwathPlan ({}) does not exist or is not executable; correct the "
             "path or clear it to use the one on PATH".format(configured)
         )
@@ -106,7 +106,7 @@ def find_binary():
         raise BinaryNotFound(
             "The swathplan executable was not found: install it (cargo install "
             "--path crate/cli, or a release binary) on PATH, or set its path in "
-            "Processing ▸ Options ▸ Providers ▸ SwathPlan"
+            "Settings ▸ Options ▸ Processing ▸ Providers ▸ SwathPlan"
         )
     return found
 

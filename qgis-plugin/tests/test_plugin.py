@@ -551,3 +551,24 @@ def test_qgis_process_runs_the_installed_zip(harbour_utm, tmp_path):
     ds = ogr.Open(out_gpkg)
     assert ds.GetLayer(0).GetFeatureCount() == summary["legs"]
     assert os.path.isfile(str(tmp_path / "cov.tif"))
+
+
+def test_metadata_is_complete_for_the_plugin_repository():
+    """The fields plugins.qgis.org requires, and what they point at."""
+    import configparser
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    plugin = os.path.join(os.path.dirname(here), "swathplan")
+    meta = configparser.ConfigParser()
+    meta.read(os.path.join(plugin, "metadata.txt"), encoding="utf-8")
+    g = meta["general"]
+    for key in ("name", "qgisMinimumVersion", "description", "about", "version", "author", "email", "repository",
+                "tracker", "homepage", "icon", "tags"):
+        assert g.get(key, "").strip(), key
+    assert g["hasProcessingProvider"] == "yes"
+    assert tuple(int(x) for x in g["qgisMinimumVersion"].split(".")) >= (3, 22)
+    assert os.path.isfile(os.path.join(plugin, g["icon"]))
+    assert os.path.isfile(os.path.join(plugin, "LICENSE"))
+    # The plugin version follows the workspace's.
+    with open(os.path.join(os.path.dirname(os.path.dirname(here)), "Cargo.toml")) as fh:
+        assert 'version = "{}"'.format(g["version"]) in fh.read()

@@ -33,6 +33,13 @@ HOMEPAGE = "https://github.com/swathplan/swathplan"
 VALUES = ["auto", "depth", "elevation"]
 BEAM_MODES = ["equiangular", "equidistant"]
 _NUM = QgsProcessingParameterNumber
+#: Dialog labels of the planners this plugin knows; newer ones show their name.
+PLANNER_LABELS = {
+    "mdnuc": "MDNUC: multi-depth non-revisiting coverage (recommended)",
+    "nuc": "NUC: non-revisiting coverage at one depth",
+    "bf": "Back-and-forth lanes",
+    "mdbf": "Multi-depth back-and-forth",
+}
 
 
 class SwathPlanAlgorithm(QgsProcessingAlgorithm):
@@ -145,7 +152,9 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def add_survey_params(self, planner=True):
         if planner:
             self.add(
-                QgsProcessingParameterEnum("PLANNER", "Planner", runner.planners(), defaultValue=0),
+                QgsProcessingParameterEnum(
+                    "PLANNER", "Planner", [PLANNER_LABELS.get(p, p) for p in runner.planners()], defaultValue=0
+                ),
                 "mdnuc: depth regions, one aperture each, one non-revisiting path (recommended); nuc: the same with "
                 "one depth; bf: back-and-forth lanes at one spacing; mdbf: back-and-forth per depth region.",
             )
