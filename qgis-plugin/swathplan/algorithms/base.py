@@ -16,17 +16,20 @@ from qgis.core import (
     QgsProcessingParameterEnum,
     QgsProcessingParameterFeatureSource,
     QgsProcessingParameterField,
+    QgsProcessingParameterFileDestination,
     QgsProcessingParameterNumber,
     QgsProcessingParameterPoint,
+    QgsProcessingParameterRasterDestination,
     QgsProcessingParameterRasterLayer,
     QgsProcessingParameterString,
     QgsProcessingUtils,
     QgsCoordinateReferenceSystem,
     QgsWkbTypes,
 )
+from osgeo import gdal
 from qgis.PyQt.QtGui import QIcon
 
-from .. import inputs, runner
+from .. import inputs, runner, style
 
 PLUGIN_DIR = os.path.dirname(os.path.dirname(__file__))
 HOMEPAGE = "https://github.com/swathplan/swathplan"
@@ -116,7 +119,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "Empty: the raster's data footprint.",
         )
 
-    def add_sensor_params(self, apertures=True):
+    def add_sensor_params(self):
         self.number(
             "RESOLUTION", "Target sounding spacing (m)", _NUM.Double, 0.25,
             "spacing of soundings on the seabed, metres; with the beam count it fixes the footprint W = beams × spacing "
@@ -126,16 +129,15 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "BEAMS", "Beams", _NUM.Integer, 256,
             "number of beams across the multibeam fan.", minimum=2,
         )
-        if apertures:
-            self.number(
-                "APERTURE_MIN", "Smallest aperture (°)", _NUM.Double, 10.0,
-                "narrowest settable opening angle of the fan, degrees; deep water needs narrow fans.", minimum=0.1,
-            )
-            self.number(
-                "APERTURE_MAX", "Largest aperture (°)", _NUM.Double, 150.0,
-                "widest settable opening angle, degrees; shallow water where even this is narrower than W is "
-                "flagged as clamped.", minimum=0.1,
-            )
+        self.number(
+            "APERTURE_MIN", "Smallest aperture (°)", _NUM.Double, 10.0,
+            "narrowest settable opening angle of the fan, degrees; deep water needs narrow fans.", minimum=0.1,
+        )
+        self.number(
+            "APERTURE_MAX", "Largest aperture (°)", _NUM.Double, 150.0,
+            "widest settable opening angle, degrees; shallow water where even this is narrower than W is "
+            "flagged as clamped.", minimum=0.1,
+        )
         self.number(
             "DRAFT", "Transducer draft (m)", _NUM.Double, 0.0,
             "depth of the transducer below the surface, metres (reduces the water under it).",
@@ -246,6 +248,43 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "aperture for lines without a value in the aperture field, degrees.", minimum=0.1, optional=True,
         )
 
+    def add_coverage_output(self):
+        self.add(
+            QgsProcessingParameterRasterDestination("COVERAGE", "Coverage", optional=True, createByDefault=True),
+            "swath passes per cell at the target spacing (0 = gap, 65535 = outside the survey area).",
+        )
+
+    def add_json_output(self, name, label, help_text):
+        self.add(
+            QgsProcessingParameterFileDestination(
+                name, label, "JSON files (*.json)", optional=True, createByDefault=False
+            ),
+            help_text,
+        )
+
+    # -- outputs -------------------------------------------------------
+
+    def write_coverage(self, parameters, context, out, results):
+        """The CLI's coverage.tif to the COVERAGE destination, if one is set."""
+        dest = self.parameterAsOutputLayer(parameters, "COVERAGE", context)
+        if not dest:
+            return
+        src = runner.require(os.path.join(out, "coverage.tif"), "coverage.tif")
+        if dest.lower().endswith((".tif", ".tiff")):
+            shutil.copyfile(src, dest)
+        elif gdal.Translate(dest, src) is None:
+            raise runner.OutputMissing("GDAL could not write {} ({})".format(dest, gdal.GetLastErrorMsg()))
+        results["COVERAGE"] = dest
+        if context.willLoadLayerOnCompletion(dest):
+            context.layerToLoadOnCompletionDetails(dest).setPostProcessor(style.CoverageStyler.create())
+
+    def write_json(self, parameters, name, context, src, results):
+        """The CLI's JSON file ``src`` to the file destination ``name``, if set."""
+        dest = self.parameterAsFileOutput(parameters, name, context)
+        if dest:
+            shutil.copyfile(runner.require(src, os.path.basename(src)), dest)
+            results[name] = dest
+
     # -- arguments -----------------------------------------------------
 
     def temp_dir(self):
@@ -304,20 +343,16 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         inputs.write_features(source, working.epsg, context, path, "ROI", QgsWkbTypes.PolygonGeometry)
         return ["--roi", path]
 
-    def sensor_args(self, parameters, context, apertures=True):
-        a = [
+    def sensor_args(self, parameters, context):
+        return [
             "--resolution", self.parameterAsDouble(parameters, "RESOLUTION", context),
             "--beams", self.parameterAsInt(parameters, "BEAMS", context),
             "--draft", self.parameterAsDouble(parameters, "DRAFT", context),
             "--tide", self.parameterAsDouble(parameters, "TIDE", context),
             "--speed", self.parameterAsDouble(parameters, "SPEED", context),
+            "--aperture-min", self.parameterAsDouble(parameters, "APERTURE_MIN", context),
+            "--aperture-max", self.parameterAsDouble(parameters, "APERTURE_MAX", context),
         ]
-        if apertures:
-            a += [
-                "--aperture-min", self.parameterAsDouble(parameters, "APERTURE_MIN", context),
-                "--aperture-max", self.parameterAsDouble(parameters, "APERTURE_MAX", context),
-            ]
-        return a
 
     def survey_args(self, parameters, context, planner=True):
         a = []

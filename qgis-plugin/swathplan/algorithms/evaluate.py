@@ -1,17 +1,11 @@
 """swathplan:evaluate — score any line layer on the seabed."""
 
 import os
-import shutil
 
-from qgis.core import (
-    QgsProcessingOutputNumber,
-    QgsProcessingParameterFileDestination,
-    QgsProcessingParameterRasterDestination,
-)
+from qgis.core import QgsProcessingOutputNumber
 
-from .. import runner, style
+from .. import runner
 from .base import SwathPlanAlgorithm
-from .plan import copy_raster
 
 NUMBERS = [
     ("coverage_pct", "Swath coverage (%)"),
@@ -41,16 +35,8 @@ class EvaluateAlgorithm(SwathPlanAlgorithm):
         self.add_roi_param()
         self.add_sensor_params()
         self.add_eval_params(switch=False)
-        self.add(
-            QgsProcessingParameterRasterDestination("COVERAGE", "Coverage", optional=True, createByDefault=True),
-            "swath passes per cell at the target spacing (0 = gap, 65535 = outside the survey area).",
-        )
-        self.add(
-            QgsProcessingParameterFileDestination(
-                "REPORT", "Evaluation (JSON)", "JSON files (*.json)", optional=True, createByDefault=False
-            ),
-            "the figures as JSON.",
-        )
+        self.add_coverage_output()
+        self.add_json_output("REPORT", "Evaluation (JSON)", "the figures as JSON.")
         for name, label in NUMBERS:
             self.addOutput(QgsProcessingOutputNumber(name, label))
         self.addOutput(QgsProcessingOutputNumber("legs", "Lines scored"))
@@ -72,14 +58,6 @@ class EvaluateAlgorithm(SwathPlanAlgorithm):
         results = {name: cov.get(name) for name, _ in NUMBERS}
         results["legs"] = report.get("legs")
         results["path_length_m"] = report.get("path_length_m")
-        coverage = self.parameterAsOutputLayer(parameters, "COVERAGE", context)
-        if coverage:
-            copy_raster(runner.require(os.path.join(out, "coverage.tif"), "coverage.tif"), coverage)
-            results["COVERAGE"] = coverage
-            if context.willLoadLayerOnCompletion(coverage):
-                context.layerToLoadOnCompletionDetails(coverage).setPostProcessor(style.CoverageStyler.create())
-        path = self.parameterAsFileOutput(parameters, "REPORT", context)
-        if path:
-            shutil.copyfile(runner.require(os.path.join(out, "evaluation.json"), "evaluation.json"), path)
-            results["REPORT"] = path
+        self.write_coverage(parameters, context, out, results)
+        self.write_json(parameters, "REPORT", context, os.path.join(out, "evaluation.json"), results)
         return results

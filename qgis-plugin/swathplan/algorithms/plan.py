@@ -2,9 +2,6 @@
 
 import json
 import os
-import shutil
-
-from osgeo import gdal
 from qgis.core import (
     QgsCoordinateReferenceSystem,
     QgsCoordinateTransform,
@@ -18,8 +15,6 @@ from qgis.core import (
     QgsProcessingOutputNumber,
     QgsProcessingOutputString,
     QgsProcessingParameterFeatureSink,
-    QgsProcessingParameterFileDestination,
-    QgsProcessingParameterRasterDestination,
     QgsWkbTypes,
 )
 from qgis.PyQt.QtCore import QVariant
@@ -96,15 +91,6 @@ def add_legs(sink, plan_geojson, crs, context):
     return n
 
 
-def copy_raster(src, dest):
-    """The CLI's GeoTIFF to the chosen destination (converted by GDAL when
-    the destination is another format)."""
-    if dest.lower().endswith((".tif", ".tiff")):
-        shutil.copyfile(src, dest)
-    elif gdal.Translate(dest, src) is None:
-        raise runner.OutputMissing("GDAL could not write {} ({})".format(dest, gdal.GetLastErrorMsg()))
-
-
 class PlanAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
         "Plans a multibeam echo sounder survey over a depth raster: splits the area into depth regions, sets the "
@@ -130,14 +116,9 @@ class PlanAlgorithm(SwathPlanAlgorithm):
             "one line per leg with its aperture (aperture_deg), swath width, depths, length, heading, speed, "
             "duration and whether it logs; in the raster's CRS (the UTM zone for geographic rasters).",
         )
-        self.add(
-            QgsProcessingParameterRasterDestination("COVERAGE", "Coverage", optional=True, createByDefault=True),
-            "swath passes per cell at the target spacing (0 = gap, 65535 = outside the survey area).",
-        )
-        self.add(
-            QgsProcessingParameterFileDestination(
-                "SUMMARY", "Summary (JSON)", "JSON files (*.json)", optional=True, createByDefault=False
-            ),
+        self.add_coverage_output()
+        self.add_json_output(
+            "SUMMARY", "Summary (JSON)",
             "the full summary: regions with depth range and aperture, gates, aperture schedule, timings, warnings.",
         )
         for name, label in SUMMARY_NUMBERS:
@@ -167,14 +148,7 @@ class PlanAlgorithm(SwathPlanAlgorithm):
             details = context.layerToLoadOnCompletionDetails(dest)
             details.name = "Survey lines ({})".format(summary.get("planner", "swathplan"))
             details.setPostProcessor(style.ApertureStyler.create())
-        coverage = self.parameterAsOutputLayer(parameters, "COVERAGE", context)
-        if coverage and summary.get("coverage_pct") is not None:
-            copy_raster(runner.require(os.path.join(out, "coverage.tif"), "coverage.tif"), coverage)
-            results["COVERAGE"] = coverage
-            if context.willLoadLayerOnCompletion(coverage):
-                context.layerToLoadOnCompletionDetails(coverage).setPostProcessor(style.CoverageStyler.create())
-        summary_path = self.parameterAsFileOutput(parameters, "SUMMARY", context)
-        if summary_path:
-            shutil.copyfile(runner.require(os.path.join(out, "summary.json"), "summary.json"), summary_path)
-            results["SUMMARY"] = summary_path
+        if summary.get("coverage_pct") is not None:
+            self.write_coverage(parameters, context, out, results)
+        self.write_json(parameters, "SUMMARY", context, os.path.join(out, "summary.json"), results)
         return results
