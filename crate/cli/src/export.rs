@@ -1,16 +1,22 @@
 //! `export`: the navigation and GIS files of a line plan made or edited
-//! elsewhere (the QGIS plugin's "Export survey lines"), with the same
-//! writers as `plan`.
+//! elsewhere (the QGIS plugin's "Export survey lines"), and the leg and
+//! autopilot file writers it shares with `plan`.
 
 use crate::args::{ExportArgs, Format, InputArgs, ValuesArg};
 use crate::commands::load_inputs;
-use crate::output::{autopilot_files, leg_files, read_file, write_atomic};
+use crate::output::{read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
 use swathplan_core::crs::{parse_crs, utm_epsg_for, Crs};
-use swathplan_core::export::autopilot::mission_len;
-use swathplan_core::export::kml::KmlExtras;
+use swathplan_core::export::autopilot::{mission, mission_len, qgc_plan, waypoints_wpl};
+use swathplan_core::export::csv::legs_csv;
+use swathplan_core::export::geojson::legs_geojson;
+use swathplan_core::export::kml::{plan_kml, KmlExtras};
+use swathplan_core::export::lnw::legs_lnw;
+use swathplan_core::export::shapefile::shapefile_files;
 use swathplan_core::export::thin::{fit_tolerance, Water};
+use swathplan_core::export::ExportError;
+use swathplan_core::legs::Leg;
 use swathplan_core::lines::parse_lines;
 
 pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
@@ -92,8 +98,7 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         });
     files.extend(autopilot_files(&thinned, &crs, &formats)?);
     let written = write_atomic(&a.out, &files)?;
-    let vertices =
-        |l: &[swathplan_core::legs::Leg]| -> usize { l.iter().map(|x| x.points_proj.len()).sum() };
+    let vertices = |l: &[Leg]| -> usize { l.iter().map(|x| x.points_proj.len()).sum() };
     let report = serde_json::json!({
         "plan": a.plan.display().to_string(),
         "epsg": crs.epsg(),
@@ -119,4 +124,76 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+pub(crate) fn export_failure(what: &str, e: ExportError) -> Failure {
+    Failure::internal(format!("exporting {what}: {e}"))
+}
+
+/// The files of the chosen formats that need only the legs: GeoJSON,
+/// shapefile, KML, HYPACK LNW and legs.csv (shared by `plan` and `export`).
+pub(crate) fn leg_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+    extras: &KmlExtras,
+    kml_name: &str,
+) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+    let want = |f: Format| formats.contains(&f);
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if want(Format::Geojson) {
+        let g = legs_geojson(legs, crs)
+            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
+        files.push((
+            "plan.geojson".into(),
+            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
+        ));
+    }
+    if want(Format::Shp) {
+        files
+            .extend(shapefile_files(legs, crs, "plan").map_err(|e| export_failure("plan.shp", e))?);
+    }
+    if want(Format::Kml) {
+        files.push((
+            "plan.kml".into(),
+            plan_kml(legs, crs, extras, kml_name).map_err(|e| export_failure("plan.kml", e))?,
+        ));
+    }
+    if want(Format::Lnw) {
+        files.push((
+            "plan.lnw".into(),
+            legs_lnw(legs).map_err(|e| export_failure("plan.lnw", e))?,
+        ));
+    }
+    if want(Format::Csv) {
+        files.push((
+            "legs.csv".into(),
+            legs_csv(legs, crs).map_err(|e| export_failure("legs.csv", e))?,
+        ));
+    }
+    Ok(files)
+}
+
+/// The autopilot files of the chosen formats (ArduPilot waypoints, QGC
+/// .plan) from already thinned legs.
+pub(crate) fn autopilot_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+) -> Result<Vec<(String, Vec<u8>)>, Failure> {
+    let mut files = Vec::new();
+    if !(formats.contains(&Format::Waypoints) || formats.contains(&Format::Plan)) {
+        return Ok(files);
+    }
+    let m = mission(legs, crs).map_err(|e| export_failure("the autopilot mission", e))?;
+    if formats.contains(&Format::Waypoints) {
+        files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
+    }
+    if formats.contains(&Format::Plan) {
+        files.push((
+            "plan.plan".into(),
+            qgc_plan(&m).map_err(|e| export_failure("plan.plan", e))?,
+        ));
+    }
+    Ok(files)
 }

@@ -2,21 +2,15 @@
 //! atomically (temporary files in the target folder, renamed at the end).
 
 use crate::args::{DemoArgs, Format, OutputArgs, PlanArgs};
+use crate::export::{autopilot_files, export_failure, leg_files};
 use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
 use std::path::{Path, PathBuf};
-use swathplan_core::crs::Crs;
 use swathplan_core::error::Input;
-use swathplan_core::export::autopilot::{mission, qgc_plan, waypoints_wpl};
-use swathplan_core::export::csv::legs_csv;
-use swathplan_core::export::geojson::{legs_geojson, polygons_geojson};
-use swathplan_core::export::kml::{plan_kml, KmlExtras};
-use swathplan_core::export::lnw::legs_lnw;
-use swathplan_core::export::shapefile::shapefile_files;
+use swathplan_core::export::geojson::polygons_geojson;
+use swathplan_core::export::kml::KmlExtras;
 use swathplan_core::export::thin::{thin_for_autopilot, ThinConfig};
-use swathplan_core::export::ExportError;
-use swathplan_core::legs::Leg;
 use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
@@ -98,78 +92,6 @@ pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
         done.push(dst);
     }
     Ok(done)
-}
-
-fn export_failure(what: &str, e: ExportError) -> Failure {
-    Failure::internal(format!("exporting {what}: {e}"))
-}
-
-/// The files of the chosen formats that need only the legs: GeoJSON,
-/// shapefile, KML, HYPACK LNW and legs.csv (shared by `plan` and `export`).
-pub(crate) fn leg_files(
-    legs: &[Leg],
-    crs: &Crs,
-    formats: &[Format],
-    extras: &KmlExtras,
-    kml_name: &str,
-) -> Result<Vec<(String, Vec<u8>)>, Failure> {
-    let want = |f: Format| formats.contains(&f);
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if want(Format::Geojson) {
-        let g = legs_geojson(legs, crs)
-            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
-        files.push((
-            "plan.geojson".into(),
-            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
-        ));
-    }
-    if want(Format::Shp) {
-        files
-            .extend(shapefile_files(legs, crs, "plan").map_err(|e| export_failure("plan.shp", e))?);
-    }
-    if want(Format::Kml) {
-        files.push((
-            "plan.kml".into(),
-            plan_kml(legs, crs, extras, kml_name).map_err(|e| export_failure("plan.kml", e))?,
-        ));
-    }
-    if want(Format::Lnw) {
-        files.push((
-            "plan.lnw".into(),
-            legs_lnw(legs).map_err(|e| export_failure("plan.lnw", e))?,
-        ));
-    }
-    if want(Format::Csv) {
-        files.push((
-            "legs.csv".into(),
-            legs_csv(legs, crs).map_err(|e| export_failure("legs.csv", e))?,
-        ));
-    }
-    Ok(files)
-}
-
-/// The autopilot files of the chosen formats (ArduPilot waypoints, QGC
-/// .plan) from already thinned legs.
-pub(crate) fn autopilot_files(
-    legs: &[Leg],
-    crs: &Crs,
-    formats: &[Format],
-) -> Result<Vec<(String, Vec<u8>)>, Failure> {
-    let mut files = Vec::new();
-    if !(formats.contains(&Format::Waypoints) || formats.contains(&Format::Plan)) {
-        return Ok(files);
-    }
-    let m = mission(legs, crs).map_err(|e| export_failure("the autopilot mission", e))?;
-    if formats.contains(&Format::Waypoints) {
-        files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
-    }
-    if formats.contains(&Format::Plan) {
-        files.push((
-            "plan.plan".into(),
-            qgc_plan(&m).map_err(|e| export_failure("plan.plan", e))?,
-        ));
-    }
-    Ok(files)
 }
 
 /// Every output file of a plan, and the summary as written (with the
