@@ -465,14 +465,18 @@ def test_evaluate_scores_a_plan_layer_like_the_plan(harbour_utm, reference, tmp_
 def test_compare_tabulates_every_planner(harbour_utm, tmp_path):
     tif, roi = harbour_utm
     html = str(tmp_path / "compare.html")
+    fb = Recorder()
     r = processing.run("swathplan:compare", {"DEM": tif, "ROI": roi, "RESOLUTION": 0.5, "BANDS": 2,
-                                             "SOUNDINGS": False, "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_HTML": html})
+                                             "SOUNDINGS": False, "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_HTML": html},
+                       feedback=fb)
+    assert fb.progresses == sorted(fb.progresses) and fb.progresses[-1] == pytest.approx(100.0, abs=0.5)
     table = r["OUTPUT"]
     rows = {f["planner"]: f for f in table.getFeatures()}
-    assert set(runner.planners()) == set(rows)
     out = subprocess.run([cli_binary(), "compare", "--dem", tif, "--roi", roi, "--resolution", "0.5",
                           "--bands", "2", "--no-soundings", "--json", "--quiet"], capture_output=True, text=True)
-    for s in json.loads(out.stdout):
+    ref = json.loads(out.stdout)
+    assert set(rows) == {s["planner"] for s in ref} >= set(runner.DEFAULT_PLANNERS)
+    for s in ref:
         assert rows[s["planner"]]["legs"] == s["legs"]
         assert rows[s["planner"]]["coverage_pct"] == s["coverage_pct"]
     with open(html, encoding="utf-8") as fh:
@@ -572,3 +576,23 @@ def test_metadata_is_complete_for_the_plugin_repository():
     # The plugin version follows the workspace's.
     with open(os.path.join(os.path.dirname(os.path.dirname(here)), "Cargo.toml")) as fh:
         assert 'version = "{}"'.format(g["version"]) in fh.read()
+
+
+def test_planners_come_from_the_installed_cli(tmp_path):
+    """A newer swathplan with another planner: the plugin offers it."""
+    fake = tmp_path / "swathplan"
+    fake.write_text(
+        "#!/bin/sh\n"
+        "if [ \"$1\" = --version ]; then echo 'swathplan 9.9.9'; exit 0; fi\n"
+        "printf '      --planner <PLANNER>\\n          Planner: ...\\n\\n          [default: mdnuc]\\n"
+        "          [possible values: mdnuc, nuc, bf, mdbf, mdnuc+, adaptive]\\n'\n"
+    )
+    fake.chmod(0o755)
+    try:
+        set_binary(str(fake))
+        assert runner.planners() == ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive"]
+        alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+        options = alg.parameterDefinition("PLANNER").options()
+        assert len(options) == 6 and options[-1] == "adaptive" and options[-2].startswith("MDNUC+")
+    finally:
+        set_binary(cli_binary())

@@ -42,6 +42,7 @@ PLANNER_LABELS = {
     "nuc": "NUC: non-revisiting coverage at one depth",
     "bf": "Back-and-forth lanes",
     "mdbf": "Multi-depth back-and-forth",
+    "mdnuc+": "MDNUC+: MDNUC with face sizes for the swath each region achieves",
 }
 
 

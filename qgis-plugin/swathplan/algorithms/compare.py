@@ -63,9 +63,9 @@ def report_html(rows, png_path):
 
 class CompareAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
-        "Runs every planner (MDNUC, NUC, back-and-forth, multi-depth back-and-forth, and any newer ones of the "
-        "installed swathplan) on the same raster, area and sonar, and tabulates coverage, path length, survey time, "
-        "legs and aperture changes; the HTML report adds the plans side by side."
+        "Runs the planners swathplan compares (MDNUC, NUC, back-and-forth, multi-depth back-and-forth) on the same "
+        "raster, area and sonar, and tabulates coverage, path length, survey time, legs and aperture changes; the "
+        "HTML report adds the plans side by side."
     )
 
     def name(self):
@@ -102,7 +102,9 @@ class CompareAlgorithm(SwathPlanAlgorithm):
         rows = runner.run_json(
             ["compare"] + args + ["--out", out, "--progress", "json", "--json", "--png-width", "700"],
             feedback,
-            rounds=len(runner.planners()),
+            # compare runs the four classic planners (Planner::ALL), even
+            # when plan offers more.
+            rounds=len(runner.DEFAULT_PLANNERS),
         )
         fields = QgsFields()
         for name, kind, _, _ in COLUMNS:
