@@ -73,10 +73,7 @@ def cli(*args):
 
 
 def cli_plan(dem, roi, out, *extra):
-    cli("plan", "--dem", dem, "--roi", roi, "--resolution", RES, "--bands", BANDS, "--out", out,
-        "--quiet", *extra)
-    with open(os.path.join(out, "summary.json")) as fh:
-        summary = json.load(fh)
+    summary = cli_plan_with(dem, roi, out, "--bands", BANDS, *extra)
     with open(os.path.join(out, "plan.geojson")) as fh:
         legs = json.load(fh)["features"]
     return summary, legs
@@ -596,3 +593,29 @@ def test_planners_come_from_the_installed_cli(tmp_path):
         assert len(options) == 6 and options[-1] == "adaptive" and options[-2].startswith("MDNUC+")
     finally:
         set_binary(cli_binary())
+
+
+def test_parameters_reach_the_cli(harbour_utm, tmp_path):
+    """Depth breaks, launch point (given in the raster's CRS), heading,
+    draft, tide, speeds and the simulated steering error give the figures
+    the CLI gives with the same flags."""
+    tif, roi = harbour_utm
+    x, y = 586320.0, 4800820.0  # near the south-west corner, EPSG:25830
+    lon, lat, _ = osr.CoordinateTransformation(_srs(25830), _srs(4326)).TransformPoint(x, y)
+    r = processing.run("swathplan:plan", plan_params(
+        tif, roi, BANDS=None, DEPTH_BREAKS="10", START="{},{} [EPSG:25830]".format(x, y), HEADING=30,
+        DRAFT=0.5, TIDE=1.0, SPEED=1.5, TRANSIT_SPEED=3, TRACK_ERROR_M=0.5, SEED=3, SOUNDINGS=False))
+    ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--depth-breaks", "10",
+                           "--start", "{:.9f},{:.9f}".format(lon, lat), "--heading", "30", "--draft", "0.5",
+                           "--tide", "1", "--speed", "1.5", "--transit-speed", "3", "--track-error-m", "0.5",
+                           "--seed", "3", "--no-soundings")
+    for key in ("legs", "path_length_m", "survey_time_s", "coverage_pct", "aperture_changes"):
+        assert r[key] == ref[key], key
+    assert ref["heading_deg"] == 30 and ref["draft_m"] == 0.5 and ref["tide_m"] == 1.0
+
+
+def cli_plan_with(dem, roi, out, *flags):
+    """The CLI's summary.json for a plan with these flags."""
+    cli("plan", "--dem", dem, "--roi", roi, "--resolution", RES, "--out", out, "--quiet", *flags)
+    with open(os.path.join(out, "summary.json")) as fh:
+        return json.load(fh)
