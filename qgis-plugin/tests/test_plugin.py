@@ -1,0 +1,621 @@
+"""The SwathPlan plugin in a real QGIS: processing.run on fixtures the tests
+make (the CLI's harbour scene as GeoTIFF, BAG and geographic raster) and on
+the Portsmouth BAG when ../shared/data is there, checked against the CLI run
+directly on the same inputs."""
+
+import glob
+import json
+import os
+import struct
+import subprocess
+
+import pytest
+from osgeo import gdal, ogr, osr
+
+from conftest import cli_binary, set_binary, shared_data
+
+gdal.UseExceptions()
+
+from qgis.core import (  # noqa: E402
+    QgsApplication,
+    QgsFeature,
+    QgsGeometry,
+    QgsGraduatedSymbolRenderer,
+    QgsPointXY,
+    QgsProcessingException,
+    QgsProcessingFeatureSourceDefinition,
+    QgsProcessingFeedback,
+    QgsProcessingUtils,
+    QgsProject,
+    QgsVectorLayer,
+)
+
+import processing  # noqa: E402
+
+from swathplan import runner  # noqa: E402
+from swathplan.algorithms.plan import LEG_FIELDS  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("qgis")
+
+RES = 0.25
+BANDS = 2
+
+
+class Recorder(QgsProcessingFeedback):
+    """Keeps what the algorithm says; optionally cancels at a stage."""
+
+    def __init__(self, cancel_at=None):
+        super().__init__()
+        self.infos, self.errors, self.stages, self.progresses = [], [], [], []
+        self.cancel_at = cancel_at
+
+    def pushInfo(self, text):
+        self.infos.append(text)
+
+    def reportError(self, text, fatal=False):
+        self.errors.append(text)
+
+    def setProgressText(self, text):
+        self.stages.append(text)
+        if self.cancel_at and self.cancel_at in text:
+            self.cancel()
+
+    def setProgress(self, p):
+        self.progresses.append(p)
+        super().setProgress(p)
+
+
+def cli(*args):
+    """The CLI itself, for the reference figures."""
+    out = subprocess.run([cli_binary()] + [str(a) for a in args], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return out
+
+
+def cli_plan(dem, roi, out, *extra):
+    summary = cli_plan_with(dem, roi, out, "--bands", BANDS, *extra)
+    with open(os.path.join(out, "plan.geojson")) as fh:
+        legs = json.load(fh)["features"]
+    return summary, legs
+
+
+def reproject_geojson(src, dst, epsg):
+    """The ROI in another CRS, written by GDAL (with a crs member)."""
+    gdal.VectorTranslate(dst, src, format="GeoJSON", dstSRS="EPSG:{}".format(epsg))
+    return dst
+
+
+def plan_params(dem, roi, **kw):
+    p = {"DEM": dem, "ROI": roi, "RESOLUTION": RES, "BANDS": BANDS, "OUTPUT": "TEMPORARY_OUTPUT"}
+    p.update(kw)
+    return p
+
+
+def failure(params, alg="swathplan:plan", feedback=None):
+    """The message of the QgsProcessingException a run raises."""
+    with pytest.raises(QgsProcessingException) as e:
+        processing.run(alg, params, feedback=feedback or Recorder())
+    return str(e.value)
+
+
+def no_temp_left():
+    return glob.glob(os.path.join(QgsProcessingUtils.tempFolder(), "swathplan-*")) == []
+
+
+def as_layer(result):
+    """A layer result: processing.run hands file outputs back as paths."""
+    return result if isinstance(result, QgsVectorLayer) else QgsVectorLayer(result, "result", "ogr")
+
+
+def apertures(layer):
+    return [f["aperture_deg"] for f in layer.getFeatures()]
+
+
+@pytest.fixture(scope="session")
+def harbour_utm(harbour, tmp_path_factory):
+    """The harbour raster and its ROI in the raster's CRS (EPSG:25830), so
+    the plugin and the CLI get identical geometry."""
+    tif, roi = harbour
+    d = tmp_path_factory.mktemp("roi")
+    return tif, reproject_geojson(roi, str(d / "roi_25830.geojson"), 25830)
+
+
+@pytest.fixture(scope="session")
+def reference(harbour_utm, tmp_path_factory):
+    tif, roi = harbour_utm
+    return cli_plan(tif, roi, str(tmp_path_factory.mktemp("cli")))
+
+
+def test_provider_and_algorithms_are_registered():
+    reg = QgsApplication.processingRegistry()
+    assert reg.providerById("swathplan") is not None
+    for name in ("plan", "evaluate", "compare", "export"):
+        alg = reg.algorithmById("swathplan:" + name)
+        assert alg is not None, name
+        ok, msg = alg.canExecute()
+        assert ok and msg.startswith("swathplan "), msg
+        assert "<li>" in alg.shortHelpString()
+    assert runner.planners()[:4] == ["mdnuc", "nuc", "bf", "mdbf"]
+    plan = reg.algorithmById("swathplan:plan")
+    advanced = [p.name() for p in plan.parameterDefinitions() if p.flags() & p.FlagAdvanced]
+    assert "FACE_FACTOR" in advanced and "DEM" not in advanced and "PLANNER" not in advanced
+    assert all(p.help() for p in plan.parameterDefinitions()), "every parameter has help"
+
+
+def test_plan_on_geotiff_equals_the_cli(harbour_utm, reference, tmp_path):
+    tif, roi = harbour_utm
+    summary, legs = reference
+    fb = Recorder()
+    r = processing.run(
+        "swathplan:plan",
+        plan_params(tif, roi, COVERAGE=str(tmp_path / "cov.tif"), SUMMARY=str(tmp_path / "s.json")),
+        feedback=fb,
+    )
+    layer = r["OUTPUT"]
+    assert layer.featureCount() == summary["legs"] == len(legs) == r["legs"]
+    assert [f.name() for f in layer.fields()] == [n for n, _ in LEG_FIELDS]
+    assert layer.crs().authid() == "EPSG:25830"
+    assert apertures(layer) == [f["properties"]["aperture_deg"] for f in legs]
+    assert len(set(apertures(layer))) >= 2, "two depth regions, two apertures"
+    for key in ("coverage_pct", "sounding_coverage_pct", "path_length_m", "aperture_changes", "legs"):
+        assert r[key] == summary[key], key
+    assert r["regions"] == len(summary["regions"])
+    # Geometry: the first vertex is the CLI's first leg start (legs.csv
+    # holds it projected) within a millimetre after the WGS 84 round trip.
+    first = layer.getFeature(next(layer.getFeatures()).id()).geometry().asPolyline()[0]
+    wgs = legs[0]["geometry"]["coordinates"][0]
+    t = osr.CoordinateTransformation(_srs(4326), _srs(25830))
+    x, y, _ = t.TransformPoint(wgs[0], wgs[1])
+    assert abs(first.x() - x) < 1e-3 and abs(first.y() - y) < 1e-3
+    # Progress went through the stages to 100 %, monotone.
+    assert any("coverage" in s for s in fb.stages) and any("mesh" in s for s in fb.stages)
+    assert fb.progresses == sorted(fb.progresses) and fb.progresses[-1] == pytest.approx(100.0, abs=0.5)
+    # The coverage raster is the CLI's.
+    cov = gdal.Open(r["COVERAGE"])
+    assert cov.RasterXSize > 0 and cov.GetRasterBand(1).GetNoDataValue() == 65535
+    assert _srs_epsg(cov) == 25830
+    with open(r["SUMMARY"]) as fh:
+        assert json.load(fh)["legs"] == summary["legs"]
+    assert no_temp_left()
+
+
+def test_coverage_raster_matches_the_cli(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    out = str(tmp_path / "cli")
+    cli_plan(tif, roi, out)
+    r = processing.run("swathplan:plan", plan_params(tif, roi, COVERAGE=str(tmp_path / "cov.tif")))
+    a, b = gdal.Open(r["COVERAGE"]), gdal.Open(os.path.join(out, "coverage.tif"))
+    assert (a.RasterXSize, a.RasterYSize) == (b.RasterXSize, b.RasterYSize)
+    assert a.GetGeoTransform() == b.GetGeoTransform()
+    assert a.ReadRaster() == b.ReadRaster(), "same pass counts"
+    counts = set(struct.unpack("<{}H".format(a.RasterXSize * a.RasterYSize), a.ReadRaster()))
+    assert 0 in counts and 1 in counts and 65535 in counts, "gaps, passes and outside all present"
+
+
+def _srs(epsg):
+    s = osr.SpatialReference()
+    s.ImportFromEPSG(epsg)
+    s.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    return s
+
+
+def _srs_epsg(ds):
+    s = ds.GetSpatialRef()
+    s.AutoIdentifyEPSG()
+    return int(s.GetAuthorityCode(None))
+
+
+def test_output_is_styled_by_aperture_when_loaded(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    project = QgsProject.instance()
+    project.clear()
+    r = processing.runAndLoadResults("swathplan:plan", plan_params(tif, roi, COVERAGE="TEMPORARY_OUTPUT"))
+    lines = [l for l in project.mapLayers().values() if isinstance(l, QgsVectorLayer)]
+    assert len(lines) == 1
+    layer = lines[0]
+    renderer = layer.renderer()
+    assert isinstance(renderer, QgsGraduatedSymbolRenderer)
+    assert renderer.classAttribute() == "aperture_deg"
+    values = sorted(set(apertures(layer)))
+    assert len(renderer.ranges()) == len(values) >= 2
+    labels = [rg.label() for rg in renderer.ranges()]
+    assert labels == ["aperture {:.1f}°".format(v) for v in values]
+    # Every feature falls in exactly its class, and the colours differ.
+    for v in values:
+        assert sum(rg.lowerValue() <= v <= rg.upperValue() for rg in renderer.ranges()) == 1
+    assert len({rg.symbol().color().name() for rg in renderer.ranges()}) == len(values)
+    assert layer.name().startswith("Survey lines (mdnuc)")
+    rasters = [l for l in project.mapLayers().values() if l.type() == l.RasterLayer]
+    assert len(rasters) == 1 and rasters[0].renderer().type() == "singlebandpseudocolor"
+    if os.environ.get("SWATHPLAN_PICTURES"):
+        _render(project, [layer, rasters[0]], os.path.join(os.environ["SWATHPLAN_PICTURES"], "plan_styled.png"))
+    assert r["legs"] == layer.featureCount()
+    project.clear()
+
+
+def _render(project, layers, path):
+    """Draws the layers to a PNG (to look at the styling)."""
+    from qgis.core import QgsMapRendererSequentialJob, QgsMapSettings
+    from qgis.PyQt.QtCore import QSize
+
+    ms = QgsMapSettings()
+    ms.setLayers(layers)
+    ms.setDestinationCrs(layers[0].crs())
+    ext = layers[0].extent()
+    ext.grow(20)
+    ms.setExtent(ext)
+    ms.setOutputSize(QSize(700, 700))
+    job = QgsMapRendererSequentialJob(ms)
+    job.start()
+    job.waitForFinished()
+    job.renderedImage().save(path)
+
+
+def make_bag(tif, path):
+    """A BAG made from the GeoTIFF by GDAL's BAG driver (elevation +
+    uncertainty bands, compound CRS)."""
+    gdal.Translate(path, tif, format="BAG")
+    return path
+
+
+def test_plan_on_a_bag_equals_the_geotiff_plan(harbour_utm, reference, tmp_path):
+    tif, roi = harbour_utm
+    summary, legs = reference
+    bag = make_bag(tif, str(tmp_path / "harbour.bag"))
+    assert gdal.Open(bag).GetDriver().ShortName == "BAG"
+    fb = Recorder()
+    r = processing.run("swathplan:plan", plan_params(bag, roi, COVERAGE="TEMPORARY_OUTPUT"), feedback=fb)
+    layer = r["OUTPUT"]
+    assert any("converted to a GeoTIFF in EPSG:25830" in i for i in fb.infos), fb.infos
+    assert layer.crs().authid() == "EPSG:25830"
+    assert layer.featureCount() == summary["legs"]
+    assert apertures(layer) == [f["properties"]["aperture_deg"] for f in legs]
+    assert r["coverage_pct"] == summary["coverage_pct"]
+    assert no_temp_left()
+
+
+def test_plan_on_the_portsmouth_bag_when_present(tmp_path):
+    data = shared_data()
+    bag = data and os.path.join(data, "portsmouth_tiny_0p5m", "tiny_sr.bag")
+    if not bag or not os.path.isfile(bag):
+        pytest.skip("../shared/data/portsmouth_tiny_0p5m/tiny_sr.bag not present")
+    params = {"DEM": bag, "RESOLUTION": 0.1, "BEAMS": 128, "OUTPUT": "TEMPORARY_OUTPUT",
+              "COVERAGE": str(tmp_path / "cov.tif")}
+    r = processing.run("swathplan:plan", params)
+    layer = r["OUTPUT"]
+    assert layer.crs().authid() == "EPSG:32619"
+    # The CLI on the same grid converted by GDAL's own tool.
+    ref_tif = str(tmp_path / "ref.tif")
+    gdal.Translate(ref_tif, bag, bandList=[1], outputSRS="EPSG:32619", creationOptions=["COMPRESS=DEFLATE"])
+    out = subprocess.run([cli_binary(), "plan", "--dem", ref_tif, "--resolution", "0.1", "--beams", "128",
+                          "--json", "--quiet"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    ref = json.loads(out.stdout)
+    assert layer.featureCount() == ref["legs"] > 0
+    assert r["coverage_pct"] == ref["coverage_pct"]
+    assert _srs_epsg(gdal.Open(r["COVERAGE"])) == 32619
+
+
+def test_a_geographic_raster_is_warped_to_its_utm_zone(harbour, tmp_path):
+    tif, roi = harbour
+    geo = str(tmp_path / "harbour_wgs84.tif")
+    gdal.Warp(geo, tif, dstSRS="EPSG:4326", resampleAlg="bilinear")
+    fb = Recorder()
+    r = processing.run("swathplan:plan", plan_params(geo, roi), feedback=fb)
+    layer = r["OUTPUT"]
+    # The harbour lies at 1.93° W, 43.36° N: UTM zone 30 north.
+    assert layer.crs().authid() == "EPSG:32630"
+    assert any("warped to a GeoTIFF in the local UTM zone EPSG:32630" in i for i in fb.infos), fb.infos
+    assert layer.featureCount() == r["legs"] > 0
+    assert r["coverage_pct"] > 80
+
+
+def test_roi_in_another_crs_is_reprojected(harbour, tmp_path):
+    """The scene's ROI is WGS 84; the plugin reprojects it to EPSG:25830."""
+    tif, roi = harbour
+    r = processing.run("swathplan:plan", plan_params(tif, roi))
+    with open(roi) as fh:
+        ring = json.load(fh)["features"][0]["geometry"]["coordinates"][0][0]
+    t = osr.CoordinateTransformation(_srs(4326), _srs(25830))
+    xs = [t.TransformPoint(lon, lat)[0] for lon, lat in ring]
+    ext = r["OUTPUT"].extent()
+    assert r["OUTPUT"].crs().authid() == "EPSG:25830"
+    # Read as degrees the ROI would be nowhere near the raster; reprojected,
+    # the lines lie within half a footprint (W = 64 m) of it.
+    half_w = 0.5 * 256 * RES
+    assert min(xs) - half_w <= ext.xMinimum() and ext.xMaximum() <= max(xs) + half_w
+
+
+def test_selected_features_only(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    # Two polygons in EPSG:25830: the whole area and its south-west quarter.
+    full = QgsVectorLayer(roi, "roi", "ogr")
+    geom = next(full.getFeatures()).geometry()
+    bb = geom.boundingBox()
+    quarter = QgsGeometry.fromPolygonXY([[
+        QgsPointXY(bb.xMinimum(), bb.yMinimum()), QgsPointXY(bb.center().x(), bb.yMinimum()),
+        QgsPointXY(bb.center().x(), bb.center().y()), QgsPointXY(bb.xMinimum(), bb.center().y()),
+        QgsPointXY(bb.xMinimum(), bb.yMinimum())]])
+    layer = QgsVectorLayer("Polygon?crs=EPSG:25830", "two", "memory")
+    feats = []
+    for g in (geom, quarter):
+        f = QgsFeature(layer.fields())
+        f.setGeometry(g)
+        feats.append(f)
+    layer.dataProvider().addFeatures(feats)
+    QgsProject.instance().addMapLayer(layer)
+    ids = [f.id() for f in layer.getFeatures()]
+    layer.selectByIds([ids[1]])
+    source = QgsProcessingFeatureSourceDefinition(layer.id(), True)
+    r_sel = processing.run("swathplan:plan", plan_params(tif, source))
+    # The CLI on the quarter alone.
+    qpath = str(tmp_path / "quarter.geojson")
+    with open(qpath, "w") as fh:
+        json.dump({"type": "FeatureCollection", "crs": {"type": "name", "properties": {
+            "name": "urn:ogc:def:crs:EPSG::25830"}}, "features": [{"type": "Feature", "properties": {},
+            "geometry": json.loads(quarter.asJson(17))}]}, fh)
+    ref, _ = cli_plan(tif, qpath, str(tmp_path / "cli"))
+    assert r_sel["legs"] == ref["legs"]
+    assert r_sel["path_length_m"] == ref["path_length_m"]
+    r_all = processing.run("swathplan:plan", plan_params(tif, QgsProcessingFeatureSourceDefinition(layer.id(), False)))
+    assert r_all["path_length_m"] > 1.5 * r_sel["path_length_m"], "both polygons planned"
+    # No selection at all with 'selected only': a clear error, no run.
+    layer.removeSelection()
+    assert "select at least one" in failure(plan_params(tif, source))
+    QgsProject.instance().removeMapLayer(layer.id())
+
+
+def test_cancel_stops_the_process(harbour_utm):
+    tif, roi = harbour_utm
+    fb = Recorder(cancel_at="coverage")
+    msg = failure(plan_params(tif, roi, RESOLUTION=0.05), feedback=fb)
+    assert msg.startswith("SwathPlan run cancelled; swathplan (pid") and "was stopped" in msg, msg
+    assert fb.isCanceled() and any("coverage" in s for s in fb.stages)
+    pid = runner.last_pid
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)  # killed and reaped
+    assert no_temp_left()
+
+
+def test_missing_and_broken_binary(harbour_utm, tmp_path, monkeypatch):
+    tif, roi = harbour_utm
+    alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+    try:
+        set_binary(str(tmp_path / "nowhere" / "swathplan"))
+        ok, msg = alg.canExecute()
+        assert not ok and "does not exist" in msg and "nowhere" in msg
+        assert "does not exist or is not executable" in failure(plan_params(tif, roi))
+        # Nothing set, nothing bundled, nothing on PATH.
+        set_binary("")
+        monkeypatch.setenv("PATH", str(tmp_path))
+        monkeypatch.setattr(runner, "bundled_binary", lambda: None)
+        with pytest.raises(runner.BinaryNotFound, match="was not found"):
+            runner.find_binary()
+        ok, msg = alg.canExecute()
+        assert not ok and "not found" in msg
+        # Something that is not swathplan.
+        fake = tmp_path / "swathplan"
+        fake.write_text("#!/bin/sh\necho nope >&2\nexit 3\n")
+        fake.chmod(0o755)
+        set_binary(str(fake))
+        ok, msg = alg.canExecute()
+        assert not ok and "--version failed" in msg and "nope" in msg
+        with pytest.raises(runner.BinaryBroken):
+            runner.version()
+    finally:
+        set_binary(cli_binary())
+    assert alg.canExecute()[0]
+
+
+def test_broken_inputs_give_the_cli_message(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    # Apertures the wrong way round: the CLI refuses (exit 2).
+    msg = failure(plan_params(tif, roi, APERTURE_MIN=120, APERTURE_MAX=60))
+    assert msg.startswith("SwathPlan refused the input:") and "aperture" in msg.lower(), msg
+    assert "\n" not in msg, "one line"
+    # A ROI far from the raster.
+    far = str(tmp_path / "far.geojson")
+    with open(far, "w") as fh:
+        json.dump({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": {
+            "type": "Polygon", "coordinates": [[[10, 50], [10.01, 50], [10.01, 50.01], [10, 50.01], [10, 50]]]}}]},
+            fh)
+    msg = failure(plan_params(tif, far))
+    assert msg.startswith("SwathPlan refused the input:") and "roi.geojson" in msg, msg
+    # A raster that is not one (GDAL cannot open it): refused before any run.
+    junk = tmp_path / "junk.tif"
+    junk.write_text("not a raster")
+    assert "DEM" in failure(plan_params(str(junk), roi))
+    # The runner raises the kind of each failure.
+    with pytest.raises(runner.InputRejected, match="cannot read the depth raster"):
+        runner.run(["plan", "--dem", str(tmp_path / "missing.tif")], Recorder())
+    # Bad depth breaks are caught before the CLI runs.
+    assert "are not numbers" in failure(plan_params(tif, roi, BANDS=None, DEPTH_BREAKS="ten"))
+    assert no_temp_left()
+
+
+def test_evaluate_scores_a_plan_layer_like_the_plan(harbour_utm, reference, tmp_path):
+    tif, roi = harbour_utm
+    summary, _ = reference
+    plan = processing.run("swathplan:plan", plan_params(tif, roi, OUTPUT=str(tmp_path / "plan.gpkg")))
+    r = processing.run("swathplan:evaluate", {
+        "INPUT": plan["OUTPUT"], "APERTURE_FIELD": "aperture_deg", "DEM": tif, "ROI": roi, "RESOLUTION": RES,
+        "COVERAGE": str(tmp_path / "cov.tif"), "REPORT": str(tmp_path / "eval.json")})
+    assert r["legs"] == summary["legs"]
+    # Same legs, same seabed: the same coverage within rounding of the
+    # lines to 1e-8° in plan.geojson.
+    assert r["coverage_pct"] == pytest.approx(summary["coverage_pct"], abs=0.05)
+    assert os.path.isfile(r["COVERAGE"]) and os.path.isfile(r["REPORT"])
+    # A hand-drawn line with a fixed aperture.
+    line = QgsVectorLayer("LineString?crs=EPSG:25830&field=name:string", "hand", "memory")
+    bb = as_layer(plan["OUTPUT"]).extent()
+    f = QgsFeature(line.fields())
+    f.setGeometry(QgsGeometry.fromPolylineXY([QgsPointXY(bb.xMinimum(), bb.center().y()),
+                                              QgsPointXY(bb.xMaximum(), bb.center().y())]))
+    line.dataProvider().addFeatures([f])
+    assert "Give the aperture" in failure({"INPUT": line, "DEM": tif, "ROI": roi, "APERTURE_FIELD": None},
+                                          alg="swathplan:evaluate")
+    r = processing.run("swathplan:evaluate", {"INPUT": line, "DEM": tif, "ROI": roi, "APERTURE_FIELD": None,
+                                              "APERTURE": 120, "RESOLUTION": RES})
+    assert r["legs"] == 1 and 0 < r["coverage_pct"] < summary["coverage_pct"]
+
+
+def test_compare_tabulates_every_planner(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    html = str(tmp_path / "compare.html")
+    fb = Recorder()
+    r = processing.run("swathplan:compare", {"DEM": tif, "ROI": roi, "RESOLUTION": 0.5, "BANDS": 2,
+                                             "SOUNDINGS": False, "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_HTML": html},
+                       feedback=fb)
+    assert fb.progresses == sorted(fb.progresses) and fb.progresses[-1] == pytest.approx(100.0, abs=0.5)
+    table = r["OUTPUT"]
+    rows = {f["planner"]: f for f in table.getFeatures()}
+    out = subprocess.run([cli_binary(), "compare", "--dem", tif, "--roi", roi, "--resolution", "0.5",
+                          "--bands", "2", "--no-soundings", "--json", "--quiet"], capture_output=True, text=True)
+    ref = json.loads(out.stdout)
+    assert set(rows) == {s["planner"] for s in ref} >= set(runner.DEFAULT_PLANNERS)
+    for s in ref:
+        assert rows[s["planner"]]["legs"] == s["legs"]
+        assert rows[s["planner"]]["coverage_pct"] == s["coverage_pct"]
+    with open(html, encoding="utf-8") as fh:
+        text = fh.read()
+    assert "<table>" in text and text.count("<tr>") == len(rows) + 1 and "data:image/png;base64," in text
+
+
+def test_export_writes_the_navigation_files(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    ref_dir = str(tmp_path / "cli")
+    summary, _ = cli_plan(tif, roi, ref_dir)
+    plan = processing.run("swathplan:plan", plan_params(tif, roi))
+    folder = str(tmp_path / "nav")
+    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [0, 1, 2, 6],
+                                            "OUTPUT_FOLDER": folder})
+    names = sorted(os.path.basename(f) for f in r["FILES"].split(";"))
+    assert names == ["legs.csv", "plan.lnw", "plan.plan", "plan.waypoints"]
+    assert r["legs"] == summary["legs"]
+    # HYPACK: the same lines and names as the CLI's plan, within a centimetre.
+    _same_within(os.path.join(folder, "plan.lnw"), os.path.join(ref_dir, "plan.lnw"), 0.0101)
+    with open(os.path.join(folder, "plan.plan")) as fh:
+        mission = json.load(fh)["mission"]["items"]
+    assert len(mission) >= summary["legs"]
+    # Thinned to a small mission with the raster keeping it on water.
+    small = str(tmp_path / "small")
+    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [1], "MAX_WAYPOINTS": 20,
+                                            "DEM": tif, "OUTPUT_FOLDER": small})
+    with open(os.path.join(small, "plan.waypoints")) as fh:
+        assert len(fh.read().splitlines()) - 1 <= 20
+    assert r["waypoints"] <= 20
+    assert no_temp_left()
+
+
+def _same_within(a, b, tol):
+    with open(a) as fa, open(b) as fb:
+        wa, wb = fa.read().split(), fb.read().split()
+    assert len(wa) == len(wb)
+    for x, y in zip(wa, wb):
+        try:
+            assert abs(float(x) - float(y)) <= tol, (x, y)
+        except ValueError:
+            assert x == y
+
+
+def test_qgis_process_runs_the_installed_zip(harbour_utm, tmp_path):
+    """The packaged plugin (zip with the bundled binary), installed into a
+    fresh profile, run by QGIS's own command-line runner."""
+    tif, roi = harbour_utm
+    here = os.path.dirname(os.path.abspath(__file__))
+    build = os.path.join(os.path.dirname(here), "build.sh")
+    z = subprocess.run([build, "--bundle", cli_binary(), "--out", str(tmp_path / "dist")], capture_output=True,
+                       text=True, check=True).stdout.strip().splitlines()[-1]
+    import zipfile
+
+    plugins = tmp_path / "plugins"
+    with zipfile.ZipFile(z) as zf:
+        assert "swathplan/metadata.txt" in zf.namelist() and "swathplan/bin/swathplan" in zf.namelist()
+        zf.extractall(plugins)  # like QGIS's installer: no executable bits restored
+    env = dict(os.environ, QGIS_PLUGINPATH=str(plugins), QGIS_CUSTOM_CONFIG_PATH=str(tmp_path / "profile"),
+               QT_QPA_PLATFORM="offscreen", PATH="/usr/bin:/bin")
+    qp = "/usr/bin/qgis_process.bin"
+    en = subprocess.run([qp, "plugins", "enable", "swathplan"], env=env, capture_output=True, text=True)
+    assert en.returncode == 0, en.stdout + en.stderr
+    out_gpkg = str(tmp_path / "lines.gpkg")
+    run = subprocess.run([qp, "run", "swathplan:plan", "--json", "--", "DEM=" + tif, "ROI=" + roi,
+                          "RESOLUTION={}".format(RES), "BANDS={}".format(BANDS), "OUTPUT=" + out_gpkg,
+                          "COVERAGE=" + str(tmp_path / "cov.tif")], env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    doc = json.loads(run.stdout[run.stdout.index("{"):])
+    results = doc["results"]
+    ref = subprocess.run([cli_binary(), "plan", "--dem", tif, "--roi", roi, "--resolution", str(RES), "--bands",
+                          str(BANDS), "--json", "--quiet"], capture_output=True, text=True)
+    summary = json.loads(ref.stdout)
+    assert results["legs"] == summary["legs"]
+    assert results["coverage_pct"] == summary["coverage_pct"]
+    ds = ogr.Open(out_gpkg)
+    assert ds.GetLayer(0).GetFeatureCount() == summary["legs"]
+    assert os.path.isfile(str(tmp_path / "cov.tif"))
+
+
+def test_metadata_is_complete_for_the_plugin_repository():
+    """The fields plugins.qgis.org requires, and what they point at."""
+    import configparser
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    plugin = os.path.join(os.path.dirname(here), "swathplan")
+    meta = configparser.ConfigParser()
+    meta.read(os.path.join(plugin, "metadata.txt"), encoding="utf-8")
+    g = meta["general"]
+    for key in ("name", "qgisMinimumVersion", "description", "about", "version", "author", "email", "repository",
+                "tracker", "homepage", "icon", "tags"):
+        assert g.get(key, "").strip(), key
+    assert g["hasProcessingProvider"] == "yes"
+    assert tuple(int(x) for x in g["qgisMinimumVersion"].split(".")) >= (3, 22)
+    assert os.path.isfile(os.path.join(plugin, g["icon"]))
+    assert os.path.isfile(os.path.join(plugin, "LICENSE"))
+    # The plugin version follows the workspace's.
+    with open(os.path.join(os.path.dirname(os.path.dirname(here)), "Cargo.toml")) as fh:
+        assert 'version = "{}"'.format(g["version"]) in fh.read()
+
+
+def test_planners_come_from_the_installed_cli(tmp_path):
+    """A newer swathplan with another planner: the plugin offers it."""
+    fake = tmp_path / "swathplan"
+    fake.write_text(
+        "#!/bin/sh\n"
+        "if [ \"$1\" = --version ]; then echo 'swathplan 9.9.9'; exit 0; fi\n"
+        "printf '      --planner <PLANNER>\\n          Planner: ...\\n\\n          [default: mdnuc]\\n"
+        "          [possible values: mdnuc, nuc, bf, mdbf, mdnuc+, adaptive]\\n'\n"
+    )
+    fake.chmod(0o755)
+    try:
+        set_binary(str(fake))
+        assert runner.planners() == ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive"]
+        alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+        options = alg.parameterDefinition("PLANNER").options()
+        assert len(options) == 6 and options[-1] == "adaptive" and options[-2].startswith("MDNUC+")
+    finally:
+        set_binary(cli_binary())
+
+
+def test_parameters_reach_the_cli(harbour_utm, tmp_path):
+    """Depth breaks, launch point (given in the raster's CRS), heading,
+    draft, tide, speeds and the simulated steering error give the figures
+    the CLI gives with the same flags."""
+    tif, roi = harbour_utm
+    x, y = 586320.0, 4800820.0  # near the south-west corner, EPSG:25830
+    lon, lat, _ = osr.CoordinateTransformation(_srs(25830), _srs(4326)).TransformPoint(x, y)
+    r = processing.run("swathplan:plan", plan_params(
+        tif, roi, BANDS=None, DEPTH_BREAKS="10", START="{},{} [EPSG:25830]".format(x, y), HEADING=30,
+        DRAFT=0.5, TIDE=1.0, SPEED=1.5, TRANSIT_SPEED=3, TRACK_ERROR_M=0.5, SEED=3, SOUNDINGS=False))
+    ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--depth-breaks", "10",
+                           "--start", "{:.9f},{:.9f}".format(lon, lat), "--heading", "30", "--draft", "0.5",
+                           "--tide", "1", "--speed", "1.5", "--transit-speed", "3", "--track-error-m", "0.5",
+                           "--seed", "3", "--no-soundings")
+    for key in ("legs", "path_length_m", "survey_time_s", "coverage_pct", "aperture_changes"):
+        assert r[key] == ref[key], key
+    assert ref["heading_deg"] == 30 and ref["draft_m"] == 0.5 and ref["tide_m"] == 1.0
+
+
+def cli_plan_with(dem, roi, out, *flags):
+    """The CLI's summary.json for a plan with these flags."""
+    cli("plan", "--dem", dem, "--roi", roi, "--resolution", RES, "--out", out, "--quiet", *flags)
+    with open(os.path.join(out, "summary.json")) as fh:
+        return json.load(fh)
