@@ -19,6 +19,7 @@ import os
 from osgeo import gdal
 from qgis.core import (
     QgsCoordinateReferenceSystem,
+    QgsCsException,
     QgsCoordinateTransform,
     QgsGeometry,
     QgsProcessingException,
@@ -83,7 +84,10 @@ def prepare_raster(layer, band, tmpdir, context, feedback):
             )
         )
     source = layer.source()
-    ds = gdal.Open(source)
+    try:
+        ds = gdal.Open(source)
+    except RuntimeError:  # with gdal.UseExceptions() on
+        ds = None
     if ds is None:
         raise QgsProcessingException(
             "DEM '{}': GDAL cannot open {} ({}); check the file".format(layer.name(), source, gdal.GetLastErrorMsg())
@@ -110,6 +114,87 @@ def prepare_raster(layer, band, tmpdir, context, feedback):
     )
     if direct:
         return WorkingRaster(source, band, epsg, None)
+    try:
+        r, epsg, note, out = _convert(layer, ds, band, epsg, srs, driver, tmpdir, context, feedback)
+        why = gdal.GetLastErrorMsg()
+    except RuntimeError as e:  # gdal.UseExceptions() on: a broken file raises
+        r, why = None, (str(e).splitlines() or ["GDAL error"])[0]
+    if feedback.isCanceled():
+        raise QgsProcessingException("SwathPlan run cancelled while GDAL converted the DEM")
+    if r is None:
+        raise QgsProcessingException(
+            "DEM '{}': GDAL could not convert it ({}); check the file or re-export it as a GeoTIFF".format(
+                layer.name(), why
+            )
+        )
+    r = None  # flush and close
+    feedback.pushInfo(note)
+    return WorkingRaster(out, 1, epsg, note)
+
+
+def crs_member(epsg):
+    """A GeoJSON 2008 ``crs`` member naming an EPSG code (read by the CLI)."""
+    return {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::{}".format(epsg)}}
+
+
+def write_features(source, epsg, context, path, what, geometry_type, properties=None):
+    """Writes ``source``'s features (selected ones when so chosen) in
+    EPSG:``epsg`` as GeoJSON; returns the number written. ``properties``
+    maps a feature to its GeoJSON properties."""
+    if not source.sourceCrs().isValid():
+        raise QgsProcessingException(
+            "{} has no valid CRS (unknown or missing); assign one (Layer Properties ▸ Source) and run again".format(
+                what
+            )
+        )
+    target = QgsCoordinateReferenceSystem("EPSG:{}".format(epsg))
+    ct = QgsCoordinateTransform(source.sourceCrs(), target, context.transformContext())
+    features = []
+    for f in source.getFeatures():
+        g = f.geometry()
+        if g is None or g.isNull() or g.isEmpty():
+            continue
+        if QgsWkbTypes.geometryType(g.wkbType()) != geometry_type:
+            continue
+        g = QgsGeometry(g)
+        try:
+            failed = g.transform(ct) != 0
+        except QgsCsException:
+            failed = True
+        # A wrong layer CRS (e.g. an unknown code read as WGS 84) gives
+        # infinite or NaN vertices rather than an error.
+        if failed or not all(math.isfinite(v.x()) and math.isfinite(v.y()) for v in g.vertices()):
+            raise QgsProcessingException(
+                "{}: feature {} cannot be reprojected from {} to EPSG:{}; check the layer's CRS".format(
+                    what, f.id(), source.sourceCrs().authid() or "its CRS", epsg
+                )
+            )
+        # Z/M values mean nothing to the planner.
+        g.get().dropZValue()
+        g.get().dropMValue()
+        features.append(
+            {
+                "type": "Feature",
+                "properties": properties(f) if properties else {},
+                # Full precision: the planner's mesh snaps to the ROI, and
+                # a ROI on the raster's cell edges planned differently when
+                # rounded to 0.1 mm (harbour scene: 3 regions vs 2).
+                "geometry": json.loads(g.asJson(17)),
+            }
+        )
+    if not features:
+        kind = QgsWkbTypes.geometryDisplayString(geometry_type).lower()
+        raise QgsProcessingException(
+            "{} has no {} features to use (with 'Selected features only', select at least one)".format(what, kind)
+        )
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump({"type": "FeatureCollection", "crs": crs_member(epsg), "features": features}, fh)
+    return len(features)
+
+
+def _convert(layer, ds, band, epsg, srs, driver, tmpdir, context, feedback):
+    """GDAL conversion of the DEM into a GeoTIFF the CLI reads; returns
+    (dataset or None, EPSG code, note, output path)."""
     out = os.path.join(tmpdir, "dem.tif")
     creation = ["COMPRESS=DEFLATE", "TILED=YES"]
     feedback.setProgressText("Converting the DEM with GDAL")
@@ -148,56 +233,4 @@ def prepare_raster(layer, band, tmpdir, context, feedback):
         note = "DEM {} ({}, {}) warped to a GeoTIFF in the local UTM zone EPSG:{} for swathplan".format(
             layer.name(), driver, srs.GetName(), epsg
         )
-    if feedback.isCanceled():
-        raise QgsProcessingException("SwathPlan run cancelled while GDAL converted the DEM")
-    if r is None:
-        raise QgsProcessingException(
-            "DEM '{}': GDAL could not convert it ({}); check the file".format(layer.name(), gdal.GetLastErrorMsg())
-        )
-    r = None  # flush and close
-    feedback.pushInfo(note)
-    return WorkingRaster(out, 1, epsg, note)
-
-
-def crs_member(epsg):
-    """A GeoJSON 2008 ``crs`` member naming an EPSG code (read by the CLI)."""
-    return {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::{}".format(epsg)}}
-
-
-def write_features(source, epsg, context, path, what, geometry_type, properties=None):
-    """Writes ``source``'s features (selected ones when so chosen) in
-    EPSG:``epsg`` as GeoJSON; returns the number written. ``properties``
-    maps a feature to its GeoJSON properties."""
-    target = QgsCoordinateReferenceSystem("EPSG:{}".format(epsg))
-    ct = QgsCoordinateTransform(source.sourceCrs(), target, context.transformContext())
-    features = []
-    for f in source.getFeatures():
-        g = f.geometry()
-        if g is None or g.isNull() or g.isEmpty():
-            continue
-        if QgsWkbTypes.geometryType(g.wkbType()) != geometry_type:
-            continue
-        g = QgsGeometry(g)
-        if g.transform(ct) != 0:
-            raise QgsProcessingException("{}: feature {} cannot be reprojected to EPSG:{}".format(what, f.id(), epsg))
-        # Z/M values mean nothing to the planner.
-        g.get().dropZValue()
-        g.get().dropMValue()
-        features.append(
-            {
-                "type": "Feature",
-                "properties": properties(f) if properties else {},
-                # Full precision: the planner's mesh snaps to the ROI, and
-                # a ROI on the raster's cell edges planned differently when
-                # rounded to 0.1 mm (harbour scene: 3 regions vs 2).
-                "geometry": json.loads(g.asJson(17)),
-            }
-        )
-    if not features:
-        kind = QgsWkbTypes.geometryDisplayString(geometry_type).lower()
-        raise QgsProcessingException(
-            "{} has no {} features to use (with 'Selected features only', select at least one)".format(what, kind)
-        )
-    with open(path, "w", encoding="utf-8") as fh:
-        json.dump({"type": "FeatureCollection", "crs": crs_member(epsg), "features": features}, fh)
-    return len(features)
+    return r, epsg, note, out

@@ -619,3 +619,71 @@ def cli_plan_with(dem, roi, out, *flags):
     cli("plan", "--dem", dem, "--roi", roi, "--resolution", RES, "--out", out, "--quiet", *flags)
     with open(os.path.join(out, "summary.json")) as fh:
         return json.load(fh)
+
+
+# --- Issue 7: the hostile-input catalogue (crate/testkit), the same manifest
+# the CLI and wasm tests run.
+
+#: CLI flag → (plugin parameter, converter).
+HOSTILE_PARAMS = {
+    "--resolution": ("RESOLUTION", float),
+    "--beams": ("BEAMS", int),
+    "--aperture-min": ("APERTURE_MIN", float),
+    "--aperture-max": ("APERTURE_MAX", float),
+    "--depth-breaks": ("DEPTH_BREAKS", str),
+    "--min-depth": ("MIN_DEPTH", float),
+    "--values": ("VALUES", lambda v: ["auto", "depth", "elevation"].index(v)),
+}
+
+
+def hostile_catalogue(tmp_path):
+    b = os.environ.get("SWATHPLAN_HOSTILE_BIN") or os.path.join(
+        os.path.dirname(cli_binary()), "swathplan-hostile")
+    if not os.path.isfile(b):
+        pytest.fail("no catalogue generator at {} (cargo build --release -p swathplan-testkit)".format(b))
+    d = str(tmp_path / "catalogue")
+    subprocess.run([b, d], check=True, capture_output=True)
+    with open(os.path.join(d, "manifest.json")) as fh:
+        return d, json.load(fh)["cases"]
+
+
+def test_hostile_input_catalogue(tmp_path):
+    d, cases = hostile_catalogue(tmp_path)
+    assert len(cases) >= 30
+    ran = 0
+    for i, c in enumerate(cases):
+        if "--crs" in c["args"]:
+            # In QGIS the CRS is the layer's (fixed with "Assign projection"),
+            # not a flag; the CLI and wasm suites run these.
+            continue
+        params = {"DEM": os.path.join(d, c["dem"]), "BANDS": BANDS, "RESOLUTION": 0.5}
+        if c["roi"]:
+            params["ROI"] = os.path.join(d, c["roi"])
+        args = c["args"]
+        for flag, value in zip(args[::2], args[1::2]):
+            name, conv = HOSTILE_PARAMS[flag]
+            params[name] = conv(value)
+            if name == "DEPTH_BREAKS":
+                params["BANDS"] = None
+        out = str(tmp_path / "out{}.gpkg".format(i))
+        params["OUTPUT"] = out
+        if c["expect"] == "ok":
+            result = processing.run("swathplan:plan", params, feedback=Recorder())
+            assert as_layer(result["OUTPUT"]).featureCount() > 0, c["name"]
+        else:
+            with pytest.raises(QgsProcessingException) as e:
+                processing.run("swathplan:plan", params, feedback=Recorder())
+            msg = str(e.value)
+            print("hostile {}: {}".format(c["name"], msg.replace("\n", " | ")))
+            # Either the CLI's one-line message, or QGIS refusing the
+            # parameter by name before the CLI runs (an unreadable raster,
+            # a value outside the parameter's range).
+            named = c["needle"].lower() in msg.lower() or any(
+                p in msg for p in ("DEM", "ROI", "RESOLUTION", "BEAMS", "APERTURE", "DEPTH_BREAKS", "MIN_DEPTH"))
+            assert msg.strip() and named, "{}: {!r}".format(c["name"], msg)
+            if msg.startswith("SwathPlan"):
+                assert "\n" not in msg, "{}: one line: {!r}".format(c["name"], msg)
+            assert not os.path.exists(out), "{} left {}".format(c["name"], out)
+        ran += 1
+    assert ran >= 28, ran
+    assert no_temp_left()

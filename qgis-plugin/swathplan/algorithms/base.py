@@ -7,6 +7,7 @@ import shutil
 import tempfile
 
 from qgis.core import (
+    QgsFeatureRequest,
     QgsProcessing,
     QgsProcessingAlgorithm,
     QgsProcessingException,
@@ -337,6 +338,10 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def roi_args(self, parameters, context, working, tmp):
         if not self.given(parameters, "ROI"):
             return []
+        # swathplan repairs a self-intersecting ROI itself and says so in a
+        # warning with the repaired area (as the CLI and the web page do);
+        # QGIS's default check would refuse a hand-drawn bow-tie outright.
+        context.setInvalidGeometryCheck(QgsFeatureRequest.GeometryNoCheck)
         source = self.parameterAsSource(parameters, "ROI", context)
         if source is None:
             raise QgsProcessingException("ROI: the layer cannot be read; check it or leave the ROI empty")
