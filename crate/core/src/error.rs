@@ -51,7 +51,7 @@ impl Error {
             Error::Plan(PlanError::Config(_)) | Error::Start(_) | Error::Settings(_) => {
                 Input::Settings
             }
-            Error::Plan(PlanError::Mesh(_)) => Input::Roi,
+            Error::Plan(PlanError::Mesh(_) | PlanError::NoSurveyLine { .. }) => Input::Roi,
             Error::Plan(_) | Error::Coverage(_) => Input::Plan,
         }
     }

@@ -167,6 +167,8 @@ pub enum PlanError {
     Mesh(#[from] MeshError),
     #[error(transparent)]
     Regions(#[from] RegionError),
+    #[error("the {} planner found no survey line in the area (its water is narrower than one line spacing of {spacing_m:.1} m); use a finer --resolution, fewer --beams, a larger ROI or the mdnuc planner", planner.as_str())]
+    NoSurveyLine { planner: Planner, spacing_m: f64 },
     #[error("planning was cancelled")]
     Cancelled,
     #[error("internal invariant violated in stage {stage}: {detail} (please report this with the input files)")]
@@ -419,6 +421,13 @@ pub fn plan_area(
         max_leg_m: cfg.max_leg_m,
     };
     let legs = legs::build(&path, cfg.planner, depth, &lcfg);
+    if !legs.iter().any(|l| l.logging) {
+        // Found by fuzzing: B&F on a one-face mesh had no lane to run.
+        return Err(PlanError::NoSurveyLine {
+            planner: cfg.planner,
+            spacing_m: w,
+        });
+    }
     let aperture_changes = legs::aperture_changes(&legs);
     let path_length_m = legs.iter().map(|l| l.length_m).sum();
     let survey_time_s = legs.iter().map(|l| l.duration_s).sum();

@@ -62,8 +62,8 @@ pub enum RoiError {
         "the ROI has a non-finite coordinate ({x}, {y}) in {place}; fix or remove that vertex"
     )]
     NonFinite { x: f64, y: f64, place: String },
-    /// A vertex is finite but far off the Earth in the planning CRS (found
-    /// by fuzzing: the polygon repair cannot represent such a span).
+    /// A vertex is finite but far off the Earth in a projected CRS (found
+    /// by fuzzing: the polygon repair panics or stalls on such spans).
     #[error("the ROI has a vertex at ({x:e}, {y:e}) in {place}, beyond ±{MAX_COORD:e} m of any projected CRS; fix that vertex or give the ROI's CRS")]
     OutOfRange { x: f64, y: f64, place: String },
     /// A position has fewer than two numbers.
@@ -127,9 +127,11 @@ struct RawPolygon {
     rings: Vec<Vec<[f64; 2]>>,
 }
 
-/// Largest coordinate magnitude accepted in the planning CRS, metres. The
-/// Earth fits within ±2·10⁷ m in any projected CRS; this leaves room.
-pub const MAX_COORD: f64 = 1e9;
+/// Largest coordinate magnitude accepted in a projected CRS, metres. The
+/// Earth fits within ±2·10⁷ m in any projected CRS (false origins
+/// included); this leaves room. Beyond it the polygon repair (i_overlay's
+/// integer snapping) panics or stalls, as fuzzing found.
+pub const MAX_COORD: f64 = 1e8;
 
 /// Reads an ROI from `text` and returns it in `target` (a projected CRS).
 ///
@@ -206,6 +208,22 @@ pub fn parse_roi(text: &str, target: &Crs) -> Result<Roi, RoiError> {
     } else {
         Crs::from_epsg(source_code).map_err(RoiError::Crs)?
     };
+    if !source.is_geographic() {
+        for p in &raw {
+            if let Some(q) = p
+                .rings
+                .iter()
+                .flatten()
+                .find(|q| !(q[0].abs() <= MAX_COORD && q[1].abs() <= MAX_COORD))
+            {
+                return Err(RoiError::OutOfRange {
+                    x: q[0],
+                    y: q[1],
+                    place: p.place.clone(),
+                });
+            }
+        }
+    }
     if source.is_geographic() {
         for p in &raw {
             if let Some(q) = p
@@ -1315,6 +1333,16 @@ mod tests {
         assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
         assert!(e.to_string().contains("fix that vertex"), "{e}");
         let e = parse_roi("POLYGON((0 0, 1e12 0, 1e12 1e12, 0 1e12, 0 0))", &utm31()).unwrap_err();
+        assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
+    }
+
+    /// Regression (fuzz target `roi`, a timeout): a 1.6·10¹⁰ m northing in
+    /// another projected CRS stalled the polygon repair for over 45 s.
+    #[test]
+    fn fuzz_regression_huge_northing_is_an_error() {
+        let text =
+            include_str!("../../../fuzz/regressions/roi-huge-northing-stalls-repair.geojson");
+        let e = parse_roi(text, &utm31()).unwrap_err();
         assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
     }
 }
