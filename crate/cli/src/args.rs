@@ -4,7 +4,9 @@ use crate::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use swathplan_core::depth::ValueConvention;
+use swathplan_core::export::bundle::BundleOptions;
 use swathplan_core::legs::Planner;
+use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::plan::PlanConfig;
 use swathplan_core::regions::Banding;
 use swathplan_core::sensor::SensorConfig;
@@ -87,25 +89,25 @@ pub enum ProgressArg {
 #[derive(Args, Debug, Clone)]
 pub struct SensorArgs {
     /// Target sounding spacing on the seabed, metres (footprint width = beams × resolution).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = SensorConfig::default().resolution_m)]
     pub resolution: f64,
     /// Number of beams across the fan.
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = SensorConfig::default().beams)]
     pub beams: u32,
     /// Smallest settable aperture, degrees.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = SensorConfig::default().aperture_min_deg)]
     pub aperture_min: f64,
     /// Largest settable aperture, degrees.
-    #[arg(long, default_value_t = 150.0)]
+    #[arg(long, default_value_t = SensorConfig::default().aperture_max_deg)]
     pub aperture_max: f64,
     /// Transducer draft below the surface, metres.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = PlanConfig::default().draft_m)]
     pub draft: f64,
     /// Tide above chart datum, metres.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = PlanConfig::default().tide_m)]
     pub tide: f64,
     /// Survey speed, m/s.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = PlanConfig::default().speed_ms)]
     pub speed: f64,
 }
 
@@ -130,7 +132,7 @@ pub struct SurveyArgs {
     #[arg(long)]
     pub quantile_bands: Option<usize>,
     /// Mesh square side over footprint width (paper's rule: 1.39).
-    #[arg(long, default_value_t = 1.39)]
+    #[arg(long, default_value_t = PlanConfig::default().face_factor)]
     pub face_factor: f64,
     /// Line / mesh direction in degrees from grid north (default: ROI main axis).
     #[arg(long)]
@@ -139,13 +141,13 @@ pub struct SurveyArgs {
     #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
     pub start: Option<[f64; 2]>,
     /// Water shallower than this (after tide) is a no-go hole, metres.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = PlanConfig::default().min_depth_m)]
     pub min_depth: f64,
     /// Split legs longer than this, metres.
     #[arg(long)]
     pub max_leg: Option<f64>,
     /// Regions with fewer faces are merged into a neighbour.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = PlanConfig::default().min_region_faces)]
     pub min_region_faces: usize,
 }
 
@@ -179,10 +181,10 @@ pub struct EvalArgs {
     #[arg(long, value_enum, default_value = "equiangular")]
     pub beam_mode: BeamModeArg,
     /// σ of a seeded cross-track tracking error in the simulation, metres.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = EvaluateOptions::default().track_error_m)]
     pub track_error_m: f64,
     /// Seed of the tracking error.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = EvaluateOptions::default().seed)]
     pub seed: u64,
     /// Refuse evaluations estimated to need more memory than this, MB.
     #[arg(long)]
@@ -193,18 +195,12 @@ pub struct EvalArgs {
 }
 
 impl EvalArgs {
-    pub fn to_options(&self) -> Result<Option<swathplan_core::pipeline::EvaluateOptions>, Failure> {
+    pub fn to_options(&self) -> Result<Option<EvaluateOptions>, Failure> {
         use swathplan_core::coverage::BeamMode;
         if self.no_evaluate {
             return Ok(None);
         }
-        if !(self.track_error_m.is_finite() && self.track_error_m >= 0.0) {
-            return Err(Failure::input(format!(
-                "--track-error-m {} must be a finite number of metres ≥ 0",
-                self.track_error_m
-            )));
-        }
-        Ok(Some(swathplan_core::pipeline::EvaluateOptions {
+        let opts = EvaluateOptions {
             beam_mode: match self.beam_mode {
                 BeamModeArg::Equiangular => BeamMode::Equiangular,
                 BeamModeArg::Equidistant => BeamMode::Equidistant,
@@ -213,7 +209,9 @@ impl EvalArgs {
             seed: self.seed,
             max_memory_bytes: self.max_memory.map(|mb| mb.saturating_mul(1 << 20)),
             sounding: !self.no_soundings,
-        }))
+        };
+        opts.validate().map_err(Failure::input)?;
+        Ok(Some(opts))
     }
 }
 
@@ -245,55 +243,14 @@ pub struct OutputArgs {
     pub format: Option<Vec<Format>>,
     /// Most mission items (home included) in the autopilot files; longer
     /// paths are thinned (Douglas–Peucker) to fit.
-    #[arg(long, default_value_t = 700, value_parser = clap::value_parser!(u64).range(3..))]
+    #[arg(long, default_value_t = BundleOptions::default().max_waypoints as u64, value_parser = clap::value_parser!(u64).range(3..))]
     pub max_waypoints: u64,
 }
 
-/// An export format chosen with `--format`.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Format {
-    Shp,
-    Kml,
-    Geojson,
-    Lnw,
-    Waypoints,
-    Plan,
-    Csv,
-}
-
-impl Format {
-    pub const ALL: [Format; 7] = [
-        Format::Shp,
-        Format::Kml,
-        Format::Geojson,
-        Format::Lnw,
-        Format::Waypoints,
-        Format::Plan,
-        Format::Csv,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Shp => "shp",
-            Format::Kml => "kml",
-            Format::Geojson => "geojson",
-            Format::Lnw => "lnw",
-            Format::Waypoints => "waypoints",
-            Format::Plan => "plan",
-            Format::Csv => "csv",
-        }
-    }
-}
+pub use swathplan_core::export::bundle::Format;
 
 fn parse_format(s: &str) -> Result<Format, String> {
-    let t = s.trim().to_ascii_lowercase();
-    Format::ALL
-        .into_iter()
-        .find(|f| f.name() == t)
-        .ok_or_else(|| {
-            let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
-            format!("unknown format '{s}'; valid formats: {}", names.join(", "))
-        })
+    s.parse()
 }
 
 impl OutputArgs {
@@ -346,12 +303,7 @@ impl SensorArgs {
 impl SurveyArgs {
     /// Validated core settings.
     pub fn to_config(&self) -> Result<PlanConfig, Failure> {
-        let banding = match (&self.depth_breaks, self.bands, self.quantile_bands) {
-            (Some(b), _, _) => Banding::Breaks(b.clone()),
-            (None, Some(k), _) => Banding::Equal(k),
-            (None, None, Some(k)) => Banding::Quantile(k),
-            (None, None, None) => Banding::Equal(2),
-        };
+        let banding = Banding::choose(self.depth_breaks.clone(), self.bands, self.quantile_bands);
         let cfg = PlanConfig {
             planner: self.planner.into(),
             sensor: self.sensor.to_sensor(),

@@ -9,7 +9,6 @@ use swathplan_core::export::picture::plan_png;
 use swathplan_core::legs::Planner;
 use swathplan_core::pipeline::{coverage_config, score};
 use swathplan_core::raster::RasterOptions;
-use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions};
 
 /// Reads the raster (with a `.prj` beside it, if any) and the ROI.
@@ -58,29 +57,6 @@ fn json<T: serde::Serialize>(v: &T) -> Result<String, Failure> {
     serde_json::to_string_pretty(v).map_err(|e| Failure::internal(e.to_string()))
 }
 
-/// The comparison table (Markdown).
-pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for s in rows {
-        let c = s.coverage.as_ref();
-        let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
-        t += &format!(
-            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {:.0} | {} |\n",
-            s.planner,
-            f(c.map(|c| c.coverage_pct)),
-            f(c.map(|c| c.sounding_coverage_pct)),
-            f(c.map(|c| c.overlap_pct)),
-            s.path_length_m,
-            s.survey_time_s / 60.0,
-            s.legs,
-            s.aperture_changes,
-            s.plan_ms,
-            c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
-        );
-    }
-    t
-}
-
 pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     let base = a.survey.to_config()?;
     let evaluate = a.eval.to_options()?;
@@ -115,7 +91,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
         rows.push(out.summary);
     }
     rep.finish();
-    let table = compare_table(&rows);
+    let table = swathplan_core::summary::compare_table(&rows);
     if let Some(dir) = &a.output.out {
         let side = swathplan_core::render::side_by_side_png(&pngs, 2)
             .map_err(|e| Failure::internal(format!("rendering compare.png: {e}")))?;
@@ -157,14 +133,12 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
     let (cov, s) = score(&inputs, &legs, &coverage_config(&cfg, &eval), &mut rep)
         .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
     rep.finish();
-    let report = serde_json::json!({
-        "plan": a.plan.display().to_string(),
-        "resolution_m": a.sensor.resolution,
-        "beams": a.sensor.beams,
-        "legs": legs.len(),
-        "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
-        "coverage": s,
-    });
+    let report = swathplan_core::summary::evaluation_report(
+        &a.plan.display().to_string(),
+        &cfg.sensor,
+        &legs,
+        &s,
+    );
     if let Some(dir) = &a.output.out {
         let tif = swathplan_core::export::coverage_geotiff(&cov, &inputs.depth)
             .map_err(|e| Failure::internal(e.to_string()))?;

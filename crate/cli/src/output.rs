@@ -1,20 +1,13 @@
 //! Running the subcommands: read inputs, call the core, write outputs
 //! atomically (temporary files in the target folder, renamed at the end).
 
-use crate::args::{DemoArgs, Format, OutputArgs, PlanArgs};
+use crate::args::{DemoArgs, OutputArgs, PlanArgs};
 use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
 use std::path::{Path, PathBuf};
-use swathplan_core::error::Input;
-use swathplan_core::export::autopilot::{mission, qgc_plan, waypoints_wpl};
-use swathplan_core::export::csv::legs_csv;
-use swathplan_core::export::geojson::{legs_geojson, polygons_geojson};
-use swathplan_core::export::kml::{plan_kml, KmlExtras};
-use swathplan_core::export::lnw::legs_lnw;
-use swathplan_core::export::shapefile::shapefile_files;
-use swathplan_core::export::thin::{thin_for_autopilot, ThinConfig};
-use swathplan_core::export::ExportError;
+use swathplan_core::export::bundle::{plan_files, BundleOptions};
+use swathplan_core::export::geojson::polygons_geojson;
 use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
@@ -30,14 +23,8 @@ pub(crate) fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
 
 /// Maps a core error to a failure naming the file it concerns.
 pub(crate) fn core_failure(e: swathplan_core::Error, dem: &Path, roi: Option<&Path>) -> Failure {
-    let msg = match e.input() {
-        Input::Dem => format!("{}: {e}", dem.display()),
-        Input::Roi => match roi {
-            Some(r) => format!("{}: {e}", r.display()),
-            None => format!("{} (data footprint): {e}", dem.display()),
-        },
-        _ => e.to_string(),
-    };
+    let roi = roi.map(|r| r.display().to_string());
+    let msg = e.located(&dem.display().to_string(), roi.as_deref());
     if e.is_cancelled() {
         Failure {
             code: 130,
@@ -98,8 +85,8 @@ pub fn write_atomic(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
     Ok(done)
 }
 
-/// Every output file of a plan, and the summary as written (with the
-/// autopilot thinning figures when those files are written).
+/// Every output file of a plan (the core's bundle plus the picture), and
+/// the summary as written (with the autopilot thinning figures).
 fn output_files(
     out: &PlanOutput,
     inputs: &Inputs,
@@ -107,100 +94,12 @@ fn output_files(
     eval: Option<&EvaluateOptions>,
     rep: &mut Reporter,
 ) -> Result<(Vec<(String, Vec<u8>)>, Summary), Failure> {
-    let formats = o.formats();
-    let want = |f: Format| formats.contains(&f);
-    let export = |what: &str, e: ExportError| Failure::internal(format!("exporting {what}: {e}"));
-    let legs = &out.plan.legs;
-    let crs = &inputs.crs;
-    let mut summary = out.summary.clone();
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if want(Format::Geojson) {
-        let g = legs_geojson(legs, crs)
-            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
-        files.push((
-            "plan.geojson".into(),
-            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
-        ));
-    }
-    let roi = polygons_geojson(&inputs.roi_proj, crs)
-        .map_err(|e| Failure::internal(format!("exporting roi.geojson: {e}")))?;
-    files.push((
-        "roi.geojson".into(),
-        serde_json::to_vec(&roi).map_err(|e| Failure::internal(e.to_string()))?,
-    ));
-    if want(Format::Shp) {
-        files.extend(shapefile_files(legs, crs, "plan").map_err(|e| export("plan.shp", e))?);
-    }
-    if want(Format::Kml) {
-        let extras = KmlExtras {
-            roi_proj: Some(&inputs.roi_proj),
-            gates: &out.plan.gates,
-            depth: Some(&inputs.depth),
-        };
-        let name = format!("SwathPlan {} plan", out.summary.planner);
-        files.push((
-            "plan.kml".into(),
-            plan_kml(legs, crs, &extras, &name).map_err(|e| export("plan.kml", e))?,
-        ));
-    }
-    if want(Format::Lnw) {
-        files.push((
-            "plan.lnw".into(),
-            legs_lnw(legs).map_err(|e| export("plan.lnw", e))?,
-        ));
-    }
-    if want(Format::Csv) {
-        files.push((
-            "legs.csv".into(),
-            legs_csv(legs, crs).map_err(|e| export("legs.csv", e))?,
-        ));
-    }
-    if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
-        let cfg = ThinConfig {
-            max_waypoints: o.max_waypoints as usize,
-            ..ThinConfig::default()
-        };
-        let t = thin_for_autopilot(inputs, out, eval, &cfg, rep)
-            .map_err(|e| export("the autopilot mission", e))?;
-        if t.waypoints_dropped > 0 {
-            rep.note(&format!(
-                "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
-                t.waypoints,
-                cfg.max_waypoints,
-                t.waypoints_dropped,
-                t.tolerance_m,
-                t.coverage_cost_pp
-                    .map_or(String::new(), |pp| format!(", coverage cost {pp:.3} pp"))
-            ));
-        }
-        for w in &t.warnings {
-            rep.note(&format!("warning: {w}"));
-        }
-        summary.warnings.extend(t.warnings.iter().cloned());
-        summary.waypoints = Some(t.waypoints);
-        summary.waypoints_dropped = Some(t.waypoints_dropped);
-        summary.thinning_tolerance_m = Some(t.tolerance_m);
-        summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
-        let m = mission(&t.legs, crs).map_err(|e| export("the autopilot mission", e))?;
-        if want(Format::Waypoints) {
-            files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
-        }
-        if want(Format::Plan) {
-            files.push((
-                "plan.plan".into(),
-                qgc_plan(&m).map_err(|e| export("plan.plan", e))?,
-            ));
-        }
-    }
-    files.push((
-        "summary.json".into(),
-        serde_json::to_vec_pretty(&summary).map_err(|e| Failure::internal(e.to_string()))?,
-    ));
-    if let Some(cov) = &out.coverage {
-        let tif = swathplan_core::export::coverage_geotiff(cov, &inputs.depth)
-            .map_err(|e| Failure::internal(format!("exporting coverage.tif: {e}")))?;
-        files.push(("coverage.tif".into(), tif));
-    }
+    let opts = BundleOptions {
+        formats: o.formats(),
+        max_waypoints: o.max_waypoints as usize,
+    };
+    let (mut files, summary) =
+        plan_files(out, inputs, &opts, eval, rep).map_err(|e| Failure::internal(e.to_string()))?;
     let png = swathplan_core::export::picture::plan_png(
         out,
         inputs,

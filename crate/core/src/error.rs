@@ -65,6 +65,20 @@ impl Error {
         )
     }
 
+    /// The one-line message every adapter shows: prefixed with the name of
+    /// the input it concerns (`dem` and `roi` are file names; without an
+    /// ROI the data footprint of the raster is meant).
+    pub fn located(&self, dem: &str, roi: Option<&str>) -> String {
+        match self.input() {
+            Input::Dem => format!("{dem}: {self}"),
+            Input::Roi => match roi {
+                Some(r) => format!("{r}: {self}"),
+                None => format!("{dem} (data footprint): {self}"),
+            },
+            _ => self.to_string(),
+        }
+    }
+
     pub fn is_cancelled(&self) -> bool {
         matches!(
             self,

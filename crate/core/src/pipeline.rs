@@ -28,10 +28,23 @@ impl Default for EvaluateOptions {
         EvaluateOptions {
             beam_mode: BeamMode::Equiangular,
             track_error_m: 0.0,
-            seed: 0,
+            seed: 1,
             max_memory_bytes: None,
             sounding: true,
         }
+    }
+}
+
+impl EvaluateOptions {
+    /// Settings that cannot be simulated (one line, naming the CLI flag).
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.track_error_m.is_finite() && self.track_error_m >= 0.0) {
+            return Err(format!(
+                "--track-error-m {} must be a finite number of metres ≥ 0",
+                self.track_error_m
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -24,6 +24,24 @@ pub enum Banding {
     Single,
 }
 
+impl Banding {
+    /// The banding from the adapters' three mutually exclusive settings
+    /// (`--depth-breaks`, `--bands`, `--quantile-bands`, first given wins);
+    /// none given: [`PlanConfig`](crate::plan::PlanConfig)'s default.
+    pub fn choose(
+        breaks: Option<Vec<f64>>,
+        bands: Option<usize>,
+        quantile: Option<usize>,
+    ) -> Banding {
+        match (breaks, bands, quantile) {
+            (Some(b), _, _) => Banding::Breaks(b),
+            (None, Some(k), _) => Banding::Equal(k),
+            (None, None, Some(k)) => Banding::Quantile(k),
+            (None, None, None) => crate::plan::PlanConfig::default().banding,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionConfig {
     pub banding: Banding,

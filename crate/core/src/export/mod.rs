@@ -4,9 +4,11 @@
 //!
 //! Owns: one module per format (GeoJSON, shapefile, KML, HYPACK LNW, the
 //! autopilot missions, the legs CSV), the zip container for browser
-//! downloads, the aperture schedule, autopilot thinning and [`ExportError`].
+//! downloads, the aperture schedule, autopilot thinning, the whole set of
+//! files of a plan ([`bundle`]) and [`ExportError`].
 
 pub mod autopilot;
+pub mod bundle;
 pub mod csv;
 pub mod geojson;
 pub mod kml;
@@ -35,6 +37,8 @@ pub enum ExportError {
     TooLarge,
     #[error("scoring the thinned autopilot path failed: {0}")]
     Score(String),
+    #[error("{0}")]
+    Raster(#[from] RasterError),
     #[error("encoding {format}: {reason}")]
     Encode {
         format: &'static str,

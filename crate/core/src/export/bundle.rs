@@ -1,0 +1,253 @@
+//! Every file of a plan at once: what `swathplan plan --out` writes and what
+//! the browser offers as downloads, from one function so both are the same
+//! bytes. The summary comes back with the autopilot thinning figures filled
+//! in (they exist only once the autopilot files are made).
+
+use super::autopilot::{mission, qgc_plan, waypoints_wpl};
+use super::csv::legs_csv;
+use super::geojson::{legs_geojson, polygons_geojson};
+use super::kml::{plan_kml, KmlExtras};
+use super::lnw::legs_lnw;
+use super::shapefile::shapefile_files;
+use super::thin::{thin_for_autopilot, ThinConfig};
+use super::ExportError;
+use crate::inputs::Inputs;
+use crate::pipeline::{EvaluateOptions, PlanOutput};
+use crate::progress::Progress;
+use crate::summary::Summary;
+use thiserror::Error;
+
+/// An export format (`--format` in the CLI, `exportPlan(format)` in wasm).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Format {
+    Shp,
+    Kml,
+    Geojson,
+    Lnw,
+    Waypoints,
+    Plan,
+    Csv,
+}
+
+impl Format {
+    pub const ALL: [Format; 7] = [
+        Format::Shp,
+        Format::Kml,
+        Format::Geojson,
+        Format::Lnw,
+        Format::Waypoints,
+        Format::Plan,
+        Format::Csv,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Shp => "shp",
+            Format::Kml => "kml",
+            Format::Geojson => "geojson",
+            Format::Lnw => "lnw",
+            Format::Waypoints => "waypoints",
+            Format::Plan => "plan",
+            Format::Csv => "csv",
+        }
+    }
+
+    /// The file this format is written to (the shapefile's main member).
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Format::Shp => "plan.shp",
+            Format::Kml => "plan.kml",
+            Format::Geojson => "plan.geojson",
+            Format::Lnw => "plan.lnw",
+            Format::Waypoints => "plan.waypoints",
+            Format::Plan => "plan.plan",
+            Format::Csv => "legs.csv",
+        }
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Format, String> {
+        let t = s.trim().to_ascii_lowercase();
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == t)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
+                format!("unknown format '{s}'; valid formats: {}", names.join(", "))
+            })
+    }
+}
+
+/// Which files to make.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BundleOptions {
+    pub formats: Vec<Format>,
+    /// Most mission items (home included) in the autopilot files.
+    pub max_waypoints: usize,
+}
+
+impl Default for BundleOptions {
+    fn default() -> Self {
+        BundleOptions {
+            formats: Format::ALL.to_vec(),
+            max_waypoints: ThinConfig::default().max_waypoints,
+        }
+    }
+}
+
+/// A file that could not be made, named.
+#[derive(Debug, Error)]
+#[error("exporting {what}: {source}")]
+pub struct BundleError {
+    pub what: String,
+    pub source: ExportError,
+}
+
+fn named(what: &str) -> impl Fn(ExportError) -> BundleError + '_ {
+    move |source| BundleError {
+        what: what.to_string(),
+        source,
+    }
+}
+
+fn json_bytes<T: serde::Serialize>(
+    v: &T,
+    pretty: bool,
+    what: &str,
+) -> Result<Vec<u8>, BundleError> {
+    let r = if pretty {
+        serde_json::to_vec_pretty(v)
+    } else {
+        serde_json::to_vec(v)
+    };
+    r.map_err(|e| {
+        named(what)(ExportError::Encode {
+            format: "json",
+            reason: e.to_string(),
+        })
+    })
+}
+
+/// The files of a plan: the chosen formats plus `roi.geojson`,
+/// `summary.json` and (when evaluated) `coverage.tif`; not the picture.
+/// Notes (thinning) go to `progress.message`.
+pub fn plan_files(
+    out: &PlanOutput,
+    inputs: &Inputs,
+    opts: &BundleOptions,
+    eval: Option<&EvaluateOptions>,
+    progress: &mut dyn Progress,
+) -> Result<(Vec<(String, Vec<u8>)>, Summary), BundleError> {
+    let want = |f: Format| opts.formats.contains(&f);
+    let legs = &out.plan.legs;
+    let crs = &inputs.crs;
+    let mut summary = out.summary.clone();
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if want(Format::Geojson) {
+        let g = legs_geojson(legs, crs).map_err(|e| named("plan.geojson")(e.into()))?;
+        files.push((
+            "plan.geojson".into(),
+            json_bytes(&g, false, "plan.geojson")?,
+        ));
+    }
+    let roi =
+        polygons_geojson(&inputs.roi_proj, crs).map_err(|e| named("roi.geojson")(e.into()))?;
+    files.push((
+        "roi.geojson".into(),
+        json_bytes(&roi, false, "roi.geojson")?,
+    ));
+    if want(Format::Shp) {
+        files.extend(shapefile_files(legs, crs, "plan").map_err(named("plan.shp"))?);
+    }
+    if want(Format::Kml) {
+        let extras = KmlExtras {
+            roi_proj: Some(&inputs.roi_proj),
+            gates: &out.plan.gates,
+            depth: Some(&inputs.depth),
+        };
+        let name = format!("SwathPlan {} plan", out.summary.planner);
+        files.push((
+            "plan.kml".into(),
+            plan_kml(legs, crs, &extras, &name).map_err(named("plan.kml"))?,
+        ));
+    }
+    if want(Format::Lnw) {
+        files.push((
+            "plan.lnw".into(),
+            legs_lnw(legs).map_err(named("plan.lnw"))?,
+        ));
+    }
+    if want(Format::Csv) {
+        files.push((
+            "legs.csv".into(),
+            legs_csv(legs, crs).map_err(named("legs.csv"))?,
+        ));
+    }
+    if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
+        let what = "the autopilot mission";
+        let cfg = ThinConfig {
+            max_waypoints: opts.max_waypoints,
+            ..ThinConfig::default()
+        };
+        let t = thin_for_autopilot(inputs, out, eval, &cfg, progress).map_err(named(what))?;
+        if t.waypoints_dropped > 0 {
+            progress.message(&format!(
+                "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
+                t.waypoints,
+                cfg.max_waypoints,
+                t.waypoints_dropped,
+                t.tolerance_m,
+                t.coverage_cost_pp
+                    .map_or(String::new(), |pp| format!(", coverage cost {pp:.3} pp"))
+            ));
+        }
+        for w in &t.warnings {
+            progress.message(&format!("warning: {w}"));
+        }
+        summary.warnings.extend(t.warnings.iter().cloned());
+        summary.waypoints = Some(t.waypoints);
+        summary.waypoints_dropped = Some(t.waypoints_dropped);
+        summary.thinning_tolerance_m = Some(t.tolerance_m);
+        summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
+        let m = mission(&t.legs, crs).map_err(named(what))?;
+        if want(Format::Waypoints) {
+            files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
+        }
+        if want(Format::Plan) {
+            files.push((
+                "plan.plan".into(),
+                qgc_plan(&m).map_err(named("plan.plan"))?,
+            ));
+        }
+    }
+    files.push((
+        "summary.json".into(),
+        json_bytes(&summary, true, "summary.json")?,
+    ));
+    if let Some(cov) = &out.coverage {
+        let tif = super::coverage_geotiff(cov, &inputs.depth)
+            .map_err(|e| named("coverage.tif")(ExportError::Raster(e)))?;
+        files.push(("coverage.tif".into(), tif));
+    }
+    Ok((files, summary))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_parse_by_name_and_list_the_valid_ones() {
+        for f in Format::ALL {
+            assert_eq!(f.name().parse::<Format>(), Ok(f));
+        }
+        assert_eq!(" KML ".parse::<Format>(), Ok(Format::Kml));
+        let e = "gpx".parse::<Format>().unwrap_err();
+        assert!(
+            e.contains("unknown format 'gpx'") && e.contains("shp, kml"),
+            "{e}"
+        );
+    }
+}
