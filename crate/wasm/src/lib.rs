@@ -1,0 +1,463 @@
+//! SwathPlan in WebAssembly: a thin wasm-bindgen adapter over
+//! `swathplan-core`, for the browser worker (`web/`) and Node.
+//!
+//! Bytes and text in, plain JS values out; the options object is the CLI's
+//! flags in camelCase ([`options::JsOptions`]), and a core error becomes a
+//! `JsError` with the CLI's one-line message. `plan` keeps its result so
+//! `exportPlan(format)` can hand out every file `swathplan plan --out`
+//! writes, byte for byte (the same core function makes both).
+
+pub mod options;
+
+use js_sys::{Float32Array, Float64Array, Function, Object, Reflect, Uint32Array, Uint8Array};
+use options::{JsOptions, Settings};
+use std::cell::RefCell;
+use swathplan_core::export::bundle::{plan_files, Format};
+use swathplan_core::legs::Planner;
+use swathplan_core::pipeline::{coverage_config, score, PlanOutput};
+use swathplan_core::summary::Summary;
+use swathplan_core::{Inputs, Progress};
+use wasm_bindgen::prelude::*;
+
+/// A one-line failure message (the CLI's text), thrown as a JS `Error`.
+#[derive(Debug)]
+pub struct Failure(pub String);
+
+impl From<Failure> for JsError {
+    fn from(f: Failure) -> JsError {
+        JsError::new(&f.0)
+    }
+}
+
+impl From<String> for Failure {
+    fn from(s: String) -> Failure {
+        Failure(s)
+    }
+}
+
+/// The last planned result, for `exportPlan`.
+struct LastPlan {
+    inputs: Inputs,
+    out: PlanOutput,
+    files: Vec<(String, Vec<u8>)>,
+}
+
+thread_local! {
+    static LAST: RefCell<Option<LastPlan>> = const { RefCell::new(None) };
+}
+
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+/// Progress to a JS callback `(stage, fraction) => boolean | undefined`;
+/// returning `false` cancels the run. Calls are thinned to every 1 % or a
+/// new stage. Notes are collected for the result.
+struct JsProgress {
+    cb: Option<Function>,
+    last: (String, f64),
+    notes: Vec<String>,
+}
+
+impl JsProgress {
+    fn new(cb: Option<Function>) -> Self {
+        JsProgress {
+            cb,
+            last: (String::new(), -1.0),
+            notes: Vec::new(),
+        }
+    }
+}
+
+impl Progress for JsProgress {
+    fn update(&mut self, stage: &str, fraction: f64) -> bool {
+        let Some(cb) = &self.cb else { return true };
+        if self.last.0 == stage && (fraction - self.last.1).abs() < 0.01 && fraction < 1.0 {
+            return true;
+        }
+        self.last = (stage.to_string(), fraction);
+        match cb.call2(
+            &JsValue::NULL,
+            &JsValue::from_str(stage),
+            &JsValue::from_f64(fraction),
+        ) {
+            Ok(v) => v.as_bool() != Some(false),
+            // A throwing callback cancels too.
+            Err(_) => false,
+        }
+    }
+
+    fn message(&mut self, text: &str) {
+        self.notes.push(text.to_string());
+    }
+}
+
+fn settings(options: JsValue) -> Result<Settings, Failure> {
+    let o: JsOptions = if options.is_undefined() || options.is_null() {
+        JsOptions::default()
+    } else {
+        // Through JSON text: serde-wasm-bindgen reads only the known keys of
+        // an object, so a misspelt option would be silently ignored.
+        let text: String = js_sys::JSON::stringify(&options)
+            .map_err(|_| Failure("options: not a plain object".into()))?
+            .into();
+        serde_json::from_str(&text).map_err(|e| Failure(format!("options: {e}")))?
+    };
+    Settings::try_from(o).map_err(Failure)
+}
+
+fn load(dem: &[u8], roi: Option<&str>, s: &Settings) -> Result<Inputs, Failure> {
+    let roi_name = roi.map(|_| s.roi_name.as_str());
+    Inputs::load(dem, &s.raster, s.convention, roi)
+        .map_err(|e| Failure(e.located(&s.dem_name, roi_name)))
+}
+
+fn run_plan(
+    inputs: &Inputs,
+    opts: &swathplan_core::PlanOptions,
+    s: &Settings,
+    roi: bool,
+    p: &mut JsProgress,
+) -> Result<PlanOutput, Failure> {
+    swathplan_core::plan(inputs, opts, p)
+        .map_err(|e| Failure(e.located(&s.dem_name, roi.then_some(s.roi_name.as_str()))))
+}
+
+fn set(obj: &Object, key: &str, v: impl Into<JsValue>) -> Result<(), Failure> {
+    Reflect::set(obj, &JsValue::from_str(key), &v.into())
+        .map(|_| ())
+        .map_err(|_| Failure(format!("internal: cannot set {key}")))
+}
+
+/// Serialises through JSON so the JS value has exactly the keys and values
+/// of the CLI's JSON files.
+fn json_value<T: serde::Serialize>(v: &T) -> Result<JsValue, Failure> {
+    let text = serde_json::to_string(v).map_err(|e| Failure(e.to_string()))?;
+    js_sys::JSON::parse(&text).map_err(|_| Failure("internal: JSON.parse failed".into()))
+}
+
+fn strings(v: &[String]) -> js_sys::Array {
+    v.iter().map(|s| JsValue::from_str(s)).collect()
+}
+
+/// The planners, in the order `swathplan compare` runs them.
+#[wasm_bindgen]
+pub fn planners() -> Vec<String> {
+    Planner::ALL
+        .iter()
+        .map(|p| p.as_str().to_string())
+        .collect()
+}
+
+/// The export formats of `exportPlan` (the CLI's `--format` names), plus
+/// `summary`, `roi`, `coverage` (GeoTIFF) and `png`.
+#[wasm_bindgen]
+pub fn formats() -> Vec<String> {
+    Format::ALL
+        .iter()
+        .map(|f| f.name().to_string())
+        .chain(["summary", "roi", "coverage", "png"].map(String::from))
+        .collect()
+}
+
+/// The options object with every default filled in (what the CLI uses when
+/// a flag is not given).
+#[wasm_bindgen]
+pub fn defaults() -> Result<JsValue, JsError> {
+    Ok(json_value(&options::defaults())?)
+}
+
+/// The proj4 definition of an EPSG code (from the bundled EPSG table).
+#[wasm_bindgen(js_name = proj4Def)]
+pub fn proj4_def(epsg: u32) -> Result<String, JsError> {
+    let crs = swathplan_core::crs::Crs::from_epsg(epsg).map_err(|e| Failure(e.to_string()))?;
+    Ok(crs.proj4().to_string())
+}
+
+/// Reads a raster for display: `{ epsg, proj4, crsName, width, height,
+/// x0, y0 (top-left corner), dx, dy, depth: Float32Array (positive down,
+/// NaN = no data, row 0 north), minM, maxM, notes, resampledFrom,
+/// footprint (GeoJSON, WGS 84) }`. Geographic rasters come back resampled
+/// into UTM, as they are planned.
+#[wasm_bindgen(js_name = loadRaster)]
+pub fn load_raster(dem: &[u8], options: JsValue) -> Result<JsValue, JsError> {
+    let s = settings(options)?;
+    let inputs = load(dem, None, &s)?;
+    let d = &inputs.depth;
+    let o = Object::new();
+    set(&o, "epsg", inputs.crs.epsg())?;
+    set(&o, "proj4", inputs.crs.proj4())?;
+    set(&o, "crsName", inputs.crs.name())?;
+    set(&o, "width", d.width as u32)?;
+    set(&o, "height", d.height as u32)?;
+    set(&o, "dx", d.dx)?;
+    set(&o, "dy", d.dy)?;
+    let b = d.bounds();
+    set(&o, "x0", b[0] + d.origin[0])?;
+    set(&o, "y0", b[3] + d.origin[1])?;
+    set(&o, "depth", Float32Array::from(&d.depth[..]))?;
+    set(&o, "minM", d.stats.min_m)?;
+    set(&o, "maxM", d.stats.max_m)?;
+    set(&o, "notes", strings(&inputs.notes))?;
+    set(
+        &o,
+        "resampledFrom",
+        inputs.resampled_from.map_or(JsValue::NULL, JsValue::from),
+    )?;
+    let fp = swathplan_core::export::geojson::polygons_geojson(&inputs.roi_proj, &inputs.crs)
+        .map_err(|e| Failure(e.to_string()))?;
+    set(&o, "footprint", fp.to_string())?;
+    Ok(o.into())
+}
+
+/// Coverage for display, at most 2048 cells a side: `cells` is 0 outside
+/// the ROI or on land, 1 gap, 2 one pass, 3 overlap; a block shows a gap if
+/// any of its cells is one, so small gaps stay visible.
+fn coverage_display(
+    inputs: &Inputs,
+    cov: &swathplan_core::coverage::Coverage,
+) -> Result<Object, Failure> {
+    let g = &cov.grid;
+    let k = g.width.max(g.height).div_ceil(2048).max(1);
+    let (w, h) = (g.width.div_ceil(k), g.height.div_ceil(k));
+    let mut cells = vec![0u8; w * h];
+    for r in 0..g.height {
+        for c in 0..g.width {
+            let i = r * g.width + c;
+            if !cov.valid.get(i) {
+                continue;
+            }
+            let v = match cov.passes[i] {
+                0 => 1u8,
+                1 => 2,
+                _ => 3,
+            };
+            let cell = &mut cells[(r / k) * w + c / k];
+            *cell = match (*cell, v) {
+                (1, _) | (_, 1) => 1,
+                (a, b) => a.max(b),
+            };
+        }
+    }
+    let o = Object::new();
+    let origin = inputs.depth.origin;
+    set(&o, "width", w as u32)?;
+    set(&o, "height", h as u32)?;
+    set(&o, "cellM", g.cell_m * k as f64)?;
+    set(&o, "x0", g.x0 - g.cell_m / 2.0 + origin[0])?;
+    set(&o, "y0", g.y0 + g.cell_m / 2.0 + origin[1])?;
+    set(&o, "cells", Uint8Array::from(&cells[..]))?;
+    Ok(o)
+}
+
+/// Regions (mesh triangles by region) and gates, projected coordinates.
+fn regions_display(inputs: &Inputs, out: &PlanOutput) -> Result<Object, Failure> {
+    let m = &out.plan.mesh;
+    let o = inputs.depth.origin;
+    let mut tri = Vec::with_capacity(m.faces.len() * 6);
+    for f in &m.faces {
+        for &v in f {
+            let p = m.vertices[v as usize];
+            tri.extend([p[0] + o[0], p[1] + o[1]]);
+        }
+    }
+    let mut gates = Vec::with_capacity(out.plan.gates.len() * 4);
+    for g in &out.plan.gates {
+        for p in g.edge_local {
+            gates.extend([p[0] + o[0], p[1] + o[1]]);
+        }
+    }
+    let r = Object::new();
+    set(&r, "triangles", Float64Array::from(&tri[..]))?;
+    set(
+        &r,
+        "faceRegion",
+        Uint32Array::from(&out.plan.face_region[..]),
+    )?;
+    set(&r, "gates", Float64Array::from(&gates[..]))?;
+    Ok(r)
+}
+
+/// Plans: `{ summary, legs, coverage, regions, roi, notes }` where
+/// `summary` has the keys and values of the CLI's `summary.json`, `legs`
+/// is the FeatureCollection of `plan.geojson` and `coverage` the grid for
+/// display (`null` with `noEvaluate`). The result stays for `exportPlan`.
+#[wasm_bindgen]
+pub fn plan(
+    dem: &[u8],
+    roi: Option<String>,
+    options: JsValue,
+    progress: Option<Function>,
+) -> Result<JsValue, JsError> {
+    let s = settings(options)?;
+    let inputs = load(dem, roi.as_deref(), &s)?;
+    let mut p = JsProgress::new(progress);
+    p.notes.extend(inputs.notes.iter().cloned());
+    let out = run_plan(&inputs, &s.plan, &s, roi.is_some(), &mut p)?;
+    p.notes
+        .extend(out.summary.warnings.iter().map(|w| format!("warning: {w}")));
+    let (files, summary) = plan_files(&out, &inputs, &s.bundle, s.plan.evaluate.as_ref(), &mut p)
+        .map_err(|e| Failure(e.to_string()))?;
+    let legs = swathplan_core::export::geojson::legs_geojson(&out.plan.legs, &inputs.crs)
+        .map_err(|e| Failure(format!("exporting plan.geojson: {e}")))?;
+    let roi_gj = swathplan_core::export::geojson::polygons_geojson(&inputs.roi_proj, &inputs.crs)
+        .map_err(|e| Failure(format!("exporting roi.geojson: {e}")))?;
+    let o = Object::new();
+    set(&o, "summary", json_value(&summary)?)?;
+    set(&o, "legs", json_value(&legs)?)?;
+    set(&o, "roi", json_value(&roi_gj)?)?;
+    set(
+        &o,
+        "coverage",
+        match &out.coverage {
+            Some(c) => coverage_display(&inputs, c)?.into(),
+            None => JsValue::NULL,
+        },
+    )?;
+    set(&o, "regions", regions_display(&inputs, &out)?)?;
+    set(&o, "notes", strings(&p.notes))?;
+    LAST.with(|l| *l.borrow_mut() = Some(LastPlan { inputs, out, files }));
+    Ok(o.into())
+}
+
+/// One file of the last `plan`: a `formats()` name; `shp` is a zip of the
+/// shapefile set (`plan.shp .shx .dbf .prj .cpg`), the other formats are
+/// the very bytes `swathplan plan --out` writes for the same inputs.
+#[wasm_bindgen(js_name = exportPlan)]
+pub fn export_plan(format: &str) -> Result<Vec<u8>, JsError> {
+    LAST.with(|l| {
+        let l = l.borrow();
+        let Some(last) = l.as_ref() else {
+            return Err(Failure("no plan yet; run plan() before exportPlan()".into()).into());
+        };
+        let file = |name: &str| -> Result<Vec<u8>, JsError> {
+            last.files
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, b)| b.clone())
+                .ok_or_else(|| {
+                    Failure(format!(
+                        "{name} was not made (not in the plan's formats, or the plan has no legs or no evaluation)"
+                    ))
+                    .into()
+                })
+        };
+        match format {
+            "summary" => file("summary.json"),
+            "roi" => file("roi.geojson"),
+            "coverage" => file("coverage.tif"),
+            "png" => Ok(swathplan_core::export::picture::plan_png(&last.out, &last.inputs, 1400, false)
+                .map_err(|e| Failure(format!("rendering plan.png: {e}")))?),
+            "shp" => {
+                let members: Vec<(String, Vec<u8>)> = last
+                    .files
+                    .iter()
+                    .filter(|(n, _)| {
+                        [".shp", ".shx", ".dbf", ".prj", ".cpg"]
+                            .iter()
+                            .any(|e| n == &format!("plan{e}"))
+                    })
+                    .cloned()
+                    .collect();
+                if members.is_empty() {
+                    return file("plan.shp");
+                }
+                Ok(swathplan_core::export::zip::zip(&members)
+                    .map_err(|e| Failure(format!("exporting plan.zip: {e}")))?)
+            }
+            f => {
+                let f: Format = f.parse::<Format>().map_err(|e| {
+                    Failure(format!("{e}, summary, roi, coverage, png"))
+                })?;
+                file(f.file_name())
+            }
+        }
+    })
+}
+
+/// All planners on the same inputs: `{ rows: [summary…], table }`, the rows
+/// and Markdown table of `swathplan compare --json` / `swathplan compare`.
+#[wasm_bindgen]
+pub fn compare(
+    dem: &[u8],
+    roi: Option<String>,
+    options: JsValue,
+    progress: Option<Function>,
+) -> Result<JsValue, JsError> {
+    let s = settings(options)?;
+    let inputs = load(dem, roi.as_deref(), &s)?;
+    let mut p = JsProgress::new(progress);
+    let mut rows: Vec<Summary> = Vec::new();
+    for planner in Planner::ALL {
+        p.message(&format!("planning with {}", planner.as_str()));
+        let mut opts = s.plan.clone();
+        opts.config.planner = planner;
+        rows.push(run_plan(&inputs, &opts, &s, roi.is_some(), &mut p)?.summary);
+    }
+    let o = Object::new();
+    set(&o, "rows", json_value(&rows)?)?;
+    set(&o, "table", swathplan_core::summary::compare_table(&rows))?;
+    set(&o, "notes", strings(&p.notes))?;
+    Ok(o.into())
+}
+
+/// Scores a line plan (GeoJSON LineStrings, `aperture_deg` per feature or
+/// the `apertureDeg` option): the report of `swathplan evaluate --json`.
+#[wasm_bindgen]
+pub fn evaluate(
+    dem: &[u8],
+    roi: Option<String>,
+    lines_geojson: &str,
+    options: JsValue,
+    progress: Option<Function>,
+) -> Result<JsValue, JsError> {
+    let s = settings(options)?;
+    let inputs = load(dem, roi.as_deref(), &s)?;
+    let cfg = &s.plan.config;
+    let legs = swathplan_core::lines::parse_lines(
+        lines_geojson,
+        &inputs.crs,
+        s.aperture_deg,
+        cfg.speed_ms,
+    )
+    .map_err(|e| Failure(format!("{}: {e}", s.plan_name)))?;
+    let mut p = JsProgress::new(progress);
+    let eval = s.plan.evaluate.clone().unwrap_or_default();
+    let (_, cs) = score(&inputs, &legs, &coverage_config(cfg, &eval), &mut p).map_err(|e| {
+        Failure(e.located(&s.dem_name, roi.is_some().then_some(s.roi_name.as_str())))
+    })?;
+    let report = swathplan_core::summary::evaluation_report(&s.plan_name, &cfg.sensor, &legs, &cs);
+    Ok(json_value(&report)?)
+}
+
+/// A synthetic seabed (`saddle`, `shaft`, `harbour`): `{ tif: Uint8Array,
+/// roi (GeoJSON, WGS 84), depthBreaks, bands }`, the files of
+/// `swathplan scene KIND --out … --roi-out …`.
+#[wasm_bindgen]
+pub fn scene(kind: &str, scale: Option<f64>, cell_m: Option<f64>) -> Result<JsValue, JsError> {
+    use swathplan_core::scene::{scene, SceneKind, SCENE_EPSG};
+    let k: SceneKind = kind
+        .parse()
+        .map_err(|e: swathplan_core::scene::SceneError| Failure(e.to_string()))?;
+    let sc = scene(k, scale.unwrap_or(1.0), cell_m).map_err(|e| Failure(e.to_string()))?;
+    let tif = swathplan_core::raster::write_raster_f32(&sc.raster, -9999.0)
+        .map_err(|e| Failure(e.to_string()))?;
+    let crs =
+        swathplan_core::crs::Crs::from_epsg(SCENE_EPSG).map_err(|e| Failure(e.to_string()))?;
+    let roi = swathplan_core::export::geojson::polygons_geojson(
+        &geo::MultiPolygon(vec![sc.roi.clone()]),
+        &crs,
+    )
+    .map_err(|e| Failure(e.to_string()))?;
+    let o = Object::new();
+    set(&o, "tif", Uint8Array::from(&tif[..]))?;
+    set(&o, "roi", roi.to_string())?;
+    set(&o, "depthBreaks", json_value(&sc.depth_breaks_m)?)?;
+    set(
+        &o,
+        "bands",
+        sc.bands.map_or(JsValue::NULL, |b| JsValue::from(b as u32)),
+    )?;
+    Ok(o.into())
+}

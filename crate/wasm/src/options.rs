@@ -1,0 +1,290 @@
+//! The options object of the JavaScript API: the CLI's flags in camelCase,
+//! every one optional. Unset ones take the core defaults, which the CLI's
+//! flags use too ([`PlanConfig::default`], [`SensorConfig::default`],
+//! [`EvaluateOptions::default`], [`BundleOptions::default`]).
+
+use serde::{Deserialize, Serialize};
+use swathplan_core::depth::ValueConvention;
+use swathplan_core::export::bundle::{BundleOptions, Format};
+use swathplan_core::legs::Planner;
+use swathplan_core::pipeline::{EvaluateOptions, PlanOptions};
+use swathplan_core::plan::PlanConfig;
+use swathplan_core::raster::RasterOptions;
+use swathplan_core::regions::Banding;
+use swathplan_core::sensor::SensorConfig;
+
+/// `{ planner: 'mdnuc', resolutionM: 0.25, beams: 256, depthBreaks: [15], … }`.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct JsOptions {
+    // Inputs (--band, --values, --crs; the .prj beside an ASCII grid).
+    pub band: Option<usize>,
+    pub values: Option<String>,
+    pub crs: Option<String>,
+    pub prj: Option<String>,
+    /// Names the error messages use for the raster and the ROI (file names).
+    pub dem_name: Option<String>,
+    pub roi_name: Option<String>,
+    // Sensor and vessel.
+    pub resolution_m: Option<f64>,
+    pub beams: Option<u32>,
+    pub aperture_min_deg: Option<f64>,
+    pub aperture_max_deg: Option<f64>,
+    pub draft_m: Option<f64>,
+    pub tide_m: Option<f64>,
+    pub speed_ms: Option<f64>,
+    // Survey.
+    pub planner: Option<String>,
+    pub transit_speed_ms: Option<f64>,
+    pub depth_breaks: Option<Vec<f64>>,
+    pub bands: Option<usize>,
+    pub quantile_bands: Option<usize>,
+    pub face_factor: Option<f64>,
+    pub heading_deg: Option<f64>,
+    /// Launch point `[lon, lat]`, WGS 84.
+    pub start: Option<[f64; 2]>,
+    pub min_depth_m: Option<f64>,
+    pub max_leg_m: Option<f64>,
+    pub min_region_faces: Option<usize>,
+    // Evaluation.
+    pub no_evaluate: Option<bool>,
+    pub beam_mode: Option<String>,
+    pub track_error_m: Option<f64>,
+    pub seed: Option<u64>,
+    pub max_memory_mb: Option<u64>,
+    pub no_soundings: Option<bool>,
+    // Exports.
+    pub formats: Option<Vec<String>>,
+    pub max_waypoints: Option<usize>,
+    // evaluate(): aperture of features without aperture_deg; name in the report.
+    pub aperture_deg: Option<f64>,
+    pub plan_name: Option<String>,
+}
+
+/// Validated settings for the core, from [`JsOptions`].
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub raster: RasterOptions,
+    pub convention: ValueConvention,
+    pub plan: PlanOptions,
+    pub bundle: BundleOptions,
+    pub dem_name: String,
+    pub roi_name: String,
+    pub aperture_deg: Option<f64>,
+    pub plan_name: String,
+}
+
+fn both_set(a: bool, b: bool, what: &str) -> Result<(), String> {
+    if a && b {
+        return Err(format!("give only one of {what}"));
+    }
+    Ok(())
+}
+
+impl TryFrom<JsOptions> for Settings {
+    type Error = String;
+
+    fn try_from(o: JsOptions) -> Result<Settings, String> {
+        if o.band == Some(0) {
+            return Err("band is 1-based; use band 1 for the first band".into());
+        }
+        let epsg = match &o.crs {
+            Some(c) => Some(swathplan_core::crs::parse_crs(c).map_err(|e| format!("crs: {e}"))?),
+            None => None,
+        };
+        let convention = match o.values.as_deref().unwrap_or("auto") {
+            "auto" => ValueConvention::Auto,
+            "depth" => ValueConvention::Depth,
+            "elevation" => ValueConvention::Elevation,
+            v => return Err(format!("values '{v}' is not one of auto, depth, elevation")),
+        };
+        let d = PlanConfig::default();
+        let ds = SensorConfig::default();
+        let planner: Planner = match &o.planner {
+            Some(p) => p.parse()?,
+            None => d.planner,
+        };
+        both_set(
+            o.depth_breaks.is_some(),
+            o.bands.is_some() || o.quantile_bands.is_some(),
+            "depthBreaks, bands and quantileBands",
+        )?;
+        both_set(
+            o.bands.is_some(),
+            o.quantile_bands.is_some(),
+            "bands and quantileBands",
+        )?;
+        let config = PlanConfig {
+            planner,
+            sensor: SensorConfig {
+                beams: o.beams.unwrap_or(ds.beams),
+                resolution_m: o.resolution_m.unwrap_or(ds.resolution_m),
+                aperture_min_deg: o.aperture_min_deg.unwrap_or(ds.aperture_min_deg),
+                aperture_max_deg: o.aperture_max_deg.unwrap_or(ds.aperture_max_deg),
+            },
+            banding: Banding::choose(o.depth_breaks, o.bands, o.quantile_bands),
+            draft_m: o.draft_m.unwrap_or(d.draft_m),
+            tide_m: o.tide_m.unwrap_or(d.tide_m),
+            speed_ms: o.speed_ms.unwrap_or(d.speed_ms),
+            transit_speed_ms: o.transit_speed_ms,
+            min_depth_m: o.min_depth_m.unwrap_or(d.min_depth_m),
+            heading_deg: o.heading_deg,
+            face_factor: o.face_factor.unwrap_or(d.face_factor),
+            min_region_faces: o.min_region_faces.unwrap_or(d.min_region_faces),
+            max_leg_m: o.max_leg_m,
+            ..d
+        };
+        config.validate().map_err(|e| e.to_string())?;
+        if let Some([lon, lat]) = o.start {
+            if !(lon.abs() <= 180.0 && lat.abs() <= 90.0) {
+                return Err(format!(
+                    "start [{lon}, {lat}] is not [lon, lat] in degrees, e.g. [3.2215, 42.0467]"
+                ));
+            }
+        }
+        let de = EvaluateOptions::default();
+        let evaluate = EvaluateOptions {
+            beam_mode: match o.beam_mode.as_deref() {
+                None => de.beam_mode,
+                Some("equiangular") => swathplan_core::coverage::BeamMode::Equiangular,
+                Some("equidistant") => swathplan_core::coverage::BeamMode::Equidistant,
+                Some(m) => {
+                    return Err(format!(
+                        "beamMode '{m}' is not one of equiangular, equidistant"
+                    ))
+                }
+            },
+            track_error_m: o.track_error_m.unwrap_or(de.track_error_m),
+            seed: o.seed.unwrap_or(de.seed),
+            max_memory_bytes: o.max_memory_mb.map(|mb| mb.saturating_mul(1 << 20)),
+            sounding: !o.no_soundings.unwrap_or(false),
+        };
+        evaluate.validate()?;
+        let db = BundleOptions::default();
+        let formats = match o.formats {
+            Some(f) => f
+                .iter()
+                .map(|s| s.parse::<Format>())
+                .collect::<Result<Vec<_>, _>>()?,
+            None => db.formats,
+        };
+        let max_waypoints = o.max_waypoints.unwrap_or(db.max_waypoints);
+        if max_waypoints < 3 {
+            return Err(format!(
+                "maxWaypoints {max_waypoints} is too small; the autopilot files need at least 3 items"
+            ));
+        }
+        Ok(Settings {
+            raster: RasterOptions {
+                epsg,
+                prj: o.prj,
+                band: o.band.unwrap_or(1),
+            },
+            convention,
+            plan: PlanOptions {
+                config,
+                start_lonlat: o.start,
+                evaluate: (!o.no_evaluate.unwrap_or(false)).then_some(evaluate),
+            },
+            bundle: BundleOptions {
+                formats,
+                max_waypoints,
+            },
+            dem_name: o.dem_name.unwrap_or_else(|| "depth raster".into()),
+            roi_name: o.roi_name.unwrap_or_else(|| "ROI".into()),
+            aperture_deg: o.aperture_deg,
+            plan_name: o.plan_name.unwrap_or_else(|| "plan".into()),
+        })
+    }
+}
+
+/// The defaults the UI shows, in the options' own names and units.
+pub fn defaults() -> JsOptions {
+    let d = PlanConfig::default();
+    let e = EvaluateOptions::default();
+    let b = BundleOptions::default();
+    JsOptions {
+        band: Some(1),
+        values: Some("auto".into()),
+        resolution_m: Some(d.sensor.resolution_m),
+        beams: Some(d.sensor.beams),
+        aperture_min_deg: Some(d.sensor.aperture_min_deg),
+        aperture_max_deg: Some(d.sensor.aperture_max_deg),
+        draft_m: Some(d.draft_m),
+        tide_m: Some(d.tide_m),
+        speed_ms: Some(d.speed_ms),
+        planner: Some(d.planner.as_str().into()),
+        bands: match d.banding {
+            Banding::Equal(k) => Some(k),
+            _ => None,
+        },
+        face_factor: Some(d.face_factor),
+        min_depth_m: Some(d.min_depth_m),
+        min_region_faces: Some(d.min_region_faces),
+        no_evaluate: Some(false),
+        beam_mode: Some(format!("{:?}", e.beam_mode).to_lowercase()),
+        track_error_m: Some(e.track_error_m),
+        seed: Some(e.seed),
+        no_soundings: Some(!e.sounding),
+        formats: Some(b.formats.iter().map(|f| f.name().to_string()).collect()),
+        max_waypoints: Some(b.max_waypoints),
+        ..JsOptions::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unset_options_take_the_core_defaults() {
+        let s = Settings::try_from(JsOptions::default()).unwrap();
+        let d = PlanConfig::default();
+        assert_eq!(s.plan.config, d);
+        assert_eq!(s.plan.evaluate, Some(EvaluateOptions::default()));
+        assert_eq!(s.bundle, BundleOptions::default());
+        // The defaults object converts to the same settings.
+        let s2 = Settings::try_from(defaults()).unwrap();
+        assert_eq!(s2.plan.config, d);
+        assert_eq!(s2.plan.evaluate, s.plan.evaluate);
+    }
+
+    #[test]
+    fn options_map_onto_the_core_settings() {
+        let o: JsOptions = serde_json::from_str(
+            r#"{"planner":"bf","resolutionM":0.1,"beams":512,"apertureMaxDeg":140,"depthBreaks":[10,20],"start":[-1.93,43.35],"noSoundings":true,"formats":["kml","shp"]}"#,
+        )
+        .unwrap();
+        let s = Settings::try_from(o).unwrap();
+        let c = &s.plan.config;
+        assert_eq!(c.planner, Planner::Bf);
+        assert_eq!(c.sensor.resolution_m, 0.1);
+        assert_eq!(c.sensor.beams, 512);
+        assert_eq!(c.sensor.aperture_max_deg, 140.0);
+        assert_eq!(c.banding, Banding::Breaks(vec![10.0, 20.0]));
+        assert_eq!(s.plan.start_lonlat, Some([-1.93, 43.35]));
+        assert!(!s.plan.evaluate.unwrap().sounding);
+        assert_eq!(s.bundle.formats, vec![Format::Kml, Format::Shp]);
+    }
+
+    #[test]
+    fn bad_options_give_the_cli_messages() {
+        let bad = |json: &str| {
+            let o: JsOptions = serde_json::from_str(json).unwrap();
+            Settings::try_from(o).unwrap_err()
+        };
+        // The same text as `swathplan plan --resolution -1`.
+        assert_eq!(
+            bad(r#"{"resolutionM":-1}"#),
+            swathplan_core::plan::ConfigError::Resolution(-1.0).to_string()
+        );
+        assert!(bad(r#"{"planner":"zigzag"}"#).contains("unknown planner 'zigzag'"));
+        assert!(bad(r#"{"formats":["gpx"]}"#).contains("valid formats: shp"));
+        assert!(bad(r#"{"trackErrorM":-2}"#).contains("--track-error-m -2"));
+        assert!(bad(r#"{"bands":2,"depthBreaks":[15]}"#).contains("only one of"));
+        assert!(serde_json::from_str::<JsOptions>(r#"{"resolution":0.1}"#)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown field `resolution`"));
+    }
+}

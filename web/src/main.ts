@@ -1,0 +1,442 @@
+// The page: OpenLayers map in the raster's own CRS (proj4 definitions from
+// the core), panels for inputs and settings, and a worker running the wasm.
+import 'ol/ol.css';
+import './style.css';
+import Map from 'ol/Map';
+import View from 'ol/View';
+import ImageLayer from 'ol/layer/Image';
+import VectorLayer from 'ol/layer/Vector';
+import ImageStatic from 'ol/source/ImageStatic';
+import VectorSource from 'ol/source/Vector';
+import GeoJSON from 'ol/format/GeoJSON';
+import KML from 'ol/format/KML';
+import Feature from 'ol/Feature';
+import Point from 'ol/geom/Point';
+import LineString from 'ol/geom/LineString';
+import Polygon from 'ol/geom/Polygon';
+import LinearRing from 'ol/geom/LinearRing';
+import { Draw, Modify, Snap } from 'ol/interaction';
+import { Style, Stroke, Fill, Circle as CircleStyle } from 'ol/style';
+import { register } from 'ol/proj/proj4';
+import { get as getProjection, toLonLat, fromLonLat, transform } from 'ol/proj';
+import { ScaleLine, defaults as defaultControls } from 'ol/control';
+import proj4 from 'proj4';
+import Worker from './worker.ts?worker&inline';
+import { depthCanvas, coverageCanvas, regionsCanvas, apertureColour, rampCss, REGION_COLOURS, type RasterInfo, type CoverageGrid } from './render';
+import { loadSession, saveSession } from './store';
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+
+// ---------------------------------------------------------------- worker
+let worker: Worker;
+let nextId = 1;
+const pending = new globalThis.Map<number, { resolve: (v: any) => void; reject: (e: Error) => void; onProgress?: (s: string, f: number) => void }>();
+
+function startWorker() {
+  worker = new Worker();
+  worker.onerror = (e) => setError(`the planner worker failed: ${e.message || 'could not start'}`);
+  worker.onmessage = (ev: MessageEvent) => {
+    const m = ev.data;
+    const p = pending.get(m.id);
+    if (!p) return;
+    if (m.type === 'progress') p.onProgress?.(m.stage, m.fraction);
+    else {
+      pending.delete(m.id);
+      if (m.type === 'result') p.resolve(m.result);
+      else p.reject(new Error(m.message));
+    }
+  };
+}
+startWorker();
+
+function call(cmd: string, args: any = {}, onProgress?: (s: string, f: number) => void): Promise<any> {
+  const id = nextId++;
+  return new Promise((resolve, reject) => {
+    pending.set(id, { resolve, reject, onProgress });
+    worker.postMessage({ id, cmd, args });
+  });
+}
+
+function cancelAll() {
+  worker.terminate();
+  for (const p of pending.values()) p.reject(new Error('cancelled'));
+  pending.clear();
+  startWorker();
+}
+
+// ---------------------------------------------------------------- state
+type State = {
+  dem?: Uint8Array; demName?: string; prj?: string; raster?: RasterInfo;
+  start: [number, number] | null; roiName?: string; lastRoiText?: string;
+  defaults: Record<string, any>; planners: string[]; formats: string[];
+  result?: any;
+};
+const state: State = { start: null, defaults: {}, planners: [], formats: [] };
+
+// ---------------------------------------------------------------- map
+const roiSource = new VectorSource();
+const footprintSource = new VectorSource();
+const legsSource = new VectorSource();
+const gatesSource = new VectorSource();
+const startSource = new VectorSource();
+const depthLayer = new ImageLayer();
+const regionsLayer = new ImageLayer({ visible: true });
+const coverageLayer = new ImageLayer();
+
+const roiStyle = new Style({ stroke: new Stroke({ color: '#ff8c00', width: 2.5 }), fill: new Fill({ color: 'rgba(255,140,0,0.06)' }) });
+const map = new Map({
+  target: 'map',
+  controls: defaultControls({ attribution: false }).extend([new ScaleLine()]),
+  layers: [
+    depthLayer,
+    regionsLayer,
+    coverageLayer,
+    new VectorLayer({ source: footprintSource, style: new Style({ stroke: new Stroke({ color: '#555', width: 1, lineDash: [6, 4] }) }) }),
+    new VectorLayer({ source: legsSource, style: legStyle }),
+    new VectorLayer({ source: gatesSource, style: new Style({ stroke: new Stroke({ color: '#111', width: 5 }) }) }),
+    new VectorLayer({ source: roiSource, style: roiStyle }),
+    new VectorLayer({ source: startSource, style: new Style({ image: new CircleStyle({ radius: 7, fill: new Fill({ color: '#ffeb3b' }), stroke: new Stroke({ color: '#000', width: 2 }) }) }) }),
+  ],
+  view: new View({ center: [0, 0], zoom: 2 }),
+});
+
+function legStyle(f: any) {
+  const p = f.getProperties();
+  const s = state.result?.summary;
+  if (!p.logging) return new Style({ stroke: new Stroke({ color: 'rgba(60,60,60,0.8)', width: 1.5, lineDash: [4, 4] }) });
+  return new Style({ stroke: new Stroke({ color: apertureColour(p.aperture_deg, s?.aperture_min_deg ?? 10, s?.aperture_max_deg ?? 150), width: 2 }) });
+}
+
+const viewProj = () => map.getView().getProjection();
+
+// ---------------------------------------------------------------- UI helpers
+function setError(msg: string) { $('error').textContent = msg; }
+function notes(list: string[]) { $('notes').textContent = list.join('\n'); }
+function busy(on: boolean) {
+  ($('run-plan') as HTMLButtonElement).disabled = on || !state.dem;
+  ($('run-compare') as HTMLButtonElement).disabled = on || !state.dem;
+  ($('cancel') as HTMLButtonElement).disabled = !on;
+}
+function onProgress(stage: string, f: number) {
+  ($('progress') as HTMLProgressElement).value = f;
+  $('stage').textContent = `${stage} ${(f * 100).toFixed(0)} %`;
+}
+
+const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands'];
+
+function readOptions(): Record<string, any> {
+  const o: Record<string, any> = { planner: ($('opt-planner') as HTMLSelectElement).value };
+  for (const k of NUM_OPTS) {
+    const v = ($(`opt-${k}`) as HTMLInputElement).value.trim();
+    if (v !== '') o[k] = Number(v);
+  }
+  const br = ($('opt-depthBreaks') as HTMLInputElement).value.trim();
+  if (br !== '') { o.depthBreaks = br.split(/[,\s]+/).filter(Boolean).map(Number); delete o.bands; }
+  if (state.start) o.start = state.start;
+  return o;
+}
+
+function writeOptions(o: Record<string, any>) {
+  if (o.planner) ($('opt-planner') as HTMLSelectElement).value = o.planner;
+  for (const k of NUM_OPTS) if (o[k] !== undefined && o[k] !== null) ($(`opt-${k}`) as HTMLInputElement).value = String(o[k]);
+  ($('opt-depthBreaks') as HTMLInputElement).value = o.depthBreaks ? o.depthBreaks.join(',') : '';
+}
+
+function wasmOptions() {
+  return { ...readOptions(), demName: state.demName, roiName: state.roiName ?? 'drawn ROI', prj: state.prj };
+}
+
+/** The ROI as GeoJSON in WGS 84 (exactly what the core receives), or undefined. */
+function roiText(): string | undefined {
+  const fs = roiSource.getFeatures();
+  if (fs.length === 0) return undefined;
+  return new GeoJSON().writeFeatures(fs, { featureProjection: viewProj(), dataProjection: 'EPSG:4326', decimals: 8 });
+}
+
+function roiChanged() {
+  const t = roiText();
+  $('roi-info').textContent = t ? `${roiSource.getFeatures().length} polygon(s), ${roiSource.getFeatures().reduce((n, f) => n + ((f.getGeometry() as Polygon).getLinearRingCount() - 1), 0)} hole(s)` : 'No ROI: the data footprint is planned.';
+  saveSession({ roiGeoJson: t ?? '', roiName: state.roiName });
+}
+
+// ---------------------------------------------------------------- raster
+async function openRaster(name: string, bytes: Uint8Array, prj?: string, restoring = false) {
+  setError('');
+  try {
+    const info: RasterInfo = await call('loadRaster', { dem: bytes, options: { demName: name, prj } });
+    state.dem = bytes; state.demName = name; state.prj = prj; state.raster = info;
+    const code = `EPSG:${info.epsg}`;
+    proj4.defs(code, info.proj4);
+    register(proj4);
+    const proj = getProjection(code)!;
+    const extent = [info.x0, info.y0 - info.height * info.dy, info.x0 + info.width * info.dx, info.y0];
+    const canvas = depthCanvas(info);
+    depthLayer.setSource(new ImageStatic({ url: canvas.toDataURL(), imageExtent: extent, projection: proj, interpolate: false }));
+    regionsLayer.setSource(null); coverageLayer.setSource(null);
+    legsSource.clear(); gatesSource.clear();
+    const keepRoi = roiSource.getFeatures().map((f) => f.getGeometry()!.clone().transform(viewProj(), proj));
+    map.setView(new View({ projection: proj, center: [(extent[0] + extent[2]) / 2, (extent[1] + extent[3]) / 2] }));
+    map.getView().fit(extent, { padding: [20, 20, 20, 20] });
+    roiSource.clear();
+    for (const g of keepRoi) roiSource.addFeature(new Feature(g));
+    footprintSource.clear();
+    footprintSource.addFeatures(new GeoJSON().readFeatures(info.footprint, { dataProjection: 'EPSG:4326', featureProjection: proj }));
+    if (state.start) drawStart();
+    $('dem-info').textContent = `${name}: ${info.width}×${info.height} cells of ${info.dx.toFixed(2)} m, ${info.crsName} (${code}), depth ${info.minM.toFixed(2)}–${info.maxM.toFixed(2)} m`;
+    $('drop-hint').hidden = true;
+    notes(info.notes);
+    legend();
+    busy(false);
+    $('stats-section').hidden = true;
+    $('compare-section').hidden = true;
+    if (!restoring) saveSession({ demName: name, dem: bytes, prj });
+  } catch (e: any) {
+    setError(e.message);
+  }
+}
+
+function legend() {
+  const r = state.raster;
+  if (!r) return;
+  const s = state.result?.summary;
+  let html = `<div><b>Depth (m)</b></div><div class="bar" style="background:${rampCss()}"></div><div style="display:flex;justify-content:space-between;width:200px"><span>${r.minM.toFixed(1)}</span><span>${r.maxM.toFixed(1)}</span></div>`;
+  if (s) {
+    html += `<div><b>Path aperture</b> (${s.aperture_min_deg}°–${s.aperture_max_deg}°)</div>`;
+    for (const reg of s.regions) {
+      html += `<div><span class="sw" style="background:${REGION_COLOURS[reg.id % REGION_COLOURS.length]};opacity:.5"></span>region ${reg.id}: ${reg.depth_min_m.toFixed(1)}–${reg.depth_max_m.toFixed(1)} m, <span style="color:${apertureColour(reg.aperture_deg, s.aperture_min_deg, s.aperture_max_deg)}">■</span> ${reg.aperture_deg.toFixed(1)}°</div>`;
+    }
+    html += `<div><span class="sw" style="background:#111"></span>gate <span class="sw" style="background:#ff00c8"></span>coverage gap <span class="sw" style="background:rgba(30,90,255,.5)"></span>overlap</div>`;
+  }
+  $('legend').innerHTML = html;
+}
+
+map.on('pointermove', (ev) => {
+  const r = state.raster;
+  if (!r) return;
+  const [x, y] = ev.coordinate;
+  const col = Math.floor((x - r.x0) / r.dx), row = Math.floor((r.y0 - y) / r.dy);
+  const d = col >= 0 && row >= 0 && col < r.width && row < r.height ? r.depth[row * r.width + col] : NaN;
+  const [lon, lat] = toLonLat(ev.coordinate, viewProj());
+  $('cursor').textContent = `${Number.isFinite(d) ? `depth ${d.toFixed(2)} m` : 'no data'} · ${lon.toFixed(5)}, ${lat.toFixed(5)}`;
+});
+
+// ---------------------------------------------------------------- ROI drawing
+let draw: Draw | null = null;
+let mode: 'none' | 'roi' | 'hole' | 'start' = 'none';
+const modify = new Modify({ source: roiSource });
+modify.on('modifyend', roiChanged);
+map.addInteraction(modify);
+map.addInteraction(new Snap({ source: roiSource }));
+
+function setMode(m: typeof mode) {
+  if (draw) { map.removeInteraction(draw); draw = null; }
+  mode = mode === m ? 'none' : m;
+  for (const [id, k] of [['draw-roi', 'roi'], ['draw-hole', 'hole'], ['pick-start', 'start']] as const) $(id).classList.toggle('active', mode === k);
+  if (mode === 'roi' || mode === 'hole') {
+    draw = new Draw({ type: 'Polygon', source: mode === 'roi' ? roiSource : undefined });
+    draw.on('drawend', (ev) => {
+      if (mode === 'hole') {
+        const ring = (ev.feature.getGeometry() as Polygon).getCoordinates()[0];
+        const host = roiSource.getFeatures().find((f) => f.getGeometry()!.intersectsCoordinate(ring[0]));
+        if (host) (host.getGeometry() as Polygon).appendLinearRing(new LinearRing(ring));
+        else setError('draw the hole inside an ROI polygon');
+      }
+      state.roiName = 'drawn ROI';
+      setTimeout(roiChanged, 0);
+    });
+    map.addInteraction(draw);
+  }
+}
+$('draw-roi').onclick = () => setMode('roi');
+$('draw-hole').onclick = () => setMode('hole');
+$('pick-start').onclick = () => setMode('start');
+$('clear-roi').onclick = () => { roiSource.clear(); state.roiName = undefined; roiChanged(); };
+
+map.on('singleclick', (ev) => {
+  if (mode !== 'start') return;
+  const [lon, lat] = toLonLat(ev.coordinate, viewProj());
+  state.start = [Number(lon.toFixed(7)), Number(lat.toFixed(7))];
+  drawStart();
+  setMode('start');
+  saveSession({ start: state.start });
+});
+
+function drawStart() {
+  startSource.clear();
+  if (!state.start) { $('start-info').textContent = 'start: a corner'; return; }
+  startSource.addFeature(new Feature(new Point(fromLonLat(state.start, viewProj()))));
+  $('start-info').textContent = `start: ${state.start[0].toFixed(5)}, ${state.start[1].toFixed(5)}`;
+}
+
+function importRoi(name: string, text: string) {
+  try {
+    const fmt = /\.kml$/i.test(name) ? new KML({ extractStyles: false }) : new GeoJSON();
+    const feats = fmt.readFeatures(text, { featureProjection: viewProj() }).filter((f) => /Polygon/.test(f.getGeometry()?.getType() ?? ''));
+    if (feats.length === 0) throw new Error(`${name}: no polygon in the file; give a GeoJSON or KML polygon`);
+    roiSource.clear();
+    for (const f of feats) {
+      const g = f.getGeometry()!;
+      if (g.getType() === 'MultiPolygon') for (const p of (g as any).getPolygons()) roiSource.addFeature(new Feature(p));
+      else roiSource.addFeature(new Feature(g));
+    }
+    state.roiName = name;
+    roiChanged();
+    setError('');
+  } catch (e: any) {
+    setError(e.message);
+  }
+}
+
+// ---------------------------------------------------------------- files
+async function openFiles(files: FileList | File[]) {
+  const list = Array.from(files);
+  const prjFile = list.find((f) => /\.prj$/i.test(f.name));
+  const prj = prjFile ? await prjFile.text() : undefined;
+  for (const f of list) {
+    if (/\.(tiff?|asc)$/i.test(f.name)) await openRaster(f.name, new Uint8Array(await f.arrayBuffer()), prj);
+    else if (/\.(geo)?json$|\.kml$/i.test(f.name)) importRoi(f.name, await f.text());
+    else if (!/\.prj$/i.test(f.name)) setError(`${f.name}: not a GeoTIFF (.tif), ASCII grid (.asc), GeoJSON or KML file`);
+  }
+}
+($('dem-file') as HTMLInputElement).onchange = (e) => openFiles((e.target as HTMLInputElement).files!);
+($('roi-file') as HTMLInputElement).onchange = (e) => openFiles((e.target as HTMLInputElement).files!);
+document.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); });
+document.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
+document.addEventListener('drop', (e) => { e.preventDefault(); document.body.classList.remove('dragging'); if (e.dataTransfer?.files.length) openFiles(e.dataTransfer.files); });
+
+// ---------------------------------------------------------------- planning
+function fmt(v: any, d = 2) { return typeof v === 'number' ? v.toFixed(d) : v == null ? '–' : String(v); }
+
+const STATS: [string, string, (v: any) => string][] = [
+  ['planner', 'planner', String],
+  ['coverage_pct', 'swath coverage', (v) => `${fmt(v)} %`],
+  ['sounding_coverage_pct', 'sounding coverage', (v) => `${fmt(v)} %`],
+  ['overlap_pct', 'overlap', (v) => `${fmt(v)} %`],
+  ['gap_area_m2', 'gaps', (v) => `${fmt(v, 0)} m²`],
+  ['path_length_m', 'path length', (v) => `${fmt(v, 0)} m`],
+  ['survey_time_s', 'survey time', (v) => `${fmt(v / 60, 1)} min`],
+  ['legs', 'legs', String],
+  ['survey_legs', 'survey legs', String],
+  ['aperture_changes', 'aperture changes', String],
+  ['gates', 'gates', String],
+  ['footprint_width_m', 'footprint W', (v) => `${fmt(v, 1)} m`],
+  ['waypoints', 'autopilot items', (v) => fmt(v, 0)],
+];
+
+function showResult(r: any, t0: number) {
+  state.result = r;
+  const s = r.summary;
+  $('stats').innerHTML = STATS.map(([k, label, f]) => `<tr><td>${label}</td><td data-key="${k}" data-value="${s[k] ?? ''}">${s[k] === undefined ? '–' : f(s[k])}</td></tr>`).join('') +
+    s.regions.map((g: any) => `<tr><td>region ${g.id}</td><td>${fmt(g.depth_min_m)}–${fmt(g.depth_max_m)} m, aperture ${fmt(g.aperture_deg)}°${g.clamped ? ' (clamped)' : ''}</td></tr>`).join('');
+  $('summary-json').textContent = JSON.stringify(s, null, 2);
+  const proj = viewProj();
+  legsSource.clear();
+  legsSource.addFeatures(new GeoJSON().readFeatures(r.legs, { dataProjection: 'EPSG:4326', featureProjection: proj }));
+  gatesSource.clear();
+  const g = r.regions.gates as Float64Array;
+  for (let i = 0; i + 3 < g.length; i += 4) gatesSource.addFeature(new Feature(new LineString([[g[i], g[i + 1]], [g[i + 2], g[i + 3]]])));
+  const ext = legsSource.getExtent();
+  const tri = r.regions.triangles as Float64Array;
+  const rext = [Infinity, Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < tri.length; i += 2) { rext[0] = Math.min(rext[0], tri[i]); rext[1] = Math.min(rext[1], tri[i + 1]); rext[2] = Math.max(rext[2], tri[i]); rext[3] = Math.max(rext[3], tri[i + 1]); }
+  regionsLayer.setSource(tri.length ? new ImageStatic({ url: regionsCanvas(tri, r.regions.faceRegion, rext).toDataURL(), imageExtent: rext, projection: proj }) : null);
+  const c: CoverageGrid | null = r.coverage;
+  coverageLayer.setSource(c ? new ImageStatic({ url: coverageCanvas(c).toDataURL(), imageExtent: [c.x0, c.y0 - c.height * c.cellM, c.x0 + c.width * c.cellM, c.y0], projection: proj, interpolate: false }) : null);
+  $('legs').innerHTML = '<tr><th>leg</th><th>kind</th><th>region</th><th>set aperture</th><th>depth (m)</th><th>length (m)</th><th>heading</th></tr>' +
+    r.legs.features.map((f: any) => { const p = f.properties; return `<tr><td>${p.leg_id}</td><td>${p.logging ? 'survey' : 'transit'}</td><td>${p.region ?? '–'}</td><td>${fmt(p.aperture_deg, 1)}°</td><td>${fmt(p.depth_min_m, 1)}–${fmt(p.depth_max_m, 1)}</td><td>${fmt(p.length_m, 0)}</td><td>${fmt(p.heading_deg, 1)}°</td></tr>`; }).join('');
+  $('downloads').innerHTML = '';
+  for (const f of state.formats) {
+    const b = document.createElement('button');
+    b.textContent = f; b.dataset.format = f;
+    b.onclick = () => download(f);
+    $('downloads').appendChild(b);
+  }
+  const b = document.createElement('button');
+  b.textContent = 'roi as drawn'; b.dataset.format = 'roi-input';
+  b.onclick = () => save(new TextEncoder().encode(state.lastRoiText ?? ''), 'roi_input.geojson');
+  $('downloads').appendChild(b);
+  $('stats-section').hidden = false;
+  notes(r.notes);
+  legend();
+  if (ext && Number.isFinite(ext[0]) && !map.getView().calculateExtent().some(Number.isNaN)) { /* keep the view */ }
+  map.once('rendercomplete', () => {
+    const ms = performance.now() - t0;
+    $('timing').textContent = `plan click to drawn: ${ms.toFixed(0)} ms`;
+    $('timing').dataset.ms = ms.toFixed(0);
+  });
+  map.render();
+}
+
+const FILE_NAMES: Record<string, string> = { shp: 'plan_shp.zip', kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', summary: 'summary.json', roi: 'roi.geojson', coverage: 'coverage.tif', png: 'plan.png' };
+
+function save(bytes: Uint8Array, name: string) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([bytes as BlobPart]));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+}
+
+async function download(format: string) {
+  try {
+    save(await call('export', { format }), FILE_NAMES[format] ?? `plan.${format}`);
+  } catch (e: any) { setError(e.message); }
+}
+
+async function runPlan() {
+  if (!state.dem) return;
+  const t0 = performance.now();
+  setError(''); busy(true);
+  const roi = roiText();
+  state.lastRoiText = roi;
+  saveSession({ options: readOptions(), start: state.start });
+  try {
+    const r = await call('plan', { dem: state.dem, roi, options: wasmOptions() }, onProgress);
+    onProgress('done', 1);
+    showResult(r, t0);
+  } catch (e: any) {
+    setError(e.message === 'cancelled' ? 'Cancelled.' : e.message);
+  } finally { busy(false); }
+}
+
+async function runCompare() {
+  if (!state.dem) return;
+  setError(''); busy(true);
+  try {
+    const r = await call('compare', { dem: state.dem, roi: roiText(), options: wasmOptions() }, onProgress);
+    onProgress('done', 1);
+    const lines = (r.table as string).trim().split('\n').filter((l, i) => i !== 1);
+    const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
+    $('compare').innerHTML = lines.map((l, i) => `<tr>${cells(l).map((c) => (i === 0 ? `<th>${c}</th>` : `<td>${c}</td>`)).join('')}</tr>`).join('');
+    $('compare').dataset.markdown = r.table;
+    $('compare-section').hidden = false;
+  } catch (e: any) {
+    setError(e.message === 'cancelled' ? 'Cancelled.' : e.message);
+  } finally { busy(false); }
+}
+
+$('run-plan').onclick = runPlan;
+$('run-compare').onclick = runCompare;
+$('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); };
+for (const el of document.querySelectorAll('#side input, #side select')) el.addEventListener('change', () => saveSession({ options: readOptions() }));
+
+// ---------------------------------------------------------------- start
+(async () => {
+  const info = await call('info');
+  state.planners = info.planners; state.formats = info.formats; state.defaults = info.defaults;
+  const sel = $('opt-planner') as HTMLSelectElement;
+  for (const p of info.planners) sel.add(new Option(p, p));
+  writeOptions(info.defaults);
+  const s = await loadSession();
+  if (s.options) writeOptions({ ...info.defaults, ...s.options });
+  state.start = s.start ?? null;
+  if (s.dem && s.demName) await openRaster(s.demName, s.dem, s.prj, true);
+  if (s.roiGeoJson) { state.roiName = s.roiName; importRoi(s.roiName ?? 'saved ROI', s.roiGeoJson); }
+  document.body.dataset.ready = '1';
+})().catch((e) => setError(String(e?.message ?? e)));
+
+// Unused imports kept referenced for tree-shaking clarity.
+void transform;
+
+// For the browser tests and the benchmark: read-only hooks into the page.
+(window as any).swathplan = { map, state, lonLat: (c: number[]) => toLonLat(c, viewProj()), proj4 };
