@@ -59,7 +59,7 @@ say(`\nMedes cove, 10 cm, 256 beams, breaks at 15 m; median of ${runs} runs (thi
 say('| | plan (ms) | evaluate (ms) | plan + evaluate (ms) | whole call (ms) | coverage % |');
 say('|---|---:|---:|---:|---:|---:|');
 for (const [name, xs] of [['native CLI', nat], ['wasm (Node)', wa]]) {
-  say(`| ${name} | ${m(xs, 'plan').toFixed(0)} | ${m(xs, 'evaluate').toFixed(0)} | ${(m(xs, 'plan') + m(xs, 'evaluate')).toFixed(0)} | ${m(xs, 'wall').toFixed(0)} | ${xs[0].cov} |`);
+  say(`| ${name} | ${m(xs, 'plan').toFixed(1)} | ${m(xs, 'evaluate').toFixed(0)} | ${(m(xs, 'plan') + m(xs, 'evaluate')).toFixed(0)} | ${m(xs, 'wall').toFixed(0)} | ${xs[0].cov} |`);
 }
 const ratio = (m(wa, 'plan') + m(wa, 'evaluate')) / (m(nat, 'plan') + m(nat, 'evaluate'));
 say(`wasm / native, plan + evaluate: ${ratio.toFixed(2)} (target ≤ 2); whole call incl. reading: ${(m(wa, 'wall') / m(nat, 'wall')).toFixed(2)}`);

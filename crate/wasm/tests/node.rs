@@ -38,7 +38,7 @@ fn harbour() -> (Vec<u8>, String) {
 }
 
 const OPTS: &str =
-    r#"{"resolutionM":0.25,"depthBreaks":[15],"demName":"harbour.tif","roiName":"roi.geojson"}"#;
+    r#"{"resolutionM":0.1,"depthBreaks":[15],"demName":"harbour.tif","roiName":"roi.geojson"}"#;
 
 #[wasm_bindgen_test]
 fn plan_returns_summary_legs_and_coverage_and_exports_every_format() {
@@ -73,9 +73,10 @@ fn plan_returns_summary_legs_and_coverage_and_exports_every_format() {
     }
     let zip = api::export_plan("shp").map_err(JsValue::from).unwrap();
     assert_eq!(&zip[..4], b"PK\x03\x04");
-    let sj: Value =
-        serde_json::from_slice(&api::export_plan("summary").map_err(JsValue::from).unwrap())
-            .unwrap();
+    // summary.json as the page would read it (JSON.parse), equal to the summary.
+    let text =
+        String::from_utf8(api::export_plan("summary").map_err(JsValue::from).unwrap()).unwrap();
+    let sj = to_json(&js_sys::JSON::parse(&text).unwrap());
     assert_eq!(sj, summary);
     let kml = String::from_utf8(api::export_plan("kml").map_err(JsValue::from).unwrap()).unwrap();
     assert!(kml.contains("<kml") && kml.contains("SwathPlan mdnuc plan"));
