@@ -18,7 +18,7 @@ import LinearRing from 'ol/geom/LinearRing';
 import { Draw, Modify, Snap } from 'ol/interaction';
 import { Style, Stroke, Fill, Circle as CircleStyle } from 'ol/style';
 import { register } from 'ol/proj/proj4';
-import { get as getProjection, toLonLat, fromLonLat, transform } from 'ol/proj';
+import { get as getProjection, toLonLat, fromLonLat } from 'ol/proj';
 import { ScaleLine, defaults as defaultControls } from 'ol/control';
 import proj4 from 'proj4';
 import Worker from './worker.ts?worker&inline';
@@ -358,7 +358,10 @@ function showResult(r: any, t0: number) {
   $('stats-section').hidden = false;
   notes(r.notes);
   legend();
-  if (ext && Number.isFinite(ext[0]) && !map.getView().calculateExtent().some(Number.isNaN)) { /* keep the view */ }
+  // Zoom to the planned area.
+  const area = new VectorSource({ features: new GeoJSON().readFeatures(r.roi, { dataProjection: 'EPSG:4326', featureProjection: proj }) }).getExtent();
+  const fitTo = area && Number.isFinite(area[0]) ? area : ext;
+  if (fitTo && Number.isFinite(fitTo[0])) map.getView().fit(fitTo, { padding: [40, 40, 40, 40] });
   map.once('rendercomplete', () => {
     const ms = performance.now() - t0;
     $('timing').textContent = `plan click to drawn: ${ms.toFixed(0)} ms`;
@@ -417,7 +420,9 @@ async function runCompare() {
 
 $('run-plan').onclick = runPlan;
 $('run-compare').onclick = runCompare;
-$('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); };
+// The worker is stopped and a fresh one started; the last result lived in
+// the old one, so its panel (and downloads) go too.
+$('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); $('stats-section').hidden = true; };
 for (const el of document.querySelectorAll('#side input, #side select')) el.addEventListener('change', () => saveSession({ options: readOptions() }));
 
 // ---------------------------------------------------------------- start
@@ -435,8 +440,6 @@ for (const el of document.querySelectorAll('#side input, #side select')) el.addE
   document.body.dataset.ready = '1';
 })().catch((e) => setError(String(e?.message ?? e)));
 
-// Unused imports kept referenced for tree-shaking clarity.
-void transform;
 
 // For the browser tests and the benchmark: read-only hooks into the page.
 (window as any).swathplan = { map, state, lonLat: (c: number[]) => toLonLat(c, viewProj()), proj4 };

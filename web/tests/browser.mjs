@@ -151,6 +151,7 @@ try {
   // 5. Compare mode: the same table as `swathplan compare` (timings aside).
   await page.click('#run-compare');
   await page.waitForSelector('#compare-section:not([hidden])', { timeout: 300_000 });
+  await page.locator('#compare-section').scrollIntoViewIfNeeded();
   await page.screenshot({ path: join(out, '4-compare.png') });
   const md = await page.getAttribute('#compare', 'data-markdown');
   const cliMd = run(cli, ['compare', '--dem', tif, '--roi', roiInput, '--resolution', '0.1', '--depth-breaks', '15', '--quiet']);
@@ -166,6 +167,14 @@ try {
   let cliErr = '';
   try { run(cli, ['plan', '--dem', broken, '--quiet']); } catch (e) { cliErr = String(e.stderr).trim(); }
   check('broken TIFF gives the CLI message, named', err.startsWith('broken.tif: ') && !err.includes('\n') && cliErr.endsWith(err.replace(/^broken\.tif/, '')), `${err} | ${cliErr}`);
+  // Cancel a run (a slow one, at 2 cm): the worker is replaced and the next run works.
+  await page.fill('#opt-resolutionM', '0.02');
+  await page.click('#run-plan');
+  await page.waitForFunction(() => /^(mesh|regions|tour|coverage|\w+) \d+ %/.test(document.getElementById('stage').textContent) && !document.getElementById('stage').textContent.startsWith('done'), null, { timeout: 60_000 });
+  await page.click('#cancel');
+  await page.waitForFunction(() => document.getElementById('error').textContent === 'Cancelled.', null, { timeout: 10_000 });
+  check('a running plan can be cancelled', (await page.textContent('#stage')).startsWith('cancelled') && await page.locator('#stats-section').isHidden());
+  await page.fill('#opt-resolutionM', '0.1');
   await page.click('#run-plan');
   await page.waitForFunction(() => document.getElementById('stage').textContent.startsWith('done'), null, { timeout: 300_000 });
   check('the app keeps working after the error', (await page.textContent('#error')) === '' && (await page.textContent('#dem-info')).startsWith('harbour.tif:'));
