@@ -46,6 +46,46 @@ thread_local! {
     static LAST: RefCell<Option<LastPlan>> = const { RefCell::new(None) };
 }
 
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &str = r#"
+/** The CLI's flags in camelCase; unset ones take the CLI defaults (see `defaults()`). */
+export interface SwathPlanOptions {
+  band?: number; values?: 'auto' | 'depth' | 'elevation'; crs?: string; prj?: string;
+  demName?: string; roiName?: string;
+  resolutionM?: number; beams?: number; apertureMinDeg?: number; apertureMaxDeg?: number;
+  draftM?: number; tideM?: number; speedMs?: number;
+  planner?: string; transitSpeedMs?: number; depthBreaks?: number[]; bands?: number; quantileBands?: number;
+  faceFactor?: number; headingDeg?: number; start?: [number, number]; minDepthM?: number; maxLegM?: number;
+  minRegionFaces?: number;
+  noEvaluate?: boolean; beamMode?: 'equiangular' | 'equidistant'; trackErrorM?: number; seed?: number;
+  maxMemoryMb?: number; noSoundings?: boolean;
+  formats?: string[]; maxWaypoints?: number;
+  apertureDeg?: number; planName?: string;
+}
+/** Called at each stage step; returning `false` cancels the run. */
+export type ProgressCallback = (stage: string, fraction: number) => boolean | void;
+/** `summary.json` of the CLI (keys as written there). */
+export type Summary = Record<string, any> & { planner: string; legs: number; regions: any[] };
+export interface CoverageGrid { width: number; height: number; cellM: number; x0: number; y0: number; cells: Uint8Array }
+export interface PlanResult {
+  summary: Summary;
+  /** plan.geojson: RFC 7946 FeatureCollection of the legs. */
+  legs: any;
+  roi: any;
+  /** 0 outside, 1 gap, 2 one pass, 3 overlap; null with noEvaluate. */
+  coverage: CoverageGrid | null;
+  regions: { triangles: Float64Array; faceRegion: Uint32Array; gates: Float64Array };
+  notes: string[];
+}
+export interface CompareResult { rows: Summary[]; table: string; notes: string[] }
+export interface RasterInfo {
+  epsg: number; proj4: string; crsName: string; width: number; height: number;
+  x0: number; y0: number; dx: number; dy: number; depth: Float32Array;
+  minM: number; maxM: number; notes: string[]; resampledFrom: number | null; footprint: string;
+}
+export interface SceneResult { tif: Uint8Array; roi: string; depthBreaks: number[]; bands: number | null }
+"#;
+
 #[wasm_bindgen(start)]
 pub fn start() {
     console_error_panic_hook::set_once();
@@ -163,7 +203,7 @@ pub fn formats() -> Vec<String> {
 
 /// The options object with every default filled in (what the CLI uses when
 /// a flag is not given).
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "SwathPlanOptions")]
 pub fn defaults() -> Result<JsValue, JsError> {
     Ok(json_value(&options::defaults())?)
 }
@@ -180,8 +220,11 @@ pub fn proj4_def(epsg: u32) -> Result<String, JsError> {
 /// NaN = no data, row 0 north), minM, maxM, notes, resampledFrom,
 /// footprint (GeoJSON, WGS 84) }`. Geographic rasters come back resampled
 /// into UTM, as they are planned.
-#[wasm_bindgen(js_name = loadRaster)]
-pub fn load_raster(dem: &[u8], options: JsValue) -> Result<JsValue, JsError> {
+#[wasm_bindgen(js_name = loadRaster, unchecked_return_type = "RasterInfo")]
+pub fn load_raster(
+    dem: &[u8],
+    #[wasm_bindgen(unchecked_optional_param_type = "SwathPlanOptions")] options: JsValue,
+) -> Result<JsValue, JsError> {
     let s = settings(options)?;
     let inputs = load(dem, None, &s)?;
     let d = &inputs.depth;
@@ -283,12 +326,12 @@ fn regions_display(inputs: &Inputs, out: &PlanOutput) -> Result<Object, Failure>
 /// `summary` has the keys and values of the CLI's `summary.json`, `legs`
 /// is the FeatureCollection of `plan.geojson` and `coverage` the grid for
 /// display (`null` with `noEvaluate`). The result stays for `exportPlan`.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "PlanResult")]
 pub fn plan(
     dem: &[u8],
     roi: Option<String>,
-    options: JsValue,
-    progress: Option<Function>,
+    #[wasm_bindgen(unchecked_optional_param_type = "SwathPlanOptions")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback")] progress: Option<Function>,
 ) -> Result<JsValue, JsError> {
     let s = settings(options)?;
     let inputs = load(dem, roi.as_deref(), &s)?;
@@ -378,12 +421,12 @@ pub fn export_plan(format: &str) -> Result<Vec<u8>, JsError> {
 
 /// All planners on the same inputs: `{ rows: [summary…], table }`, the rows
 /// and Markdown table of `swathplan compare --json` / `swathplan compare`.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "CompareResult")]
 pub fn compare(
     dem: &[u8],
     roi: Option<String>,
-    options: JsValue,
-    progress: Option<Function>,
+    #[wasm_bindgen(unchecked_optional_param_type = "SwathPlanOptions")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback")] progress: Option<Function>,
 ) -> Result<JsValue, JsError> {
     let s = settings(options)?;
     let inputs = load(dem, roi.as_deref(), &s)?;
@@ -409,8 +452,8 @@ pub fn evaluate(
     dem: &[u8],
     roi: Option<String>,
     lines_geojson: &str,
-    options: JsValue,
-    progress: Option<Function>,
+    #[wasm_bindgen(unchecked_optional_param_type = "SwathPlanOptions")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback")] progress: Option<Function>,
 ) -> Result<JsValue, JsError> {
     let s = settings(options)?;
     let inputs = load(dem, roi.as_deref(), &s)?;
@@ -434,7 +477,7 @@ pub fn evaluate(
 /// A synthetic seabed (`saddle`, `shaft`, `harbour`): `{ tif: Uint8Array,
 /// roi (GeoJSON, WGS 84), depthBreaks, bands }`, the files of
 /// `swathplan scene KIND --out … --roi-out …`.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "SceneResult")]
 pub fn scene(kind: &str, scale: Option<f64>, cell_m: Option<f64>) -> Result<JsValue, JsError> {
     use swathplan_core::scene::{scene, SceneKind, SCENE_EPSG};
     let k: SceneKind = kind
