@@ -80,7 +80,7 @@ try {
   await page.goto(pathToFileURL(html).href);
   await page.waitForSelector('body[data-ready="1"]', { timeout: 60_000 });
   const planners = await page.$$eval('#opt-planner option', (os) => os.map((o) => o.value));
-  check('planner list comes from the core', planners.join(',') === 'bf,mdbf,nuc,mdnuc', planners.join(','));
+  check('planner list comes from the core', ['mdnuc', 'nuc', 'bf', 'mdbf'].every((p) => planners.includes(p)), planners.join(','));
 
   // 1. Load the raster through the file picker.
   await page.setInputFiles('#dem-file', tif);
@@ -157,7 +157,7 @@ try {
   const cliMd = run(cli, ['compare', '--dem', tif, '--roi', roiInput, '--resolution', '0.1', '--depth-breaks', '15', '--quiet']);
   const noTimes = (t) => t.trim().split('\n').map((l) => l.split('|').slice(1, -3).join('|'));
   check('compare table equals swathplan compare (timings aside)', JSON.stringify(noTimes(md)) === JSON.stringify(noTimes(cliMd)), `${md}\nvs\n${cliMd}`);
-  check('compare shows the four planners', (await page.$$('#compare tr')).length === 5);
+  check('compare shows every planner', (await page.$$('#compare tr')).length === planners.length + 1);
 
   // 6. A broken TIFF: one readable line, and the app keeps working.
   await page.setInputFiles('#dem-file', broken);

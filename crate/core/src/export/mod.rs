@@ -84,9 +84,13 @@ pub(crate) fn legs_wgs84(
 /// outside the ROI or on land are nodata 65535), in the plan's CRS.
 pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, RasterError> {
     let g = &cov.grid;
+    // The corner snapped to the micrometre: the grid follows the ROI, whose
+    // projected coordinates can differ in the last bit between platforms
+    // (native and wasm trigonometry), and the file should not.
+    let um = |x: f64| (x * 1e6).round() / 1e6;
     let t = GeoTransform {
-        x0: g.x0 - g.cell_m / 2.0 + depth.origin[0],
-        y0: g.y0 + g.cell_m / 2.0 + depth.origin[1],
+        x0: um(g.x0 - g.cell_m / 2.0 + depth.origin[0]),
+        y0: um(g.y0 + g.cell_m / 2.0 + depth.origin[1]),
         dx: g.cell_m,
         dy: g.cell_m,
     };

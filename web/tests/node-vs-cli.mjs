@@ -1,0 +1,47 @@
+// The Node package against the CLI on the same scene: every export
+// byte-identical, summary.json equal but for the timings.
+//   node tests/node-vs-cli.mjs   (env: SWATHPLAN = CLI binary, OUT, COUNTS)
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = resolve(fileURLToPath(new URL('.', import.meta.url)), '../..');
+const cli = process.env.SWATHPLAN ?? join(root, 'target/release/swathplan');
+const out = resolve(process.env.OUT ?? join(root, 'target/web-node-vs-cli'));
+rmSync(out, { recursive: true, force: true });
+mkdirSync(out, { recursive: true });
+const wasm = createRequire(import.meta.url)(join(root, 'crate/wasm/pkg-node/swathplan_wasm.js'));
+
+let passed = 0, failed = 0;
+const check = (name, ok, detail = '') => {
+  if (ok) passed++; else failed++;
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}${ok || !detail ? '' : `: ${detail}`}`);
+};
+
+// The scene from the wasm package, planned by both at 10 cm with a launch point.
+const sc = wasm.scene('harbour', 0.5, undefined);
+const tif = join(out, 'harbour.tif'), roi = join(out, 'roi.geojson');
+writeFileSync(tif, sc.tif);
+writeFileSync(roi, sc.roi);
+const cliScene = join(out, 'cli_harbour.tif');
+execFileSync(cli, ['scene', 'harbour', '--scale', '0.5', '--out', cliScene]);
+check('scene() writes the same GeoTIFF as swathplan scene', readFileSync(cliScene).equals(Buffer.from(sc.tif)));
+
+const start = [-1.9345, 43.3552];
+const r = wasm.plan(readFileSync(tif), sc.roi, { resolutionM: 0.1, depthBreaks: [15], start, planner: 'mdnuc' });
+const dir = join(out, 'cli');
+execFileSync(cli, ['plan', '--dem', tif, '--roi', roi, '--resolution', '0.1', '--depth-breaks', '15', '--start', start.join(','), '--out', dir, '--quiet']);
+const files = { kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', roi: 'roi.geojson', coverage: 'coverage.tif' };
+for (const [f, name] of Object.entries(files)) {
+  check(`exportPlan('${f}') equals the CLI's ${name}`, Buffer.from(wasm.exportPlan(f)).equals(readFileSync(join(dir, name))));
+}
+const strip = (s) => { const c = { ...s }; delete c.plan_ms; delete c.evaluate_ms; return JSON.stringify(c); };
+const cliSummary = JSON.parse(readFileSync(join(dir, 'summary.json'), 'utf8'));
+check('plan().summary equals summary.json (timings aside)', strip(r.summary) === strip(cliSummary));
+check('plan().legs equals plan.geojson', JSON.stringify(r.legs) === JSON.stringify(JSON.parse(readFileSync(join(dir, 'plan.geojson'), 'utf8'))));
+
+console.log(`\nnode vs CLI: ${passed} passed, ${failed} failed`);
+if (process.env.COUNTS) writeFileSync(process.env.COUNTS, `${passed} ${failed} 0\n`);
+process.exit(failed ? 1 : 0);
