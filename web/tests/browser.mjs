@@ -106,6 +106,14 @@ try {
   await page.waitForFunction(() => /1 polygon/.test(document.getElementById('roi-info').textContent), null, { timeout: 10_000 });
   await page.click('#draw-roi'); // leave drawing mode
   check('ROI drawn through the UI', true);
+  // A hole (an island to leave out), drawn the same way.
+  await page.click('#draw-hole');
+  const hole = [[0.45, 0.6], [0.6, 0.6], [0.55, 0.72]];
+  for (const [fx, fy] of hole) { const [x, y] = px(fx, fy); await page.mouse.click(x, y); await page.waitForTimeout(150); }
+  { const [x, y] = px(...hole[0]); await page.mouse.click(x, y); }
+  await page.waitForFunction(() => /1 hole/.test(document.getElementById('roi-info').textContent), null, { timeout: 10_000 });
+  await page.click('#draw-hole');
+  check('hole drawn inside the ROI', true);
 
   // 3. Settings and MDNUC.
   await page.selectOption('#opt-planner', 'mdnuc');
