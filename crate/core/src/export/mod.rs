@@ -4,9 +4,11 @@
 //!
 //! Owns: one module per format (GeoJSON, shapefile, KML, HYPACK LNW, the
 //! autopilot missions, the legs CSV), the zip container for browser
-//! downloads, the aperture schedule, autopilot thinning and [`ExportError`].
+//! downloads, the aperture schedule, autopilot thinning, the whole set of
+//! files of a plan ([`bundle`]) and [`ExportError`].
 
 pub mod autopilot;
+pub mod bundle;
 pub mod csv;
 pub mod geojson;
 pub mod kml;
@@ -35,6 +37,8 @@ pub enum ExportError {
     TooLarge,
     #[error("scoring the thinned autopilot path failed: {0}")]
     Score(String),
+    #[error("{0}")]
+    Raster(#[from] RasterError),
     #[error("encoding {format}: {reason}")]
     Encode {
         format: &'static str,
@@ -80,9 +84,13 @@ pub(crate) fn legs_wgs84(
 /// outside the ROI or on land are nodata 65535), in the plan's CRS.
 pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, RasterError> {
     let g = &cov.grid;
+    // The corner snapped to the micrometre: the grid follows the ROI, whose
+    // projected coordinates can differ in the last bit between platforms
+    // (native and wasm trigonometry), and the file should not.
+    let um = |x: f64| (x * 1e6).round() / 1e6;
     let t = GeoTransform {
-        x0: g.x0 - g.cell_m / 2.0 + depth.origin[0],
-        y0: g.y0 + g.cell_m / 2.0 + depth.origin[1],
+        x0: um(g.x0 - g.cell_m / 2.0 + depth.origin[0]),
+        y0: um(g.y0 + g.cell_m / 2.0 + depth.origin[1]),
         dx: g.cell_m,
         dy: g.cell_m,
     };
