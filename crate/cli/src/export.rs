@@ -8,14 +8,10 @@ use crate::output::{read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
 use swathplan_core::crs::{parse_crs, utm_epsg_for, Crs};
-use swathplan_core::export::autopilot::{mission, mission_len, qgc_plan, waypoints_wpl};
-use swathplan_core::export::csv::legs_csv;
-use swathplan_core::export::geojson::legs_geojson;
-use swathplan_core::export::kml::{plan_kml, KmlExtras};
-use swathplan_core::export::lnw::legs_lnw;
-use swathplan_core::export::shapefile::shapefile_files;
+use swathplan_core::export::autopilot::mission_len;
+use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
+use swathplan_core::export::kml::KmlExtras;
 use swathplan_core::export::thin::{fit_tolerance, Water};
-use swathplan_core::export::ExportError;
 use swathplan_core::legs::Leg;
 use swathplan_core::lines::parse_lines;
 
@@ -86,7 +82,9 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         gates: &[],
         depth: inputs.as_ref().map(|i| &i.depth),
     };
-    let mut files = leg_files(&legs, &crs, &formats, &extras, "SwathPlan line plan")?;
+    let bundle_failure = |e: BundleError| Failure::internal(e.to_string());
+    let mut files =
+        leg_files(&legs, &crs, &formats, &extras, "SwathPlan line plan").map_err(bundle_failure)?;
     let water = inputs.as_ref().map(|i| Water::new(&i.depth, 0.0, 0.0));
     let (tolerance_m, thinned) =
         fit_tolerance(&legs, a.max_waypoints as usize, water.as_ref()).unwrap_or_else(|| {
@@ -96,7 +94,7 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
             ));
             (0.0, legs.clone())
         });
-    files.extend(autopilot_files(&thinned, &crs, &formats)?);
+    files.extend(autopilot_files(&thinned, &crs, &formats).map_err(bundle_failure)?);
     let written = write_atomic(&a.out, &files)?;
     let vertices = |l: &[Leg]| -> usize { l.iter().map(|x| x.points_proj.len()).sum() };
     let report = serde_json::json!({
@@ -124,76 +122,4 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
-}
-
-pub(crate) fn export_failure(what: &str, e: ExportError) -> Failure {
-    Failure::internal(format!("exporting {what}: {e}"))
-}
-
-/// The files of the chosen formats that need only the legs: GeoJSON,
-/// shapefile, KML, HYPACK LNW and legs.csv (shared by `plan` and `export`).
-pub(crate) fn leg_files(
-    legs: &[Leg],
-    crs: &Crs,
-    formats: &[Format],
-    extras: &KmlExtras,
-    kml_name: &str,
-) -> Result<Vec<(String, Vec<u8>)>, Failure> {
-    let want = |f: Format| formats.contains(&f);
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if want(Format::Geojson) {
-        let g = legs_geojson(legs, crs)
-            .map_err(|e| Failure::internal(format!("exporting plan.geojson: {e}")))?;
-        files.push((
-            "plan.geojson".into(),
-            serde_json::to_vec(&g).map_err(|e| Failure::internal(e.to_string()))?,
-        ));
-    }
-    if want(Format::Shp) {
-        files
-            .extend(shapefile_files(legs, crs, "plan").map_err(|e| export_failure("plan.shp", e))?);
-    }
-    if want(Format::Kml) {
-        files.push((
-            "plan.kml".into(),
-            plan_kml(legs, crs, extras, kml_name).map_err(|e| export_failure("plan.kml", e))?,
-        ));
-    }
-    if want(Format::Lnw) {
-        files.push((
-            "plan.lnw".into(),
-            legs_lnw(legs).map_err(|e| export_failure("plan.lnw", e))?,
-        ));
-    }
-    if want(Format::Csv) {
-        files.push((
-            "legs.csv".into(),
-            legs_csv(legs, crs).map_err(|e| export_failure("legs.csv", e))?,
-        ));
-    }
-    Ok(files)
-}
-
-/// The autopilot files of the chosen formats (ArduPilot waypoints, QGC
-/// .plan) from already thinned legs.
-pub(crate) fn autopilot_files(
-    legs: &[Leg],
-    crs: &Crs,
-    formats: &[Format],
-) -> Result<Vec<(String, Vec<u8>)>, Failure> {
-    let mut files = Vec::new();
-    if !(formats.contains(&Format::Waypoints) || formats.contains(&Format::Plan)) {
-        return Ok(files);
-    }
-    let m = mission(legs, crs).map_err(|e| export_failure("the autopilot mission", e))?;
-    if formats.contains(&Format::Waypoints) {
-        files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
-    }
-    if formats.contains(&Format::Plan) {
-        files.push((
-            "plan.plan".into(),
-            qgc_plan(&m).map_err(|e| export_failure("plan.plan", e))?,
-        ));
-    }
-    Ok(files)
 }

@@ -11,7 +11,9 @@ use super::lnw::legs_lnw;
 use super::shapefile::shapefile_files;
 use super::thin::{thin_for_autopilot, ThinConfig};
 use super::ExportError;
+use crate::crs::Crs;
 use crate::inputs::Inputs;
+use crate::legs::Leg;
 use crate::pipeline::{EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
 use crate::summary::Summary;
@@ -145,46 +147,25 @@ pub fn plan_files(
     let crs = &inputs.crs;
     let mut summary = out.summary.clone();
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if want(Format::Geojson) {
-        let g = legs_geojson(legs, crs).map_err(|e| named("plan.geojson")(e.into()))?;
-        files.push((
-            "plan.geojson".into(),
-            json_bytes(&g, false, "plan.geojson")?,
-        ));
-    }
+    let extras = KmlExtras {
+        roi_proj: Some(&inputs.roi_proj),
+        gates: &out.plan.gates,
+        depth: Some(&inputs.depth),
+    };
+    let name = format!("SwathPlan {} plan", out.summary.planner);
+    let mut leg = leg_files(legs, crs, &opts.formats, &extras, &name)?;
+    // roi.geojson right after plan.geojson, as it always was.
+    let at = usize::from(want(Format::Geojson));
     let roi =
         polygons_geojson(&inputs.roi_proj, crs).map_err(|e| named("roi.geojson")(e.into()))?;
-    files.push((
-        "roi.geojson".into(),
-        json_bytes(&roi, false, "roi.geojson")?,
-    ));
-    if want(Format::Shp) {
-        files.extend(shapefile_files(legs, crs, "plan").map_err(named("plan.shp"))?);
-    }
-    if want(Format::Kml) {
-        let extras = KmlExtras {
-            roi_proj: Some(&inputs.roi_proj),
-            gates: &out.plan.gates,
-            depth: Some(&inputs.depth),
-        };
-        let name = format!("SwathPlan {} plan", out.summary.planner);
-        files.push((
-            "plan.kml".into(),
-            plan_kml(legs, crs, &extras, &name).map_err(named("plan.kml"))?,
-        ));
-    }
-    if want(Format::Lnw) {
-        files.push((
-            "plan.lnw".into(),
-            legs_lnw(legs).map_err(named("plan.lnw"))?,
-        ));
-    }
-    if want(Format::Csv) {
-        files.push((
-            "legs.csv".into(),
-            legs_csv(legs, crs).map_err(named("legs.csv"))?,
-        ));
-    }
+    leg.insert(
+        at,
+        (
+            "roi.geojson".into(),
+            json_bytes(&roi, false, "roi.geojson")?,
+        ),
+    );
+    files.extend(leg);
     if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
         let what = "the autopilot mission";
         let cfg = ThinConfig {
@@ -211,16 +192,7 @@ pub fn plan_files(
         summary.waypoints_dropped = Some(t.waypoints_dropped);
         summary.thinning_tolerance_m = Some(t.tolerance_m);
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
-        let m = mission(&t.legs, crs).map_err(named(what))?;
-        if want(Format::Waypoints) {
-            files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
-        }
-        if want(Format::Plan) {
-            files.push((
-                "plan.plan".into(),
-                qgc_plan(&m).map_err(named("plan.plan"))?,
-            ));
-        }
+        files.extend(autopilot_files(&t.legs, crs, &opts.formats)?);
     }
     files.push((
         "summary.json".into(),
@@ -232,6 +204,73 @@ pub fn plan_files(
         files.push(("coverage.tif".into(), tif));
     }
     Ok((files, summary))
+}
+
+/// The files of the chosen formats that need only the legs: GeoJSON,
+/// shapefile, KML, HYPACK LNW and legs.csv (for `plan` and for exporting a
+/// line plan read back).
+pub fn leg_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+    extras: &KmlExtras,
+    kml_name: &str,
+) -> Result<Vec<(String, Vec<u8>)>, BundleError> {
+    let want = |f: Format| formats.contains(&f);
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if want(Format::Geojson) {
+        let g = legs_geojson(legs, crs).map_err(|e| named("plan.geojson")(e.into()))?;
+        files.push((
+            "plan.geojson".into(),
+            json_bytes(&g, false, "plan.geojson")?,
+        ));
+    }
+    if want(Format::Shp) {
+        files.extend(shapefile_files(legs, crs, "plan").map_err(named("plan.shp"))?);
+    }
+    if want(Format::Kml) {
+        files.push((
+            "plan.kml".into(),
+            plan_kml(legs, crs, extras, kml_name).map_err(named("plan.kml"))?,
+        ));
+    }
+    if want(Format::Lnw) {
+        files.push((
+            "plan.lnw".into(),
+            legs_lnw(legs).map_err(named("plan.lnw"))?,
+        ));
+    }
+    if want(Format::Csv) {
+        files.push((
+            "legs.csv".into(),
+            legs_csv(legs, crs).map_err(named("legs.csv"))?,
+        ));
+    }
+    Ok(files)
+}
+
+/// The autopilot files of the chosen formats (ArduPilot waypoints, QGC
+/// `.plan`) from already thinned legs.
+pub fn autopilot_files(
+    legs: &[Leg],
+    crs: &Crs,
+    formats: &[Format],
+) -> Result<Vec<(String, Vec<u8>)>, BundleError> {
+    let mut files = Vec::new();
+    if !(formats.contains(&Format::Waypoints) || formats.contains(&Format::Plan)) {
+        return Ok(files);
+    }
+    let m = mission(legs, crs).map_err(named("the autopilot mission"))?;
+    if formats.contains(&Format::Waypoints) {
+        files.push(("plan.waypoints".into(), waypoints_wpl(&m)));
+    }
+    if formats.contains(&Format::Plan) {
+        files.push((
+            "plan.plan".into(),
+            qgc_plan(&m).map_err(named("plan.plan"))?,
+        ));
+    }
+    Ok(files)
 }
 
 #[cfg(test)]
