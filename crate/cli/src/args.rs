@@ -3,7 +3,9 @@
 use crate::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
+use swathplan_core::aperture::AperturePer;
 use swathplan_core::depth::ValueConvention;
+use swathplan_core::facetree::TreeKind;
 use swathplan_core::legs::Planner;
 use swathplan_core::plan::PlanConfig;
 use swathplan_core::regions::Banding;
@@ -52,6 +54,23 @@ pub enum PlannerArg {
     Nuc,
     Bf,
     Mdbf,
+    /// MDNUC with depth-limit-aware face sizes.
+    #[value(name = "mdnuc+")]
+    MdnucPlus,
+}
+
+/// Shape of the face tree (`--tree`).
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum TreeArg {
+    Bfs,
+    Comb,
+}
+
+/// Where the aperture is chosen (`--aperture-per`).
+#[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
+pub enum AperturePerArg {
+    Region,
+    Leg,
 }
 
 impl From<PlannerArg> for Planner {
@@ -61,6 +80,7 @@ impl From<PlannerArg> for Planner {
             PlannerArg::Nuc => Planner::Nuc,
             PlannerArg::Bf => Planner::Bf,
             PlannerArg::Mdbf => Planner::Mdbf,
+            PlannerArg::MdnucPlus => Planner::MdnucPlus,
         }
     }
 }
@@ -112,7 +132,8 @@ pub struct SensorArgs {
 /// Planner and survey settings shared by `plan` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct SurveyArgs {
-    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F).
+    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F),
+    /// mdnuc+ (MDNUC with face sizes for the swath each region really achieves).
     #[arg(long, value_enum, default_value = "mdnuc")]
     pub planner: PlannerArg,
     #[command(flatten)]
@@ -147,6 +168,18 @@ pub struct SurveyArgs {
     /// Regions with fewer faces are merged into a neighbour.
     #[arg(long, default_value_t = 3)]
     pub min_region_faces: usize,
+    /// Face tree of the NUC planners: bfs (breadth-first) or comb (long rows along the heading).
+    #[arg(long, value_enum, default_value = "bfs")]
+    pub tree: TreeArg,
+    /// Aperture per depth region, or per leg from the depth under the leg's swath.
+    #[arg(long, value_enum, default_value = "region")]
+    pub aperture_per: AperturePerArg,
+    /// With --aperture-per leg: shortest stretch with its own aperture, metres.
+    #[arg(long, default_value_t = 20.0)]
+    pub min_leg_m: f64,
+    /// Low depth quantile (0–1) that mdnuc+ sizes faces for, and per-leg apertures use.
+    #[arg(long, default_value_t = 0.1)]
+    pub depth_quantile: f64,
 }
 
 fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
@@ -366,6 +399,16 @@ impl SurveyArgs {
             min_region_faces: self.min_region_faces,
             start_local: None,
             max_leg_m: self.max_leg,
+            tree: match self.tree {
+                TreeArg::Bfs => TreeKind::Bfs,
+                TreeArg::Comb => TreeKind::Comb,
+            },
+            aperture_per: match self.aperture_per {
+                AperturePerArg::Region => AperturePer::Region,
+                AperturePerArg::Leg => AperturePer::Leg,
+            },
+            min_leg_m: self.min_leg_m,
+            depth_quantile: self.depth_quantile,
             ..PlanConfig::default()
         };
         cfg.validate().map_err(|e| Failure::input(e.to_string()))?;

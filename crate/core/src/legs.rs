@@ -21,6 +21,10 @@ pub enum Planner {
     Bf,
     /// Back-and-forth inside each depth region with that region's aperture.
     Mdbf,
+    /// MDNUC with depth-limit-aware face sizes (`refine`): each region's
+    /// faces fit the swath it can really achieve.
+    #[serde(rename = "mdnuc+")]
+    MdnucPlus,
 }
 
 impl Planner {
@@ -32,6 +36,7 @@ impl Planner {
             Planner::Nuc => "nuc",
             Planner::Bf => "bf",
             Planner::Mdbf => "mdbf",
+            Planner::MdnucPlus => "mdnuc+",
         }
     }
 }
@@ -44,8 +49,9 @@ impl std::str::FromStr for Planner {
             "nuc" => Ok(Planner::Nuc),
             "bf" | "b&f" => Ok(Planner::Bf),
             "mdbf" | "mdb&f" => Ok(Planner::Mdbf),
+            "mdnuc+" | "mdnucplus" => Ok(Planner::MdnucPlus),
             other => Err(format!(
-                "unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf"
+                "unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf, mdnuc+"
             )),
         }
     }

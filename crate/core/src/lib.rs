@@ -12,6 +12,7 @@
 //! println!("{} legs, {:.0} m", out.summary.legs, out.summary.path_length_m);
 //! ```
 
+pub mod aperture;
 pub mod bf;
 pub mod coverage;
 pub mod crs;
@@ -30,6 +31,7 @@ pub mod pipeline;
 pub mod plan;
 pub mod progress;
 pub mod raster;
+pub mod refine;
 pub mod regions;
 pub mod render;
 pub mod roi;

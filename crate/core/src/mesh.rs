@@ -63,6 +63,16 @@ pub struct Mesh {
     grid: GridFrame,
     /// Face id of each grid triangle slot `(j·nu + i)·2 + t`, or NONE.
     slots: Vec<u32>,
+    /// For a refined mesh ([`Mesh::refined`]): the faces inside each base
+    /// face, which `slots` then indexes.
+    sub: Option<SubFaces>,
+}
+
+/// Faces of a refined mesh grouped by the base face they lie in (CSR).
+#[derive(Clone, Debug)]
+struct SubFaces {
+    start: Vec<u32>,
+    faces: Vec<u32>,
 }
 
 /// The rotated grid: local (x, y) → (u, v) = rotation, then cell indices.
@@ -199,6 +209,7 @@ impl Mesh {
             heading_deg: cfg.heading_deg,
             grid: g,
             slots: Vec::new(),
+            sub: None,
         };
         // Sub-sampling for the face mean: about one sample per raster cell,
         // between 2 and 8 subdivisions per edge.
@@ -225,30 +236,7 @@ impl Mesh {
                     {
                         continue;
                     }
-                    let (mut sum, mut cnt, mut lo, mut hi) = (0.0, 0usize, f64::MAX, f64::MIN);
-                    for si in 0..n {
-                        for sj in 0..n - si {
-                            for up in 0..2 {
-                                if up == 1 && si + sj + 1 >= n {
-                                    continue;
-                                }
-                                let off = if up == 0 { 1.0 / 3.0 } else { 2.0 / 3.0 };
-                                let (bu, bv) =
-                                    ((si as f64 + off) / n as f64, (sj as f64 + off) / n as f64);
-                                let x =
-                                    p[0][0] + bu * (p[1][0] - p[0][0]) + bv * (p[2][0] - p[0][0]);
-                                let y =
-                                    p[0][1] + bu * (p[1][1] - p[0][1]) + bv * (p[2][1] - p[0][1]);
-                                if let Some(d) = depth.sample(x, y) {
-                                    sum += d;
-                                    cnt += 1;
-                                    lo = lo.min(d);
-                                    hi = hi.max(d);
-                                }
-                            }
-                        }
-                    }
-                    let mean = if cnt > 0 { sum / cnt as f64 } else { dc };
+                    let (mean, lo, hi) = face_depth_stats(depth, &p, n).unwrap_or((dc, dc, dc));
                     let ids = corners.map(|(ci, cj)| {
                         let k = cj * (nu + 1) + ci;
                         if vert_id[k] == NONE {
@@ -301,7 +289,94 @@ impl Mesh {
         // Below the diagonal (v-frac < u-frac) is triangle 0.
         let t = usize::from(fv - j as f64 > fu - i as f64);
         let f = self.slots[(j * g.nu + i) * 2 + t];
-        (f != NONE).then_some(f)
+        if f == NONE {
+            return None;
+        }
+        let Some(sub) = &self.sub else {
+            return Some(f);
+        };
+        // The sub-face whose barycentric coordinates are least negative: the
+        // one containing `p`, also when round-off puts it on an edge.
+        let inside = |c: u32| {
+            let v = self.faces[c as usize].map(|k| self.vertices[k as usize]);
+            let cross = |a: [f64; 2], b: [f64; 2]| {
+                (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+            };
+            cross(v[0], v[1])
+                .min(cross(v[1], v[2]))
+                .min(cross(v[2], v[0]))
+        };
+        sub.faces[sub.start[f as usize] as usize..sub.start[f as usize + 1] as usize]
+            .iter()
+            .copied()
+            .max_by(|&a, &b| inside(a).total_cmp(&inside(b)))
+    }
+
+    /// A mesh of `faces` (counter-clockwise, over `vertices`) that subdivide
+    /// the faces of `base`: `base_of[f]` is the base face containing face
+    /// `f`. Depth statistics are sampled like [`Mesh::build`]'s; a face with
+    /// no valid sample keeps its base face's. `locate` still works in O(1)
+    /// per base face plus the sub-faces of that face.
+    pub fn refined(
+        base: &Mesh,
+        depth: &DepthModel,
+        vertices: Vec<[f64; 2]>,
+        faces: Vec<[u32; 3]>,
+        base_of: &[u32],
+    ) -> Mesh {
+        let cell = depth.dx.min(depth.dy);
+        let mut start = vec![0u32; base.len() + 1];
+        for &b in base_of {
+            start[b as usize + 1] += 1;
+        }
+        for i in 0..base.len() {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut grouped = vec![0u32; faces.len()];
+        let (mut centroids, mut dmean, mut dmin, mut dmax) = (
+            Vec::with_capacity(faces.len()),
+            Vec::with_capacity(faces.len()),
+            Vec::with_capacity(faces.len()),
+            Vec::with_capacity(faces.len()),
+        );
+        for (f, (v, &b)) in faces.iter().zip(base_of).enumerate() {
+            grouped[fill[b as usize] as usize] = f as u32;
+            fill[b as usize] += 1;
+            let p = v.map(|k| vertices[k as usize]);
+            centroids.push([
+                (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+                (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+            ]);
+            let side = (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]);
+            let n = ((side / cell).ceil() as usize).clamp(2, 8);
+            let b = b as usize;
+            let (m, lo, hi) = face_depth_stats(depth, &p, n).unwrap_or((
+                base.depth_mean_m[b],
+                base.depth_min_m[b],
+                base.depth_max_m[b],
+            ));
+            dmean.push(m);
+            dmin.push(lo);
+            dmax.push(hi);
+        }
+        Mesh {
+            neighbours: adjacency(&faces),
+            vertices,
+            faces,
+            centroids,
+            depth_mean_m: dmean,
+            depth_min_m: dmin,
+            depth_max_m: dmax,
+            face_side_m: base.face_side_m,
+            heading_deg: base.heading_deg,
+            grid: base.grid,
+            slots: base.slots.clone(),
+            sub: Some(SubFaces {
+                start,
+                faces: grouped,
+            }),
+        }
     }
 
     /// Local point → mesh (u along the heading, v to its left) coordinates.
@@ -394,6 +469,37 @@ impl Mesh {
         }
         Ok(())
     }
+}
+
+/// Mean, min and max of the depth sampled at `n`² points spread evenly over
+/// the triangle `p` (sub-triangle centroids); `None` when no sample is on
+/// valid depth.
+pub(crate) fn face_depth_stats(
+    depth: &DepthModel,
+    p: &[[f64; 2]; 3],
+    n: usize,
+) -> Option<(f64, f64, f64)> {
+    let (mut sum, mut cnt, mut lo, mut hi) = (0.0, 0usize, f64::MAX, f64::MIN);
+    for si in 0..n {
+        for sj in 0..n - si {
+            for up in 0..2 {
+                if up == 1 && si + sj + 1 >= n {
+                    continue;
+                }
+                let off = if up == 0 { 1.0 / 3.0 } else { 2.0 / 3.0 };
+                let (bu, bv) = ((si as f64 + off) / n as f64, (sj as f64 + off) / n as f64);
+                let x = p[0][0] + bu * (p[1][0] - p[0][0]) + bv * (p[2][0] - p[0][0]);
+                let y = p[0][1] + bu * (p[1][1] - p[0][1]) + bv * (p[2][1] - p[0][1]);
+                if let Some(d) = depth.sample(x, y) {
+                    sum += d;
+                    cnt += 1;
+                    lo = lo.min(d);
+                    hi = hi.max(d);
+                }
+            }
+        }
+    }
+    (cnt > 0).then(|| (sum / cnt as f64, lo, hi))
 }
 
 /// Face adjacency from shared vertex pairs. Edge keys are u64 so meshes with

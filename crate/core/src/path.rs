@@ -100,3 +100,132 @@ pub fn from_tour(mesh: &Mesh, regions: &Regions, tour: &Tour, router: &Router) -
     }
     path
 }
+
+/// Heading changes of more than `threshold_deg` along a polyline (the
+/// issue's turn count uses 45°); zero-length segments are skipped.
+pub fn turns(p: &[[f64; 2]], threshold_deg: f64) -> usize {
+    let mut prev: Option<f64> = None;
+    let mut n = 0;
+    for w in p.windows(2) {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        if dx.hypot(dy) < 1e-9 {
+            continue;
+        }
+        let h = dx.atan2(dy).to_degrees();
+        if let Some(q) = prev {
+            let d = (h - q).rem_euclid(360.0);
+            if d.min(360.0 - d) > threshold_deg {
+                n += 1;
+            }
+        }
+        prev = Some(h);
+    }
+    n
+}
+
+/// Re-inserts vertices dropped by a simplification (`keep`, ascending
+/// indices into `pts` with both ends) until every kept segment passes
+/// `clear` (segments of the original polyline that fail it stay as they
+/// are): the farthest dropped vertex of a failing segment first.
+pub fn keep_clear(
+    pts: &[[f64; 2]],
+    keep: Vec<usize>,
+    clear: impl Fn([f64; 2], [f64; 2]) -> bool,
+) -> Vec<usize> {
+    let mut out = vec![keep[0]];
+    for w in keep.windows(2) {
+        let mut stack = vec![(w[0], w[1])];
+        // Depth-first, left to right, so `out` stays ordered.
+        while let Some((i, j)) = stack.pop() {
+            if j > i + 1 && !clear(pts[i], pts[j]) {
+                let k = farthest(pts, i, j);
+                stack.push((k, j));
+                stack.push((i, k));
+            } else {
+                out.push(j);
+            }
+        }
+    }
+    out
+}
+
+/// The vertex strictly between `i` and `j` farthest from segment i–j.
+fn farthest(pts: &[[f64; 2]], i: usize, j: usize) -> usize {
+    let (a, b) = (pts[i], pts[j]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let dist = |p: [f64; 2]| {
+        let t = if len2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    (i + 1..j)
+        .max_by(|&u, &v| dist(pts[u]).total_cmp(&dist(pts[v])))
+        .expect("j > i + 1")
+}
+
+/// Straightens the survey runs of a tour path: Douglas–Peucker
+/// ([`geo::Simplify::simplify_idx`]) with tolerance `tol_m(run)`, dropped vertices
+/// put back where a shortcut would leave navigable water. On a comb tree
+/// the tour wobbles by about a fifth of a face leg between the corner quads
+/// of a row; a tolerance of a quarter leg removes the wobble and keeps the
+/// U-turns, so each tooth becomes one straight pass each way.
+pub fn straighten(path: &mut Path, router: &Router, tol_m: impl Fn(&Run) -> f64) {
+    use geo::{LineString, Simplify};
+    for run in path
+        .runs
+        .iter_mut()
+        .filter(|r| r.logging && r.points.len() > 2)
+    {
+        let tol = tol_m(run);
+        if !(tol > 0.0) {
+            continue;
+        }
+        let ls: LineString<f64> = run.points.iter().map(|p| (p[0], p[1])).collect();
+        let keep = keep_clear(&run.points, ls.simplify_idx(tol), |a, b| router.clear(a, b));
+        run.points = keep.iter().map(|&i| run.points[i]).collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn farthest_vertex_and_clear_repair() {
+        let pts = [[0.0, 0.0], [1.0, 2.0], [2.0, 0.5], [3.0, 0.0]];
+        assert_eq!(farthest(&pts, 0, 3), 1);
+        assert_eq!(farthest(&pts, 1, 3), 2);
+        // Only segments not crossing x = 1.5 are clear: the repair puts
+        // vertex 2 back (1 alone leaves 1–3 crossing it, so 2 is needed).
+        let clear = |a: [f64; 2], b: [f64; 2]| {
+            (a[0] - 1.5).signum() == (b[0] - 1.5).signum() || a[0] >= 1.0 && b[0] <= 2.0
+        };
+        assert_eq!(keep_clear(&pts, vec![0, 3], clear), vec![0, 1, 2, 3]);
+        assert_eq!(keep_clear(&pts, vec![0, 3], |_, _| true), vec![0, 3]);
+    }
+
+    #[test]
+    fn turns_count_heading_changes_over_the_threshold() {
+        let square = [
+            [0.0, 0.0],
+            [10.0, 0.0],
+            [10.0, 10.0],
+            [0.0, 10.0],
+            [0.0, 0.0],
+        ];
+        assert_eq!(turns(&square, 45.0), 3);
+        let gentle = [
+            [0.0, 0.0],
+            [10.0, 0.0],
+            [20.0, 5.0],
+            [20.0, 5.0],
+            [30.0, 5.0],
+        ];
+        assert_eq!(turns(&gentle, 45.0), 0);
+        assert_eq!(turns(&gentle, 20.0), 2);
+    }
+}

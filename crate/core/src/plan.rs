@@ -5,15 +5,17 @@
 //! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
 //! [`plan_area`].
 
+use crate::aperture::{self, AperturePer, LegApertureConfig};
 use crate::bf;
 use crate::depth::DepthModel;
-use crate::facetree;
+use crate::facetree::{self, TreeKind};
 use crate::gates;
 use crate::legs::{self, Leg, LegConfig, Planner};
 use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError};
 use crate::path::{self, Path};
 use crate::progress::Progress;
-use crate::regions::{self, Banding, Region, RegionConfig, RegionError};
+use crate::refine;
+use crate::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
 use crate::sensor::SensorConfig;
 use crate::tour;
 use crate::transit::Router;
@@ -57,6 +59,16 @@ pub struct PlanConfig {
     pub max_faces: usize,
     /// Check the stage invariants (always on in debug builds).
     pub check_invariants: bool,
+    /// Shape of the face tree of the NUC planners.
+    pub tree: TreeKind,
+    /// One aperture per depth region, or per leg from the depth under it.
+    pub aperture_per: AperturePer,
+    /// With `aperture_per: Leg`, the shortest stretch with its own
+    /// aperture, metres.
+    pub min_leg_m: f64,
+    /// Low depth quantile (0–1) for mdnuc+ face sizes and apertures and for
+    /// per-leg apertures.
+    pub depth_quantile: f64,
 }
 
 impl Default for PlanConfig {
@@ -77,6 +89,10 @@ impl Default for PlanConfig {
             max_leg_m: None,
             max_faces: 5_000_000,
             check_invariants: cfg!(debug_assertions),
+            tree: TreeKind::Bfs,
+            aperture_per: AperturePer::Region,
+            min_leg_m: 20.0,
+            depth_quantile: 0.1,
         }
     }
 }
@@ -102,6 +118,10 @@ pub enum ConfigError {
     Breaks(Vec<f64>),
     #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
     Heading(f64),
+    #[error("depth quantile {0} is not between 0 and 1; --depth-quantile is the share of a region's (or leg's) seabed shallower than the depth the swath is sized for, e.g. 0.1")]
+    DepthQuantile(f64),
+    #[error("minimum leg length {0} m is not a finite number ≥ 0; set --min-leg-m, e.g. 20")]
+    MinLeg(f64),
 }
 
 impl PlanConfig {
@@ -149,6 +169,12 @@ impl PlanConfig {
         }
         if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
             return Err(ConfigError::Heading(h));
+        }
+        if !(0.0..=1.0).contains(&self.depth_quantile) {
+            return Err(ConfigError::DepthQuantile(self.depth_quantile));
+        }
+        if !(self.min_leg_m.is_finite() && self.min_leg_m >= 0.0) {
+            return Err(ConfigError::MinLeg(self.min_leg_m));
         }
         Ok(())
     }
@@ -224,6 +250,58 @@ fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -
     best.1
 }
 
+/// mdnuc+: apertures and face sizes from each region's depth quantile,
+/// then the conforming refinement of the mesh (`refine`).
+fn depth_limited(
+    depth: &DepthModel,
+    mesh: Mesh,
+    mut regions: Regions,
+    cfg: &PlanConfig,
+    warnings: &mut Vec<String>,
+) -> Result<(Mesh, Regions), PlanError> {
+    let generations = refine::depth_limited_generations(
+        &mesh,
+        &mut regions,
+        &cfg.sensor,
+        cfg.depth_quantile,
+        cfg.draft_m,
+        cfg.tide_m,
+    );
+    let dq = refine::region_depth_quantiles(&mesh, &regions, cfg.depth_quantile);
+    for ((r, &g), d) in regions.regions.iter().zip(&generations).zip(dq) {
+        let range = d - cfg.draft_m + cfg.tide_m;
+        let swath = crate::sensor::swath_width_m(range, r.aperture_deg);
+        if g == refine::MAX_GENERATION && r.face_side_m > cfg.face_factor * swath {
+            warnings.push(format!(
+                "region {} (depth {:.1} m at the {:.0}% quantile) has a swath of only {:.2} m: its faces stop at {:.2} m (the finest mdnuc+ makes), so expect gaps there",
+                r.id,
+                range,
+                cfg.depth_quantile * 100.0,
+                swath,
+                r.face_side_m
+            ));
+        }
+    }
+    let refined = refine::refine(
+        &mesh,
+        depth,
+        &regions.face_region,
+        &generations,
+        cfg.max_faces,
+    )?;
+    if cfg.check_invariants {
+        refined
+            .mesh
+            .sanity_check()
+            .map_err(|detail| PlanError::Invariant {
+                stage: "refine",
+                detail,
+            })?;
+    }
+    let regions = refine::refined_regions(&regions, &refined);
+    Ok((refined.mesh, regions))
+}
+
 /// Plans the area `area` (local coordinates; holes excluded) over `depth`.
 pub fn plan_area(
     depth: &DepthModel,
@@ -258,7 +336,10 @@ pub fn plan_area(
         })?;
     }
     stage(progress, "regions", 0.0)?;
-    let multi_depth = matches!(cfg.planner, Planner::Mdnuc | Planner::Mdbf);
+    let multi_depth = matches!(
+        cfg.planner,
+        Planner::Mdnuc | Planner::Mdbf | Planner::MdnucPlus
+    );
     let banding = if multi_depth {
         cfg.banding.clone()
     } else {
@@ -270,7 +351,12 @@ pub fn plan_area(
         draft_m: cfg.draft_m,
         tide_m: cfg.tide_m,
     };
-    let mut regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
+    let regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
+    let (mesh, mut regions) = if cfg.planner == Planner::MdnucPlus {
+        depth_limited(depth, mesh, regions, cfg, &mut warnings)?
+    } else {
+        (mesh, regions)
+    };
     if !multi_depth {
         // One aperture from the mean depth of the whole area.
         let mean = mesh.depth_mean_m.iter().sum::<f64>() / mesh.len() as f64;
@@ -283,7 +369,9 @@ pub fn plan_area(
                 crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
         }
     }
-    for r in regions.regions.iter().filter(|r| r.clamped) {
+    // mdnuc+ sizes the faces of clamped regions for their real swath.
+    let sized = cfg.planner == Planner::MdnucPlus;
+    for r in regions.regions.iter().filter(|r| r.clamped && !sized) {
         warnings.push(format!(
             "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
             r.id, r.depth_mean_m, cfg.sensor.aperture_max_deg, r.swath_mean_m, w
@@ -310,7 +398,10 @@ pub fn plan_area(
 
     stage(progress, "gates", 0.0)?;
     let rtree = gates::build(&mesh, &regions, &root_regions);
-    let nuc = matches!(cfg.planner, Planner::Mdnuc | Planner::Nuc);
+    let nuc = matches!(
+        cfg.planner,
+        Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus
+    );
     let gate_info: Vec<GateInfo> = rtree
         .gates
         .iter()
@@ -327,9 +418,9 @@ pub fn plan_area(
         .collect();
 
     let mut path = match cfg.planner {
-        Planner::Mdnuc | Planner::Nuc => {
+        Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus => {
             stage(progress, "tour", 0.0)?;
-            let ftree = facetree::build(&mesh, &regions, &rtree, &roots);
+            let ftree = facetree::build_kind(cfg.tree, &mesh, &regions, &rtree, &roots);
             let t = tour::build(&mesh, &ftree);
             if cfg.check_invariants {
                 tour::check(&mesh, &ftree, &t).map_err(|detail| PlanError::Invariant {
@@ -338,7 +429,14 @@ pub fn plan_area(
                 })?;
             }
             stage(progress, "path", 0.0)?;
-            path::from_tour(&mesh, &regions, &t, &router)
+            let mut p = path::from_tour(&mesh, &regions, &t, &router);
+            if cfg.tree == TreeKind::Comb {
+                path::straighten(&mut p, &router, |run| {
+                    run.region
+                        .map_or(0.0, |r| regions.regions[r as usize].face_side_m * 0.25)
+                });
+            }
+            p
         }
         Planner::Bf => {
             stage(progress, "lanes", 0.0)?;
@@ -409,6 +507,20 @@ pub fn plan_area(
         }
     };
     warnings.append(&mut path.warnings);
+    if cfg.aperture_per == AperturePer::Leg {
+        stage(progress, "apertures", 0.0)?;
+        aperture::per_leg(
+            &mut path,
+            depth,
+            &cfg.sensor,
+            &LegApertureConfig {
+                min_leg_m: cfg.min_leg_m,
+                quantile: cfg.depth_quantile,
+                draft_m: cfg.draft_m,
+                tide_m: cfg.tide_m,
+            },
+        );
+    }
     stage(progress, "legs", 0.0)?;
     let lcfg = LegConfig {
         survey_speed_ms: cfg.speed_ms,

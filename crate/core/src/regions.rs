@@ -78,6 +78,9 @@ pub struct Region {
     pub swath_mean_m: f64,
     /// Flat-bottom swath at the region's shallowest face mean.
     pub swath_shallow_m: f64,
+    /// Leg of the region's mesh faces, metres (mdnuc+ refines shallow
+    /// regions below the base mesh side).
+    pub face_side_m: f64,
 }
 
 /// Faces labelled by region.
@@ -143,6 +146,7 @@ pub fn partition(
             clamped: false,
             swath_mean_m: 0.0,
             swath_shallow_m: 0.0,
+            face_side_m: mesh.face_side_m,
         })
         .collect();
     let mut shallowest = vec![f64::MAX; next as usize];

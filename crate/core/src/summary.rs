@@ -20,6 +20,8 @@ pub struct RegionSummary {
     /// The aperture hit its maximum: the real swath is narrower than W.
     pub clamped: bool,
     pub swath_mean_m: f64,
+    /// Leg of the region's faces (mdnuc+ refines depth-limited regions).
+    pub face_side_m: f64,
 }
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -133,6 +135,7 @@ impl Summary {
                     faces: r.faces,
                     clamped: r.clamped,
                     swath_mean_m: r3(r.swath_mean_m),
+                    face_side_m: r3(r.face_side_m),
                 })
                 .collect(),
             gates: plan.gates.len(),

@@ -4,7 +4,9 @@
 
 use geo::{LineString, MultiPolygon, Polygon};
 use proptest::prelude::*;
+use swathplan_core::aperture::AperturePer;
 use swathplan_core::depth::{DepthModel, ValueConvention};
+use swathplan_core::facetree::TreeKind;
 use swathplan_core::legs::Planner;
 use swathplan_core::plan::{plan_area, Plan, PlanConfig};
 use swathplan_core::progress::NoProgress;
@@ -199,6 +201,149 @@ proptest! {
             }
         }
     }
+}
+
+/// Settings where shallow water is depth-limited: W = 12.8 m needs more
+/// than 150° above 1.7 m, and the fields below reach 0.5 m.
+fn shallow_cfg(planner: Planner, tree: TreeKind) -> PlanConfig {
+    PlanConfig {
+        tree,
+        sensor: SensorConfig {
+            beams: 128,
+            resolution_m: 0.1,
+            ..SensorConfig::default()
+        },
+        ..cfg(planner, Banding::Quantile(3))
+    }
+}
+
+/// Every face of a region is at most the region's face size (the
+/// refinement reached its target; closure only makes faces smaller).
+fn check_face_sizes(p: &Plan) {
+    for (f, v) in p.mesh.faces.iter().enumerate() {
+        let q = v.map(|i| p.mesh.vertices[i as usize]);
+        let shortest = (0..3)
+            .map(|k| {
+                let (a, b) = (q[k], q[(k + 1) % 3]);
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            })
+            .fold(f64::MAX, f64::min);
+        let r = &p.regions[p.face_region[f] as usize];
+        assert!(
+            shortest <= r.face_side_m * (1.0 + 1e-9),
+            "face {f}: leg {shortest} > region {} size {}",
+            r.id,
+            r.face_side_m
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, .. ProptestConfig::default() })]
+
+    /// mdnuc+ and the comb tree on random shallow seabeds: the mesh and
+    /// tour invariants (checked inside `plan_area`), regions entered once
+    /// through their gates, legs contiguous within the aperture limits.
+    #[test]
+    fn mdnuc_plus_and_comb_invariants(
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -2.5..14.0f64, 8.0..40.0f64), 1..5),
+        radii in prop::collection::vec(0.55..1.0f64, 5..11),
+        hole in prop::option::of(0.1..0.3f64),
+        heading in prop::option::of(0.0..180.0f64),
+        quantile in 0.0..0.5f64,
+    ) {
+        let d = field(160, 3.0, &bumps);
+        let area = star(&d, &radii, hole);
+        for (planner, tree) in [
+            (Planner::MdnucPlus, TreeKind::Bfs),
+            (Planner::MdnucPlus, TreeKind::Comb),
+            (Planner::Mdnuc, TreeKind::Comb),
+        ] {
+            let mut c = shallow_cfg(planner, tree);
+            c.heading_deg = heading;
+            c.depth_quantile = quantile;
+            let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
+            check_legs(&p);
+            check_regions_entered_once(&p);
+            if planner == Planner::MdnucPlus {
+                check_face_sizes(&p);
+            }
+        }
+    }
+
+    /// Per-leg apertures on every planner: legs stay valid and, within a
+    /// stretch of survey legs between transits, every run of one aperture
+    /// between two changes is at least `min_leg_m` long.
+    #[test]
+    fn per_leg_apertures_keep_leg_invariants(
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -6.0..14.0f64, 8.0..40.0f64), 1..4),
+        radii in prop::collection::vec(0.55..1.0f64, 5..9),
+        min_leg in 5.0..40.0f64,
+    ) {
+        let d = field(160, 8.0, &bumps);
+        let area = star(&d, &radii, None);
+        for planner in [Planner::Mdnuc, Planner::Nuc, Planner::Bf, Planner::Mdbf, Planner::MdnucPlus] {
+            let mut c = cfg(planner, Banding::Quantile(2));
+            c.aperture_per = AperturePer::Leg;
+            c.min_leg_m = min_leg;
+            let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
+            check_legs(&p);
+            for chain in p.legs.split(|l| !l.logging) {
+                let mut stretches = vec![0.0];
+                for w in chain.windows(2) {
+                    *stretches.last_mut().unwrap() += w[0].length_m;
+                    if w[0].aperture_deg != w[1].aperture_deg {
+                        stretches.push(0.0);
+                    }
+                }
+                if let Some(l) = chain.last() {
+                    *stretches.last_mut().unwrap() += l.length_m;
+                }
+                if stretches.len() > 1 {
+                    for s in &stretches {
+                        prop_assert!(*s >= min_leg - 1e-6, "{planner:?}: stretch {s} < {min_leg}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// On a plain rectangle the comb's straightened tour is one pass each way
+/// per row of faces: far fewer heading changes over 45° than the
+/// breadth-first tour, at a similar length, with the invariants checked.
+#[test]
+fn comb_tour_has_fewer_turns_than_bfs() {
+    let d = field(160, 10.0, &[]);
+    let b = d.bounds();
+    let area = MultiPolygon(vec![Polygon::new(
+        LineString::from(vec![
+            (b[0] + 2.0, b[1] + 40.0),
+            (b[2] - 2.0, b[1] + 40.0),
+            (b[2] - 2.0, b[3] - 40.0),
+            (b[0] + 2.0, b[3] - 40.0),
+            (b[0] + 2.0, b[1] + 40.0),
+        ]),
+        vec![],
+    )]);
+    let plan = |tree: TreeKind| {
+        let mut c = cfg(Planner::Nuc, Banding::Single);
+        c.tree = tree;
+        plan_area(&d, &area, &c, &mut NoProgress).unwrap()
+    };
+    let turns = |p: &Plan| {
+        let pts: Vec<[f64; 2]> = p.legs.iter().flat_map(|l| l.points_proj.clone()).collect();
+        swathplan_core::path::turns(&pts, 45.0)
+    };
+    let (bfs, comb) = (plan(TreeKind::Bfs), plan(TreeKind::Comb));
+    check_legs(&comb);
+    assert!(
+        2 * turns(&comb) < turns(&bfs),
+        "comb {} vs bfs {} turns",
+        turns(&comb),
+        turns(&bfs)
+    );
+    assert!(comb.path_length_m < 1.1 * bfs.path_length_m);
 }
 
 #[test]

@@ -101,40 +101,8 @@ impl<'a> Water<'a> {
     /// (segments of the original path that are already dry stay as they
     /// are).
     fn repair(&self, pts: &[[f64; 2]], keep: Vec<usize>) -> Vec<usize> {
-        let mut out = vec![keep[0]];
-        for w in keep.windows(2) {
-            let mut stack = vec![(w[0], w[1])];
-            // Depth-first, left to right, so `out` stays ordered.
-            while let Some((i, j)) = stack.pop() {
-                if j > i + 1 && !self.clear(pts[i], pts[j]) {
-                    let k = farthest(pts, i, j);
-                    stack.push((k, j));
-                    stack.push((i, k));
-                } else {
-                    out.push(j);
-                }
-            }
-        }
-        out
+        crate::path::keep_clear(pts, keep, |a, b| self.clear(a, b))
     }
-}
-
-/// The vertex strictly between `i` and `j` farthest from segment i–j.
-fn farthest(pts: &[[f64; 2]], i: usize, j: usize) -> usize {
-    let (a, b) = (pts[i], pts[j]);
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let dist = |p: [f64; 2]| {
-        let t = if len2 > 0.0 {
-            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
-    };
-    (i + 1..j)
-        .max_by(|&u, &v| dist(pts[u]).total_cmp(&dist(pts[v])))
-        .expect("j > i + 1")
 }
 
 /// The smallest tolerance (to 1 mm, by bisection) whose mission has at most
@@ -359,8 +327,5 @@ mod tests {
             (q[0], q[q.len() - 1]),
             (legs[0].points_proj[0], *legs[0].points_proj.last().unwrap())
         );
-        let pts = [[0.0, 0.0], [1.0, 2.0], [2.0, 0.5], [3.0, 0.0]];
-        assert_eq!(farthest(&pts, 0, 3), 1);
-        assert_eq!(farthest(&pts, 1, 3), 2);
     }
 }
