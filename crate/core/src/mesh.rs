@@ -29,6 +29,10 @@ pub struct MeshConfig {
     pub tide_m: f64,
     /// Refuse meshes with more faces than this.
     pub max_faces: usize,
+    /// Also keep a face whose centroid is outside the ROI (or not on water)
+    /// when part of it is: mdnuc+ refines such faces and keeps the refined
+    /// faces whose centroids are in (see `refine`).
+    pub keep_partial: bool,
 }
 
 #[derive(Debug, Error, PartialEq)]
@@ -229,14 +233,24 @@ impl Mesh {
                         (p[0][0] + p[1][0] + p[2][0]) / 3.0,
                         (p[0][1] + p[1][1] + p[2][1]) / 3.0,
                     ];
-                    let Some(dc) = depth.sample(c[0], c[1]) else {
+                    let wet = |q: [f64; 2]| {
+                        matches!(depth.sample(q[0], q[1]), Some(d) if d + cfg.tide_m >= cfg.min_depth_m)
+                            && area.contains(&Point::new(q[0], q[1]))
+                    };
+                    let (dc, mean, lo, hi) = if wet(c) {
+                        let dc = depth.sample(c[0], c[1]).expect("wet centroid has a depth");
+                        let (mean, lo, hi) = face_depth_stats(depth, &p, n).unwrap_or((dc, dc, dc));
+                        (dc, mean, lo, hi)
+                    } else if cfg.keep_partial
+                        && (p.iter().any(|&q| wet(q)) || sample_points(&p, n.min(4)).any(wet))
+                    {
+                        match face_depth_stats(depth, &p, n) {
+                            Some((mean, lo, hi)) => (mean, mean, lo, hi),
+                            None => continue,
+                        }
+                    } else {
                         continue;
                     };
-                    if dc + cfg.tide_m < cfg.min_depth_m || !area.contains(&Point::new(c[0], c[1]))
-                    {
-                        continue;
-                    }
-                    let (mean, lo, hi) = face_depth_stats(depth, &p, n).unwrap_or((dc, dc, dc));
                     let ids = corners.map(|(ci, cj)| {
                         let k = cj * (nu + 1) + ci;
                         if vert_id[k] == NONE {
@@ -480,26 +494,35 @@ pub(crate) fn face_depth_stats(
     n: usize,
 ) -> Option<(f64, f64, f64)> {
     let (mut sum, mut cnt, mut lo, mut hi) = (0.0, 0usize, f64::MAX, f64::MIN);
-    for si in 0..n {
-        for sj in 0..n - si {
-            for up in 0..2 {
-                if up == 1 && si + sj + 1 >= n {
-                    continue;
-                }
-                let off = if up == 0 { 1.0 / 3.0 } else { 2.0 / 3.0 };
-                let (bu, bv) = ((si as f64 + off) / n as f64, (sj as f64 + off) / n as f64);
-                let x = p[0][0] + bu * (p[1][0] - p[0][0]) + bv * (p[2][0] - p[0][0]);
-                let y = p[0][1] + bu * (p[1][1] - p[0][1]) + bv * (p[2][1] - p[0][1]);
-                if let Some(d) = depth.sample(x, y) {
-                    sum += d;
-                    cnt += 1;
-                    lo = lo.min(d);
-                    hi = hi.max(d);
-                }
-            }
+    for q in sample_points(p, n) {
+        if let Some(d) = depth.sample(q[0], q[1]) {
+            sum += d;
+            cnt += 1;
+            lo = lo.min(d);
+            hi = hi.max(d);
         }
     }
     (cnt > 0).then(|| (sum / cnt as f64, lo, hi))
+}
+
+/// The centroids of the `n`² sub-triangles of triangle `p` (each edge cut
+/// into `n`).
+fn sample_points(p: &[[f64; 2]; 3], n: usize) -> impl Iterator<Item = [f64; 2]> + '_ {
+    (0..n).flat_map(move |si| {
+        (0..n - si).flat_map(move |sj| {
+            (0..2).filter_map(move |up| {
+                if up == 1 && si + sj + 1 >= n {
+                    return None;
+                }
+                let off = if up == 0 { 1.0 / 3.0 } else { 2.0 / 3.0 };
+                let (bu, bv) = ((si as f64 + off) / n as f64, (sj as f64 + off) / n as f64);
+                Some([
+                    p[0][0] + bu * (p[1][0] - p[0][0]) + bv * (p[2][0] - p[0][0]),
+                    p[0][1] + bu * (p[1][1] - p[0][1]) + bv * (p[2][1] - p[0][1]),
+                ])
+            })
+        })
+    })
 }
 
 /// Face adjacency from shared vertex pairs. Edge keys are u64 so meshes with
@@ -574,6 +597,7 @@ pub(crate) mod tests {
             min_depth_m: 0.0,
             tide_m: 0.0,
             max_faces: 10_000_000,
+            keep_partial: false,
         }
     }
 

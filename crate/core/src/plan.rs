@@ -19,7 +19,7 @@ use crate::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
 use crate::sensor::SensorConfig;
 use crate::tour;
 use crate::transit::Router;
-use geo::MultiPolygon;
+use geo::{Contains, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
 use web_time::Instant;
@@ -254,6 +254,7 @@ fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -
 /// then the conforming refinement of the mesh (`refine`).
 fn depth_limited(
     depth: &DepthModel,
+    area: &MultiPolygon<f64>,
     mesh: Mesh,
     mut regions: Regions,
     cfg: &PlanConfig,
@@ -266,6 +267,9 @@ fn depth_limited(
         cfg.depth_quantile,
         cfg.draft_m,
         cfg.tide_m,
+        // A comb's teeth are straight rows on axis-aligned faces, after an
+        // even number of bisections (odd ones are turned 45°).
+        cfg.tree == TreeKind::Comb,
     );
     let dq = refine::region_depth_quantiles(&mesh, &regions, cfg.depth_quantile);
     for ((r, &g), d) in regions.regions.iter().zip(&generations).zip(dq) {
@@ -282,13 +286,24 @@ fn depth_limited(
             ));
         }
     }
-    let refined = refine::refine(
-        &mesh,
-        depth,
-        &regions.face_region,
-        &generations,
-        cfg.max_faces,
-    )?;
+    // Base faces only partly in the survey area (kept by `keep_partial`)
+    // are refined two more generations and lose the refined faces outside
+    // it, so the mesh follows the ROI edge to a quarter face.
+    let inside = |c: [f64; 2]| {
+        matches!(depth.sample(c[0], c[1]), Some(d) if d + cfg.tide_m >= cfg.min_depth_m)
+            && area.contains(&geo::Point::new(c[0], c[1]))
+    };
+    let target: Vec<u8> = (0..mesh.len())
+        .map(|f| {
+            let g = generations[regions.face_region[f] as usize];
+            if inside(mesh.centroids[f]) {
+                g
+            } else {
+                (g + 2).min(refine::MAX_GENERATION)
+            }
+        })
+        .collect();
+    let refined = refine::refine(&mesh, depth, &target, cfg.max_faces, inside)?;
     if cfg.check_invariants {
         refined
             .mesh
@@ -327,6 +342,7 @@ pub fn plan_area(
             min_depth_m: cfg.min_depth_m,
             tide_m: cfg.tide_m,
             max_faces: cfg.max_faces,
+            keep_partial: cfg.planner == Planner::MdnucPlus,
         },
     )?;
     if cfg.check_invariants {
@@ -353,7 +369,7 @@ pub fn plan_area(
     };
     let regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
     let (mesh, mut regions) = if cfg.planner == Planner::MdnucPlus {
-        depth_limited(depth, mesh, regions, cfg, &mut warnings)?
+        depth_limited(depth, area, mesh, regions, cfg, &mut warnings)?
     } else {
         (mesh, regions)
     };

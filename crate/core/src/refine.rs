@@ -34,7 +34,7 @@
 
 use crate::depth::DepthModel;
 use crate::mesh::{Mesh, MeshError, NONE};
-use crate::regions::Regions;
+use crate::regions::{Region, Regions};
 use crate::sensor::{swath_width_m, SensorConfig};
 use std::collections::HashMap;
 
@@ -80,8 +80,10 @@ pub fn region_depth_quantiles(mesh: &Mesh, regions: &Regions, q: f64) -> Vec<f64
 }
 
 /// Gives each region of `regions` (on the base `mesh`) the aperture for its
-/// depth quantile `d_q` and returns the generation each region needs;
-/// `face_side_m` of each region is set to its refined leg.
+/// depth quantile `d_q` and returns the generation each region needs
+/// (rounded up to an even number with `even`: axis-aligned faces, as the
+/// comb tree wants); `face_side_m` of each region is set to its refined
+/// leg.
 pub fn depth_limited_generations(
     mesh: &Mesh,
     regions: &mut Regions,
@@ -89,6 +91,7 @@ pub fn depth_limited_generations(
     quantile: f64,
     draft_m: f64,
     tide_m: f64,
+    even: bool,
 ) -> Vec<u8> {
     let w = sensor.footprint_width_m();
     let dq = region_depth_quantiles(mesh, regions, quantile);
@@ -104,28 +107,30 @@ pub fn depth_limited_generations(
             r.swath_mean_m = swath_width_m(r.depth_mean_m - draft_m + tide_m, ap.deg);
             let s = swath_width_m(range, ap.deg).min(w);
             let g = generation_for(w, s);
+            let g = if even { g.div_ceil(2) * 2 } else { g }.min(MAX_GENERATION);
             r.face_side_m = mesh.face_side_m / 2f64.sqrt().powi(i32::from(g));
             g
         })
         .collect()
 }
 
-/// Refines `base` so every face of base face `f` has at least
-/// `target[region_of[f]]` bisections, conformingly. Errors when the refined
-/// mesh would exceed `max_faces`.
+/// Refines `base` so every face inside base face `f` has at least
+/// `target[f]` bisections, conformingly, then keeps the faces whose
+/// centroid passes `keep` (the base mesh's rule: inside the ROI on water).
+/// Errors when the refined mesh would exceed `max_faces`.
 pub fn refine(
     base: &Mesh,
     depth: &DepthModel,
-    region_of: &[u32],
     target: &[u8],
     max_faces: usize,
+    keep: impl Fn([f64; 2]) -> bool,
 ) -> Result<Refinement, MeshError> {
     let mut b = Bisection::new(base);
     let mut work: Vec<u32> = (0..b.tris.len() as u32).rev().collect();
     let mut out = Vec::new();
     while let Some(t) = work.pop() {
         let tu = t as usize;
-        if !b.alive[tu] || b.gen[tu] >= target[region_of[b.base[tu] as usize] as usize] {
+        if !b.alive[tu] || b.gen[tu] >= target[b.base[tu] as usize] {
             continue;
         }
         b.bisect(t, &mut out);
@@ -138,7 +143,21 @@ pub fn refine(
         // Children first, in creation order, so the numbering stays local.
         work.extend(out.drain(..).rev());
     }
-    let keep: Vec<usize> = (0..b.tris.len()).filter(|&t| b.alive[t]).collect();
+    let centroid = |t: [u32; 3]| {
+        let p = t.map(|i| b.verts[i as usize]);
+        [
+            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+        ]
+    };
+    let keep: Vec<usize> = (0..b.tris.len())
+        .filter(|&t| b.alive[t] && keep(centroid(b.tris[t])))
+        .collect();
+    if keep.is_empty() {
+        return Err(MeshError::Empty {
+            face_m: base.face_side_m,
+        });
+    }
     let faces = keep.iter().map(|&t| b.tris[t]).collect();
     let base_of: Vec<u32> = keep.iter().map(|&t| b.base[t]).collect();
     let generation = keep.iter().map(|&t| b.gen[t]).collect();
@@ -151,15 +170,27 @@ pub fn refine(
 }
 
 /// The regions of a refined mesh: each face keeps its base face's region
-/// and the region records (aperture, band) are kept; face counts and depth
-/// statistics are recomputed over the refined faces.
+/// record (aperture, band, face size), split into edge-connected pieces
+/// where dropping faces outside the ROI cut a region (the region tree needs
+/// connected regions); ids are renumbered in order of first face, and face
+/// counts and depth statistics are recomputed over the refined faces.
 pub fn refined_regions(base: &Regions, r: &Refinement) -> Regions {
-    let face_region: Vec<u32> = r
+    let old: Vec<u32> = r
         .base_of
         .iter()
         .map(|&b| base.face_region[b as usize])
         .collect();
-    let mut regions = base.regions.clone();
+    let (face_region, count) = r.mesh.components(|f, g| old[f as usize] == old[g as usize]);
+    let mut regions: Vec<Region> = vec![base.regions[0].clone(); count];
+    let mut seen = vec![false; count];
+    for (f, &l) in face_region.iter().enumerate() {
+        if !std::mem::replace(&mut seen[l as usize], true) {
+            regions[l as usize] = Region {
+                id: l,
+                ..base.regions[old[f] as usize].clone()
+            };
+        }
+    }
     for reg in &mut regions {
         reg.faces = 0;
         reg.depth_mean_m = 0.0;
@@ -343,8 +374,7 @@ mod tests {
     #[test]
     fn two_bisections_are_the_half_side_grid() {
         let (d, m) = flat(40, 10.0);
-        let region_of = vec![0; m.len()];
-        let r = refine(&m, &d, &region_of, &[2], usize::MAX).unwrap();
+        let r = refine(&m, &d, &vec![2; m.len()], usize::MAX, |_| true).unwrap();
         assert_eq!(r.mesh.len(), 4 * m.len());
         r.mesh.sanity_check().unwrap();
         let (_, fine) = flat(40, 5.0);
@@ -370,8 +400,12 @@ mod tests {
     #[test]
     fn transitions_are_conforming() {
         let (d, m) = flat(80, 10.0);
-        let region_of: Vec<u32> = m.centroids.iter().map(|c| u32::from(c[0] > 0.0)).collect();
-        let r = refine(&m, &d, &region_of, &[0, 4], usize::MAX).unwrap();
+        let target: Vec<u8> = m
+            .centroids
+            .iter()
+            .map(|c| if c[0] > 0.0 { 4 } else { 0 })
+            .collect();
+        let r = refine(&m, &d, &target, usize::MAX, |_| true).unwrap();
         let mm = &r.mesh;
         mm.sanity_check().unwrap();
         let area = |x: &Mesh| -> f64 {
@@ -427,12 +461,38 @@ mod tests {
         }
     }
 
+    /// Faces outside a disc are dropped after refinement; a region cut in
+    /// two by that becomes two regions with the same aperture.
+    #[test]
+    fn dropped_faces_split_regions_into_connected_pieces() {
+        let (d, m) = flat(80, 10.0);
+        let target = vec![2; m.len()];
+        // Keep two separate bands of the square: |y| > 20.
+        let r = refine(&m, &d, &target, usize::MAX, |c| c[1].abs() > 20.0).unwrap();
+        assert!(r.mesh.centroids.iter().all(|c| c[1].abs() > 20.0));
+        r.mesh.sanity_check().unwrap();
+        let mut base = crate::regions::partition(
+            &m,
+            &SensorConfig::default(),
+            &crate::regions::RegionConfig::new(crate::regions::Banding::Single),
+        )
+        .unwrap();
+        base.regions[0].aperture_deg = 77.0;
+        let regs = refined_regions(&base, &r);
+        assert_eq!(regs.regions.len(), 2);
+        assert!(regs.regions.iter().all(|x| x.aperture_deg == 77.0));
+        assert_eq!(
+            regs.regions.iter().map(|x| x.faces).sum::<usize>(),
+            r.mesh.len()
+        );
+        assert_eq!(regs.regions[1].id, 1);
+    }
+
     #[test]
     fn refinement_respects_the_face_limit() {
         let (d, m) = flat(40, 10.0);
-        let region_of = vec![0; m.len()];
         assert!(matches!(
-            refine(&m, &d, &region_of, &[6], m.len() * 4),
+            refine(&m, &d, &vec![6; m.len()], m.len() * 4, |_| true),
             Err(MeshError::TooLarge { .. })
         ));
     }

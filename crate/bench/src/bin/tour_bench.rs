@@ -41,6 +41,7 @@ fn main() {
             min_depth_m: 0.0,
             tide_m: 0.0,
             max_faces: 10_000_000,
+            keep_partial: false,
         };
         let mesh = Mesh::build(&depth, &area, &cfg).unwrap();
         let rcfg = RegionConfig::new(Banding::Single);
