@@ -917,7 +917,13 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
         if clamped {
             pen.text(0, "! at aperture limit,", [160, 30, 30, 255]);
             pen.y += text_height(lay.ts) as i64 + 2;
-            pen.text(0, "  swath < W: gaps", [160, 30, 30, 255]);
+            // mdnuc+ sizes the faces of such regions for their real swath.
+            let note = if info.plan.config.planner == crate::legs::Planner::MdnucPlus {
+                "  swath < W: finer faces"
+            } else {
+                "  swath < W: gaps"
+            };
+            pen.text(0, note, [160, 30, 30, 255]);
             pen.y += text_height(lay.ts) as i64 + 6;
         }
     }
