@@ -288,7 +288,7 @@ fn depth_limited(
     }
     // Base faces only partly in the survey area (kept by `keep_partial`)
     // are refined two more generations and lose the refined faces outside
-    // it, so the mesh follows the ROI edge to a quarter face.
+    // it, so the mesh follows the ROI edge to half a face.
     let inside = |c: [f64; 2]| {
         matches!(depth.sample(c[0], c[1]), Some(d) if d + cfg.tide_m >= cfg.min_depth_m)
             && area.contains(&geo::Point::new(c[0], c[1]))
