@@ -167,12 +167,16 @@ fn farthest(pts: &[[f64; 2]], i: usize, j: usize) -> usize {
         .expect("j > i + 1")
 }
 
-/// Straightens the survey runs of a tour path: Douglas–Peucker
-/// ([`geo::Simplify::simplify_idx`]) with tolerance `tol_m(run)`, dropped vertices
-/// put back where a shortcut would leave navigable water. On a comb tree
-/// the tour wobbles by about a fifth of a face leg between the corner quads
-/// of a row; a tolerance of a quarter leg removes the wobble and keeps the
-/// U-turns, so each tooth becomes one straight pass each way.
+/// Straightens the survey runs of a tour path. On a comb tree the tour
+/// along a row wobbles between the corner quads of its faces with a period
+/// of three waypoints (offsets of about 0.42, 0.21, 0.21 face legs from the
+/// row edge), so a three-point moving average puts each pass on one
+/// straight line at the mean offset (0.28 leg; 0.72 on the way back), where
+/// the passes of neighbouring rows stay evenly spaced. An averaged vertex
+/// is only taken where both its segments stay on navigable water. Then
+/// Douglas–Peucker ([`geo::Simplify::simplify_idx`]) with tolerance
+/// `tol_m(run)` drops the now collinear vertices, dropped vertices put back
+/// where a shortcut would leave water.
 pub fn straighten(path: &mut Path, router: &Router, tol_m: impl Fn(&Run) -> f64) {
     use geo::{LineString, Simplify};
     for run in path
@@ -184,6 +188,18 @@ pub fn straighten(path: &mut Path, router: &Router, tol_m: impl Fn(&Run) -> f64)
         if !(tol > 0.0) {
             continue;
         }
+        let p = &run.points;
+        let mut avg = p.clone();
+        for i in 1..p.len() - 1 {
+            let c = [
+                (p[i - 1][0] + p[i][0] + p[i + 1][0]) / 3.0,
+                (p[i - 1][1] + p[i][1] + p[i + 1][1]) / 3.0,
+            ];
+            if router.clear(avg[i - 1], c) && router.clear(c, p[i + 1]) {
+                avg[i] = c;
+            }
+        }
+        run.points = avg;
         let ls: LineString<f64> = run.points.iter().map(|p| (p[0], p[1])).collect();
         let keep = keep_clear(&run.points, ls.simplify_idx(tol), |a, b| router.clear(a, b));
         run.points = keep.iter().map(|&i| run.points[i]).collect();

@@ -399,9 +399,18 @@ pub fn plan_area(
     let mut pos = cfg.start_local.unwrap_or(mesh.centroids[0]);
     let mut part_done = vec![false; nparts];
     let mut roots = Vec::with_capacity(nparts);
+    // mdnuc+ roots each part on a face with a boundary edge: an interior
+    // root (possible once refinement drops faces at the ROI edge) has all
+    // three neighbours as tree children, the tour then ends in the child
+    // across its entry side, and if that child is across a gate its region
+    // is never left. Every part has boundary faces.
+    let boundary_root = cfg.planner == Planner::MdnucPlus;
     for _ in 0..nparts {
-        let f = nearest_face(&mesh, pos, |f| !part_done[part_of[f] as usize])
-            .expect("an unvisited part has faces");
+        let f = nearest_face(&mesh, pos, |f| {
+            !part_done[part_of[f] as usize]
+                && (!boundary_root || mesh.neighbours[f].contains(&crate::mesh::NONE))
+        })
+        .expect("an unvisited part has faces");
         part_done[part_of[f as usize] as usize] = true;
         roots.push(f);
         pos = mesh.centroids[f as usize];
@@ -449,7 +458,7 @@ pub fn plan_area(
             if cfg.tree == TreeKind::Comb {
                 path::straighten(&mut p, &router, |run| {
                     run.region
-                        .map_or(0.0, |r| regions.regions[r as usize].face_side_m * 0.25)
+                        .map_or(0.0, |r| regions.regions[r as usize].face_side_m * 0.1)
                 });
             }
             p
