@@ -5,19 +5,21 @@
 //! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
 //! [`plan_area`].
 
+use crate::aperture::{self, AperturePer, LegApertureConfig};
 use crate::bf;
 use crate::depth::DepthModel;
-use crate::facetree;
+use crate::facetree::{self, TreeKind};
 use crate::gates;
 use crate::legs::{self, Leg, LegConfig, Planner};
 use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError};
 use crate::path::{self, Path};
 use crate::progress::Progress;
-use crate::regions::{self, Banding, Region, RegionConfig, RegionError};
+use crate::refine;
+use crate::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
 use crate::sensor::SensorConfig;
 use crate::tour;
 use crate::transit::Router;
-use geo::MultiPolygon;
+use geo::{Contains, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
 use web_time::Instant;
@@ -58,6 +60,16 @@ pub struct PlanConfig {
     /// Check the costlier stage invariants (mesh; on in debug builds). The
     /// tour check runs always.
     pub check_invariants: bool,
+    /// Shape of the face tree of the NUC planners.
+    pub tree: TreeKind,
+    /// One aperture per depth region, or per leg from the depth under it.
+    pub aperture_per: AperturePer,
+    /// With `aperture_per: Leg`, the shortest stretch with its own
+    /// aperture, metres.
+    pub min_leg_m: f64,
+    /// Low depth quantile (0–1) for mdnuc+ face sizes and apertures and for
+    /// per-leg apertures.
+    pub depth_quantile: f64,
 }
 
 impl Default for PlanConfig {
@@ -78,6 +90,10 @@ impl Default for PlanConfig {
             max_leg_m: None,
             max_faces: 5_000_000,
             check_invariants: cfg!(debug_assertions),
+            tree: TreeKind::Bfs,
+            aperture_per: AperturePer::Region,
+            min_leg_m: 20.0,
+            depth_quantile: 0.1,
         }
     }
 }
@@ -103,6 +119,10 @@ pub enum ConfigError {
     Breaks(Vec<f64>),
     #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
     Heading(f64),
+    #[error("depth quantile {0} is not between 0 and 1; --depth-quantile is the share of a region's (or leg's) seabed shallower than the depth the swath is sized for, e.g. 0.1")]
+    DepthQuantile(f64),
+    #[error("minimum leg length {0} m is not a finite number ≥ 0; set --min-leg-m, e.g. 20")]
+    MinLeg(f64),
 }
 
 impl PlanConfig {
@@ -150,6 +170,12 @@ impl PlanConfig {
         }
         if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
             return Err(ConfigError::Heading(h));
+        }
+        if !(0.0..=1.0).contains(&self.depth_quantile) {
+            return Err(ConfigError::DepthQuantile(self.depth_quantile));
+        }
+        if !(self.min_leg_m.is_finite() && self.min_leg_m >= 0.0) {
+            return Err(ConfigError::MinLeg(self.min_leg_m));
         }
         Ok(())
     }
@@ -227,6 +253,73 @@ fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -
     best.1
 }
 
+/// mdnuc+: apertures and face sizes from each region's depth quantile,
+/// then the conforming refinement of the mesh (`refine`).
+fn depth_limited(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    mesh: Mesh,
+    mut regions: Regions,
+    cfg: &PlanConfig,
+    warnings: &mut Vec<String>,
+) -> Result<(Mesh, Regions), PlanError> {
+    let generations = refine::depth_limited_generations(
+        &mesh,
+        &mut regions,
+        &cfg.sensor,
+        cfg.depth_quantile,
+        cfg.draft_m,
+        cfg.tide_m,
+        // A comb's teeth are straight rows on axis-aligned faces, after an
+        // even number of bisections (odd ones are turned 45°).
+        cfg.tree == TreeKind::Comb,
+    );
+    let dq = refine::region_depth_quantiles(&mesh, &regions, cfg.depth_quantile);
+    for ((r, &g), d) in regions.regions.iter().zip(&generations).zip(dq) {
+        let range = d - cfg.draft_m + cfg.tide_m;
+        let swath = crate::sensor::swath_width_m(range, r.aperture_deg);
+        if g == refine::MAX_GENERATION && r.face_side_m > cfg.face_factor * swath {
+            warnings.push(format!(
+                "region {} (depth {:.1} m at the {:.0}% quantile) has a swath of only {:.2} m: its faces stop at {:.2} m (the finest mdnuc+ makes), so expect gaps there",
+                r.id,
+                range,
+                cfg.depth_quantile * 100.0,
+                swath,
+                r.face_side_m
+            ));
+        }
+    }
+    // Base faces only partly in the survey area (kept by `keep_partial`)
+    // are refined two more generations and lose the refined faces outside
+    // it, so the mesh follows the ROI edge to half a face.
+    let inside = |c: [f64; 2]| {
+        matches!(depth.sample(c[0], c[1]), Some(d) if d + cfg.tide_m >= cfg.min_depth_m)
+            && area.contains(&geo::Point::new(c[0], c[1]))
+    };
+    let target: Vec<u8> = (0..mesh.len())
+        .map(|f| {
+            let g = generations[regions.face_region[f] as usize];
+            if inside(mesh.centroids[f]) {
+                g
+            } else {
+                (g + 2).min(refine::MAX_GENERATION)
+            }
+        })
+        .collect();
+    let refined = refine::refine(&mesh, depth, &target, cfg.max_faces, inside)?;
+    if cfg.check_invariants {
+        refined
+            .mesh
+            .sanity_check()
+            .map_err(|detail| PlanError::Invariant {
+                stage: "refine",
+                detail,
+            })?;
+    }
+    let regions = refine::refined_regions(&regions, &refined);
+    Ok((refined.mesh, regions))
+}
+
 /// Plans the area `area` (local coordinates; holes excluded) over `depth`.
 pub fn plan_area(
     depth: &DepthModel,
@@ -252,6 +345,7 @@ pub fn plan_area(
             min_depth_m: cfg.min_depth_m,
             tide_m: cfg.tide_m,
             max_faces: cfg.max_faces,
+            keep_partial: cfg.planner == Planner::MdnucPlus,
         },
     )?;
     if cfg.check_invariants {
@@ -261,7 +355,10 @@ pub fn plan_area(
         })?;
     }
     stage(progress, "regions", 0.0)?;
-    let multi_depth = matches!(cfg.planner, Planner::Mdnuc | Planner::Mdbf);
+    let multi_depth = matches!(
+        cfg.planner,
+        Planner::Mdnuc | Planner::Mdbf | Planner::MdnucPlus
+    );
     let banding = if multi_depth {
         cfg.banding.clone()
     } else {
@@ -273,7 +370,12 @@ pub fn plan_area(
         draft_m: cfg.draft_m,
         tide_m: cfg.tide_m,
     };
-    let mut regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
+    let regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
+    let (mesh, mut regions) = if cfg.planner == Planner::MdnucPlus {
+        depth_limited(depth, area, mesh, regions, cfg, &mut warnings)?
+    } else {
+        (mesh, regions)
+    };
     if !multi_depth {
         // One aperture from the mean depth of the whole area.
         let mean = mesh.depth_mean_m.iter().sum::<f64>() / mesh.len() as f64;
@@ -286,7 +388,9 @@ pub fn plan_area(
                 crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
         }
     }
-    for r in regions.regions.iter().filter(|r| r.clamped) {
+    // mdnuc+ sizes the faces of clamped regions for their real swath.
+    let sized = cfg.planner == Planner::MdnucPlus;
+    for r in regions.regions.iter().filter(|r| r.clamped && !sized) {
         warnings.push(format!(
             "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
             r.id, r.depth_mean_m, cfg.sensor.aperture_max_deg, r.swath_mean_m, w
@@ -298,9 +402,18 @@ pub fn plan_area(
     let mut pos = cfg.start_local.unwrap_or(mesh.centroids[0]);
     let mut part_done = vec![false; nparts];
     let mut roots = Vec::with_capacity(nparts);
+    // mdnuc+ roots each part on a face with a boundary edge: an interior
+    // root (possible once refinement drops faces at the ROI edge) has all
+    // three neighbours as tree children, the tour then ends in the child
+    // across its entry side, and if that child is across a gate its region
+    // is never left. Every part has boundary faces.
+    let boundary_root = cfg.planner == Planner::MdnucPlus;
     for _ in 0..nparts {
-        let f = nearest_face(&mesh, pos, |f| !part_done[part_of[f] as usize])
-            .expect("an unvisited part has faces");
+        let f = nearest_face(&mesh, pos, |f| {
+            !part_done[part_of[f] as usize]
+                && (!boundary_root || mesh.neighbours[f].contains(&crate::mesh::NONE))
+        })
+        .expect("an unvisited part has faces");
         part_done[part_of[f as usize] as usize] = true;
         roots.push(f);
         pos = mesh.centroids[f as usize];
@@ -313,7 +426,10 @@ pub fn plan_area(
 
     stage(progress, "gates", 0.0)?;
     let rtree = gates::build(&mesh, &regions, &root_regions);
-    let nuc = matches!(cfg.planner, Planner::Mdnuc | Planner::Nuc);
+    let nuc = matches!(
+        cfg.planner,
+        Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus
+    );
     let gate_info: Vec<GateInfo> = rtree
         .gates
         .iter()
@@ -330,9 +446,9 @@ pub fn plan_area(
         .collect();
 
     let mut path = match cfg.planner {
-        Planner::Mdnuc | Planner::Nuc => {
+        Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus => {
             stage(progress, "tour", 0.0)?;
-            let ftree = facetree::build(&mesh, &regions, &rtree, &roots);
+            let ftree = facetree::build_kind(cfg.tree, &mesh, &regions, &rtree, &roots);
             let t = tour::build(&mesh, &ftree);
             // Always on (O(F), ~10% of the tour build): a broken tour is an
             // error, never a plan file.
@@ -341,7 +457,14 @@ pub fn plan_area(
                 detail,
             })?;
             stage(progress, "path", 0.0)?;
-            path::from_tour(&mesh, &regions, &t, &router)
+            let mut p = path::from_tour(&mesh, &regions, &t, &router);
+            if cfg.tree == TreeKind::Comb {
+                path::straighten(&mut p, &router, |run| {
+                    run.region
+                        .map_or(0.0, |r| regions.regions[r as usize].face_side_m * 0.1)
+                });
+            }
+            p
         }
         Planner::Bf => {
             stage(progress, "lanes", 0.0)?;
@@ -412,6 +535,20 @@ pub fn plan_area(
         }
     };
     warnings.append(&mut path.warnings);
+    if cfg.aperture_per == AperturePer::Leg {
+        stage(progress, "apertures", 0.0)?;
+        aperture::per_leg(
+            &mut path,
+            depth,
+            &cfg.sensor,
+            &LegApertureConfig {
+                min_leg_m: cfg.min_leg_m,
+                quantile: cfg.depth_quantile,
+                draft_m: cfg.draft_m,
+                tide_m: cfg.tide_m,
+            },
+        );
+    }
     stage(progress, "legs", 0.0)?;
     let lcfg = LegConfig {
         survey_speed_ms: cfg.speed_ms,
