@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Reproduces docs/results.md: the paper's four-planner experiment on the
-# synthetic scenes (saddle, shaft, harbour) and on the Medes Islands cove
-# (../shared/data), at 10 cm and 25 cm with 256 beams.
+# Reproduces docs/results.md: the paper's four-planner experiment plus the
+# adaptive planner on the synthetic scenes (saddle, shaft, harbour) and on
+# the Medes Islands cove and islands ROIs (../shared/data), at 10 cm and
+# 25 cm with 256 beams.
 #   docs/reproduce.sh [OUTDIR]     (default: out/experiment)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +22,7 @@ for r in 0.1 0.25; do
   $S compare --dem "$out/harbour.tif" --roi "$out/harbour_roi.geojson" --resolution $r --depth-breaks 15 --out "$out/harbour_$r" -q --png-width 600 > "$out/harbour_$r.md"
   if [ -d "$data" ]; then
     $S compare --dem "$data/medes_islands_10m_elev.tif" --roi "$data/roi_cove_wgs84.geojson" --resolution $r --depth-breaks 15 --out "$out/medes_$r" -q --png-width 600 > "$out/medes_$r.md"
+    $S compare --dem "$data/medes_islands_10m_elev.tif" --roi "$data/roi_islands_wgs84.geojson" --resolution $r --depth-breaks 15 --out "$out/islands_$r" -q --png-width 600 > "$out/islands_$r.md"
   else
     echo "skipped Medes cove: $data not found" >&2
   fi

@@ -7,6 +7,7 @@ use swathplan_core::depth::ValueConvention;
 use swathplan_core::legs::Planner;
 use swathplan_core::plan::PlanConfig;
 use swathplan_core::regions::Banding;
+use swathplan_core::s44::{Order, TvuModel};
 use swathplan_core::sensor::SensorConfig;
 
 #[derive(Parser, Debug)]
@@ -27,7 +28,7 @@ pub enum Command {
     /// Plan the built-in example (a synthetic harbour) and write the results.
     #[command(after_help = "Example:\n  swathplan demo --out demo")]
     Demo(DemoArgs),
-    /// Run all four planners on the same input and compare them.
+    /// Run every planner on the same input and compare them.
     #[command(
         allow_negative_numbers = true,
         after_help = "Example:\n  swathplan compare --dem cove.tif --roi cove.geojson --resolution 0.1 --depth-breaks 15 --out cmp/"
@@ -39,6 +40,13 @@ pub enum Command {
         after_help = "Example:\n  swathplan evaluate --dem cove.tif --roi cove.geojson --plan lines.geojson --aperture 120 --resolution 0.25 --json"
     )]
     Evaluate(EvaluateArgs),
+    /// Plan lines only for the gaps of a coverage raster (a plan's
+    /// coverage.tif or a logged one), with the adaptive planner.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  swathplan infill --dem cove.tif --roi cove.geojson --coverage day1/coverage.tif --resolution 0.25 --out infill/"
+    )]
+    Infill(InfillArgs),
     /// Write a synthetic test seabed (saddle, shaft, harbour) as a GeoTIFF.
     #[command(
         after_help = "Example:\n  swathplan scene saddle --out saddle.tif --roi-out saddle_roi.geojson"
@@ -52,6 +60,7 @@ pub enum PlannerArg {
     Nuc,
     Bf,
     Mdbf,
+    Adaptive,
 }
 
 impl From<PlannerArg> for Planner {
@@ -61,6 +70,7 @@ impl From<PlannerArg> for Planner {
             PlannerArg::Nuc => Planner::Nuc,
             PlannerArg::Bf => Planner::Bf,
             PlannerArg::Mdbf => Planner::Mdbf,
+            PlannerArg::Adaptive => Planner::Adaptive,
         }
     }
 }
@@ -112,7 +122,8 @@ pub struct SensorArgs {
 /// Planner and survey settings shared by `plan` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct SurveyArgs {
-    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F).
+    /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F),
+    /// adaptive (swath-edge lines from the predicted seabed swath).
     #[arg(long, value_enum, default_value = "mdnuc")]
     pub planner: PlannerArg,
     #[command(flatten)]
@@ -147,6 +158,43 @@ pub struct SurveyArgs {
     /// Regions with fewer faces are merged into a neighbour.
     #[arg(long, default_value_t = 3)]
     pub min_region_faces: usize,
+    /// Adaptive planner: overlap of neighbouring predicted swath edges, as a
+    /// fraction of the swath (0.1 = 10 %).
+    #[arg(long, default_value_t = 0.1)]
+    pub overlap: f64,
+    /// Adaptive planner: smallest turning radius of the vessel, metres.
+    #[arg(long, default_value_t = 10.0)]
+    pub turn_radius: f64,
+    /// IHO S-44 order: exclusive (200 %: a second, crossing set of lines),
+    /// special, 1a (100 %), 1b, 2 (5 %); the summary reports compliance.
+    #[arg(long, value_parser = parse_order)]
+    pub order: Option<Order>,
+    /// TVU model, fixed part σ₀ (heave, draft, tide), metres (1σ).
+    #[arg(long, default_value_t = 0.05)]
+    pub tvu_fixed: f64,
+    /// TVU model, range part: σ per metre of vertical range (1σ; 0.002 = 0.2 %).
+    #[arg(long, default_value_t = 0.002)]
+    pub tvu_range: f64,
+    /// TVU model, pointing error (roll, beam steering), degrees (1σ).
+    #[arg(long, default_value_t = 0.1)]
+    pub tvu_angle: f64,
+}
+
+fn parse_order(s: &str) -> Result<Order, String> {
+    s.parse()
+}
+
+impl SurveyArgs {
+    /// The TVU model of `--tvu-*`, validated.
+    pub fn tvu(&self) -> Result<TvuModel, Failure> {
+        let m = TvuModel {
+            fixed_m: self.tvu_fixed,
+            range_fraction: self.tvu_range,
+            angle_deg: self.tvu_angle,
+        };
+        m.validate().map_err(Failure::input)?;
+        Ok(m)
+    }
 }
 
 fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
@@ -316,6 +364,17 @@ pub struct PlanArgs {
     pub output: OutputArgs,
 }
 
+/// `infill`: the plan arguments plus the coverage raster whose gaps to fill.
+#[derive(Args, Debug)]
+pub struct InfillArgs {
+    /// Coverage raster: passes per cell, 0 = gap, nodata outside (the
+    /// coverage.tif of `plan`, or a logged survey's in the same form).
+    #[arg(long)]
+    pub coverage: PathBuf,
+    #[command(flatten)]
+    pub plan: PlanArgs,
+}
+
 #[derive(Args, Debug)]
 pub struct DemoArgs {
     #[command(flatten)]
@@ -366,6 +425,8 @@ impl SurveyArgs {
             min_region_faces: self.min_region_faces,
             start_local: None,
             max_leg_m: self.max_leg,
+            overlap: self.overlap,
+            turn_radius_m: self.turn_radius,
             ..PlanConfig::default()
         };
         cfg.validate().map_err(|e| Failure::input(e.to_string()))?;

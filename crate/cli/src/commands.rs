@@ -60,12 +60,12 @@ fn json<T: serde::Serialize>(v: &T) -> Result<String, Failure> {
 
 /// The comparison table (Markdown).
 pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for s in rows {
         let c = s.coverage.as_ref();
         let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
         t += &format!(
-            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {:.0} | {} |\n",
+            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
             s.planner,
             f(c.map(|c| c.coverage_pct)),
             f(c.map(|c| c.sounding_coverage_pct)),
@@ -74,6 +74,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
             s.survey_time_s / 60.0,
             s.legs,
             s.aperture_changes,
+            s.turns,
             s.plan_ms,
             c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
         );
@@ -84,6 +85,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
 pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     let base = a.survey.to_config()?;
     let evaluate = a.eval.to_options()?;
+    let tvu = a.survey.tvu()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
     let inputs = load_inputs(&a.input, &mut rep)?;
     let mut rows = Vec::new();
@@ -98,6 +100,9 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
             },
             start_lonlat: a.survey.start,
             evaluate: evaluate.clone(),
+            order: a.survey.order,
+            tvu,
+            gaps: None,
         };
         let out = plan(&inputs, &opts, &mut rep)
             .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;

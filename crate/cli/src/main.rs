@@ -64,6 +64,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => output::run_demo(&a),
         Command::Compare(a) => commands::run_compare(&a),
         Command::Evaluate(a) => commands::run_evaluate(&a),
+        Command::Infill(a) => output::run_infill(&a),
         Command::Scene(a) => commands::run_scene(&a),
     };
     match result {

@@ -290,10 +290,60 @@ pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
         config,
         start_lonlat: a.survey.start,
         evaluate,
+        order: a.survey.order,
+        tvu: a.survey.tvu()?,
+        gaps: None,
     };
     let out = plan(&inputs, &opts, &mut rep)
         .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
     finish(&out, &inputs, &a.output, opts.evaluate.as_ref(), &mut rep)
+}
+
+/// `infill`: the adaptive planner over the gaps of a coverage raster.
+pub fn run_infill(a: &crate::args::InfillArgs) -> Result<(), Failure> {
+    use crate::args::PlannerArg;
+    let p = &a.plan;
+    if !matches!(p.survey.planner, PlannerArg::Mdnuc | PlannerArg::Adaptive) {
+        return Err(Failure::input(
+            "infill plans with the adaptive planner only; drop --planner or give --planner adaptive",
+        ));
+    }
+    let mut config = p.survey.to_config()?;
+    config.planner = swathplan_core::legs::Planner::Adaptive;
+    let evaluate = p.eval.to_options()?;
+    let tvu = p.survey.tvu()?;
+    let mut rep = Reporter::new(p.output.progress, p.output.quiet);
+    let inputs = crate::commands::load_inputs(&p.input, &mut rep)?;
+    let bytes = read_file(&a.coverage, "coverage raster")?;
+    let raster = swathplan_core::raster::read_raster(&bytes, &Default::default())
+        .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
+    let passes = p.survey.order.map_or(1, |o| o.passes());
+    let gaps = swathplan_core::adaptive::GapRaster::from_coverage(&raster, &inputs.depth, passes)
+        .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
+    rep.note(&format!(
+        "{}: {} of {} cells are gaps ({:.0} m²)",
+        a.coverage.display(),
+        gaps.gap_cells(),
+        gaps.valid_cells,
+        gaps.gap_cells() as f64 * gaps.grid.cell_m * gaps.grid.cell_m
+    ));
+    let opts = PlanOptions {
+        config,
+        start_lonlat: p.survey.start,
+        evaluate,
+        order: p.survey.order,
+        tvu,
+        gaps: Some(gaps),
+    };
+    let out = plan(&inputs, &opts, &mut rep)
+        .map_err(|e| core_failure(e, &p.input.dem, p.input.roi.as_deref()))?;
+    if out.plan.legs.is_empty() {
+        return Err(Failure::input(format!(
+            "{}: the coverage raster has no gaps inside the ROI; nothing to infill",
+            a.coverage.display()
+        )));
+    }
+    finish(&out, &inputs, &p.output, opts.evaluate.as_ref(), &mut rep)
 }
 
 pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
@@ -331,6 +381,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
             config,
             start_lonlat: None,
             evaluate: Some(eval.clone()),
+            ..Default::default()
         },
         &mut rep,
     )

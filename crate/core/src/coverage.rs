@@ -1089,6 +1089,48 @@ fn swath_fans(
     Ok(fans)
 }
 
+/// The swath-edge prediction of [`evaluate`], one beam at a time, for the
+/// planners that place lines from the predicted seabed edge
+/// ([`crate::adaptive`]) and for the S-44 outer-beam check
+/// ([`crate::s44`]): the same ray cast on the same bilinear seabed, with the
+/// same flat-bottom fallback when the beam leaves the grid.
+pub struct EdgeCaster<'a> {
+    caster: Caster<'a>,
+}
+
+impl<'a> EdgeCaster<'a> {
+    /// `resolution_m` sets the bisection tolerance (1 % of it).
+    pub fn new(depth: &'a DepthModel, draft_m: f64, tide_m: f64, resolution_m: f64) -> Self {
+        let cfg = CoverageConfig {
+            draft_m,
+            tide_m,
+            ..CoverageConfig::default()
+        };
+        EdgeCaster {
+            caster: Caster::new(depth, &cfg, resolution_m),
+        }
+    }
+
+    /// Range below the transducer at a local point, `None` off water or
+    /// where the seabed is above the transducer.
+    pub fn range(&self, p: [f64; 2]) -> Option<f64> {
+        self.caster.z(p[0], p[1]).filter(|&z| z > 0.0)
+    }
+
+    /// Where the beam at `half_aperture_deg` from nadir, fired from `p`
+    /// along the unit horizontal `u`, meets the seabed: horizontal distance
+    /// and range below the transducer there. `None` when `p` is not over
+    /// water.
+    pub fn edge(&self, p: [f64; 2], u: [f64; 2], half_aperture_deg: f64) -> Option<(f64, f64)> {
+        let z0 = self.range(p)?;
+        let tan = half_aperture_deg.to_radians().tan();
+        Some(match self.caster.cast(p, u, tan, z0) {
+            Cast::Hit { t, z } => (t, z),
+            Cast::Lost { t } => (t.max(z0 * tan), z0),
+        })
+    }
+}
+
 /// Fills the footprints between consecutive fans into a passes raster,
 /// band by band. Bands are independent (each owns its rows of `passes` and
 /// its own last-hit buffer), so natively they run on up to

@@ -21,10 +21,18 @@ pub enum Planner {
     Bf,
     /// Back-and-forth inside each depth region with that region's aperture.
     Mdbf,
+    /// Swath-edge lines pre-planned on the prior DEM (`adaptive.rs`).
+    Adaptive,
 }
 
 impl Planner {
-    pub const ALL: [Planner; 4] = [Planner::Bf, Planner::Mdbf, Planner::Nuc, Planner::Mdnuc];
+    pub const ALL: [Planner; 5] = [
+        Planner::Bf,
+        Planner::Mdbf,
+        Planner::Nuc,
+        Planner::Mdnuc,
+        Planner::Adaptive,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -32,6 +40,7 @@ impl Planner {
             Planner::Nuc => "nuc",
             Planner::Bf => "bf",
             Planner::Mdbf => "mdbf",
+            Planner::Adaptive => "adaptive",
         }
     }
 }
@@ -44,8 +53,10 @@ impl std::str::FromStr for Planner {
             "nuc" => Ok(Planner::Nuc),
             "bf" | "b&f" => Ok(Planner::Bf),
             "mdbf" | "mdb&f" => Ok(Planner::Mdbf),
+            "adaptive" => Ok(Planner::Adaptive),
             other => Err(format!(
-                "unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf"
+                "unknown planner '{other}'; use one of {}",
+                Planner::ALL.map(Planner::as_str).join(", ")
             )),
         }
     }

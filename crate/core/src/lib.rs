@@ -12,6 +12,7 @@
 //! println!("{} legs, {:.0} m", out.summary.legs, out.summary.path_length_m);
 //! ```
 
+pub mod adaptive;
 pub mod bf;
 pub mod coverage;
 pub mod crs;
@@ -33,6 +34,7 @@ pub mod raster;
 pub mod regions;
 pub mod render;
 pub mod roi;
+pub mod s44;
 pub mod scene;
 pub mod sensor;
 pub mod summary;

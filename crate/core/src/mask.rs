@@ -263,6 +263,81 @@ pub(crate) fn for_each_span_ring<const N: usize>(
     }
 }
 
+/// Connected components (4-neighbour) of the cells of a `width × height`
+/// row-major grid for which `is_set(index)` holds, found by union–find over
+/// row runs, so memory grows with the number of runs, not of cells (a
+/// 0.1 m coverage grid has tens of millions of cells).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Components {
+    /// Runs `(row, first col, end col, component)`, row by row.
+    pub runs: Vec<(usize, usize, usize, u32)>,
+    /// Cells per component.
+    pub sizes: Vec<u64>,
+}
+
+pub fn components(width: usize, height: usize, is_set: impl Fn(usize) -> bool) -> Components {
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[parent[x as usize] as usize];
+            parent[x as usize] = p;
+            x = p;
+        }
+        x
+    }
+    let mut runs: Vec<(usize, usize, usize, u32)> = Vec::new();
+    let mut parent: Vec<u32> = Vec::new();
+    let mut prev = 0..0; // runs of the previous row
+    for row in 0..height {
+        let start = runs.len();
+        let base = row * width;
+        let mut c = 0;
+        while c < width {
+            if !is_set(base + c) {
+                c += 1;
+                continue;
+            }
+            let a = c;
+            while c < width && is_set(base + c) {
+                c += 1;
+            }
+            let id = parent.len() as u32;
+            parent.push(id);
+            runs.push((row, a, c, id));
+        }
+        // Union with the overlapping runs of the row above (two pointers).
+        let (mut i, mut j) = (prev.start, start);
+        while i < prev.end && j < runs.len() {
+            let (_, a0, b0, l0) = runs[i];
+            let (_, a1, b1, l1) = runs[j];
+            if a0 < b1 && a1 < b0 {
+                let (r0, r1) = (find(&mut parent, l0), find(&mut parent, l1));
+                if r0 != r1 {
+                    parent[r0.max(r1) as usize] = r0.min(r1);
+                }
+            }
+            if b0 <= b1 {
+                i += 1;
+            } else {
+                j += 1;
+            }
+        }
+        prev = start..runs.len();
+    }
+    // Relabel roots densely and count cells.
+    let mut dense = vec![u32::MAX; parent.len()];
+    let mut sizes = Vec::new();
+    for k in 0..runs.len() {
+        let r = find(&mut parent, runs[k].3) as usize;
+        if dense[r] == u32::MAX {
+            dense[r] = sizes.len() as u32;
+            sizes.push(0);
+        }
+        runs[k].3 = dense[r];
+        sizes[dense[r] as usize] += (runs[k].2 - runs[k].1) as u64;
+    }
+    Components { runs, sizes }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,12 +2,17 @@
 //! calls: [`plan`] runs the planner on loaded [`Inputs`] and, unless told
 //! not to, the coverage evaluation, and returns the plan with its summary.
 
+use crate::adaptive::GapRaster;
 use crate::coverage::{evaluate, BeamMode, Coverage, CoverageConfig};
 use crate::error::Error;
 use crate::inputs::Inputs;
-use crate::plan::{plan_area, Plan, PlanConfig};
+use crate::legs::{self, LegConfig};
+use crate::path::Path;
+use crate::plan::{plan_area_gaps, Plan, PlanConfig, PlanError};
 use crate::progress::Progress;
+use crate::s44::{Order, TvuModel};
 use crate::summary::{CoverageSummary, Summary};
+use crate::transit::Router;
 use web_time::Instant;
 
 /// How the plan is scored on the seabed (ALGORITHM.md §5). Resolution,
@@ -43,6 +48,13 @@ pub struct PlanOptions {
     pub start_lonlat: Option<[f64; 2]>,
     /// Score the plan (`None` skips the evaluation).
     pub evaluate: Option<EvaluateOptions>,
+    /// IHO S-44 order: its coverage target (Exclusive: a second, crossing
+    /// set of lines for 200 %) and the compliance report.
+    pub order: Option<Order>,
+    /// Sensor uncertainty model of the TVU check.
+    pub tvu: TvuModel,
+    /// Plan only for these gaps (`swathplan infill`; adaptive planner).
+    pub gaps: Option<GapRaster>,
 }
 
 #[derive(Clone, Debug)]
@@ -93,7 +105,17 @@ pub fn plan(
     if let Some([lon, lat]) = opts.start_lonlat {
         cfg.start_local = Some(inputs.lonlat_to_local(lon, lat)?);
     }
-    let plan = plan_area(&inputs.depth, &inputs.roi_local, &cfg, progress)?;
+    let gaps = opts.gaps.as_ref();
+    let mut plan = plan_area_gaps(&inputs.depth, &inputs.roi_local, &cfg, gaps, progress)?;
+    if opts.order.is_some_and(|o| o.passes() >= 2) {
+        // Two independent passes: a second set of lines across the first.
+        let cross = PlanConfig {
+            heading_deg: Some((plan.heading_deg + 90.0).rem_euclid(360.0)),
+            ..cfg.clone()
+        };
+        let second = plan_area_gaps(&inputs.depth, &inputs.roi_local, &cross, gaps, progress)?;
+        plan = join_passes(plan, second, &inputs.depth)?;
+    }
     let mut summary = Summary::from_plan(&plan);
     summary.epsg = Some(inputs.crs.epsg());
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
@@ -103,13 +125,112 @@ pub fn plan(
         Some(e) => {
             let (cov, s) = score(inputs, &plan.legs, &coverage_config(&cfg, e), progress)?;
             summary.coverage = Some(s);
+            if let Some(order) = opts.order {
+                summary.compliance = Some(crate::s44::compliance(
+                    order,
+                    &opts.tvu,
+                    &cov,
+                    &plan.legs,
+                    &inputs.depth,
+                    cfg.draft_m,
+                    cfg.tide_m,
+                ));
+            }
             Some(cov)
         }
         None => None,
     };
+    if let Some(g) = gaps {
+        let cell = g.grid.cell_m * g.grid.cell_m;
+        let combined = coverage.as_ref().map(|c| combined_gaps(c, g));
+        summary.infill = Some(crate::summary::InfillSummary {
+            gap_area_before_m2: g.gap_cells() as f64 * cell,
+            combined_coverage_pct: combined.map(|(pct, _)| (pct * 1000.0).round() / 1000.0),
+            combined_gap_area_m2: combined.map(|(_, a)| (a * 1000.0).round() / 1000.0),
+        });
+    }
     Ok(PlanOutput {
         plan,
         summary,
         coverage,
     })
+}
+
+/// Swath coverage of a plan's coverage and an earlier coverage raster
+/// together: % of the plan's valid cells swept by either, and the area left.
+pub fn combined_gaps(cov: &Coverage, done: &GapRaster) -> (f64, f64) {
+    let g = &cov.grid;
+    let (mut valid, mut swept) = (0u64, 0u64);
+    for row in 0..g.height {
+        for col in 0..g.width {
+            let i = row * g.width + col;
+            if !cov.valid.get(i) {
+                continue;
+            }
+            valid += 1;
+            if cov.passes[i] >= 1 || done.is_gap(g.centre(col, row)) == Some(false) {
+                swept += 1;
+            }
+        }
+    }
+    let pct = 100.0 * swept as f64 / valid.max(1) as f64;
+    (pct, (valid - swept) as f64 * g.cell_m * g.cell_m)
+}
+
+/// The first plan followed by the second, joined by a routed transit: the
+/// legs renumbered and the totals summed.
+fn join_passes(mut a: Plan, b: Plan, depth: &crate::depth::DepthModel) -> Result<Plan, Error> {
+    let cfg = &a.config;
+    let to_local = |l: &crate::legs::Leg, last: bool| {
+        let p = if last {
+            l.points_proj.last()
+        } else {
+            l.points_proj.first()
+        };
+        p.map(|p| depth.to_local(p[0], p[1]))
+    };
+    if let (Some(from), Some(to)) = (
+        a.legs.last().and_then(|l| to_local(l, true)),
+        b.legs.first().and_then(|l| to_local(l, false)),
+    ) {
+        let router = Router::new(depth, cfg.min_depth_m, cfg.tide_m);
+        let mut path = Path::default();
+        path.runs.push(crate::path::Run {
+            points: vec![from],
+            region: None,
+            aperture_deg: b.legs[0].aperture_deg,
+            logging: false,
+        });
+        path.transit_to(&router, to, b.legs[0].aperture_deg);
+        let lcfg = LegConfig {
+            survey_speed_ms: cfg.speed_ms,
+            transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
+            draft_m: cfg.draft_m,
+            tide_m: cfg.tide_m,
+            max_leg_m: cfg.max_leg_m,
+        };
+        a.legs.extend(legs::build(&path, cfg.planner, depth, &lcfg));
+        a.warnings.extend(path.warnings);
+    }
+    a.legs.extend(b.legs);
+    for (i, l) in a.legs.iter_mut().enumerate() {
+        l.leg_id = i as u32 + 1;
+    }
+    if a.legs.is_empty() {
+        return Err(Error::from(PlanError::Invariant {
+            stage: "passes",
+            detail: "no legs in either pass".into(),
+        }));
+    }
+    a.aperture_changes = legs::aperture_changes(&a.legs);
+    a.path_length_m = a.legs.iter().map(|l| l.length_m).sum();
+    a.survey_time_s = a.legs.iter().map(|l| l.duration_s).sum();
+    a.plan_ms += b.plan_ms;
+    a.parts += b.parts;
+    a.warnings.extend(b.warnings);
+    a.warnings.push(format!(
+        "S-44 Exclusive order: a second set of lines at {:.0}° crosses the first for 200 % coverage",
+        b.heading_deg
+    ));
+    Ok(a)
 }

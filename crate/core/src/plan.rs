@@ -5,6 +5,7 @@
 //! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
 //! [`plan_area`].
 
+use crate::adaptive::{self, AdaptiveConfig, GapRaster};
 use crate::bf;
 use crate::depth::DepthModel;
 use crate::facetree;
@@ -57,6 +58,11 @@ pub struct PlanConfig {
     pub max_faces: usize,
     /// Check the stage invariants (always on in debug builds).
     pub check_invariants: bool,
+    /// Adaptive planner: overlap of neighbouring predicted swath edges, as a
+    /// fraction of the swath (0.10 = 10 %).
+    pub overlap: f64,
+    /// Adaptive planner: smallest turning radius of the vessel, metres.
+    pub turn_radius_m: f64,
 }
 
 impl Default for PlanConfig {
@@ -77,6 +83,8 @@ impl Default for PlanConfig {
             max_leg_m: None,
             max_faces: 5_000_000,
             check_invariants: cfg!(debug_assertions),
+            overlap: 0.10,
+            turn_radius_m: 10.0,
         }
     }
 }
@@ -102,6 +110,12 @@ pub enum ConfigError {
     Breaks(Vec<f64>),
     #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
     Heading(f64),
+    #[error("overlap {0} is out of range; give --overlap as a fraction from 0 to 0.9, e.g. 0.1 for 10 %")]
+    Overlap(f64),
+    #[error("turn radius {0} m is not a finite number ≥ 0; give --turn-radius in metres, e.g. 10")]
+    TurnRadius(f64),
+    #[error("planning only the gaps of a coverage raster needs --planner adaptive (got {0})")]
+    InfillPlanner(&'static str),
 }
 
 impl PlanConfig {
@@ -149,6 +163,12 @@ impl PlanConfig {
         }
         if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
             return Err(ConfigError::Heading(h));
+        }
+        if !(self.overlap >= 0.0 && self.overlap <= 0.9) {
+            return Err(ConfigError::Overlap(self.overlap));
+        }
+        if !(self.turn_radius_m.is_finite() && self.turn_radius_m >= 0.0) {
+            return Err(ConfigError::TurnRadius(self.turn_radius_m));
         }
         Ok(())
     }
@@ -231,8 +251,23 @@ pub fn plan_area(
     cfg: &PlanConfig,
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
+    plan_area_gaps(depth, area, cfg, None, progress)
+}
+
+/// [`plan_area`], with `gaps`: plan only for the gaps of a coverage raster
+/// (`swathplan infill`; adaptive planner only).
+pub fn plan_area_gaps(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    cfg: &PlanConfig,
+    gaps: Option<&GapRaster>,
+    progress: &mut dyn Progress,
+) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
     cfg.validate()?;
+    if gaps.is_some() && cfg.planner != Planner::Adaptive {
+        return Err(ConfigError::InfillPlanner(cfg.planner.as_str()).into());
+    }
     let mut warnings = Vec::new();
     let w = cfg.sensor.footprint_width_m();
     let heading_deg = cfg
@@ -283,7 +318,10 @@ pub fn plan_area(
                 crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
         }
     }
-    for r in regions.regions.iter().filter(|r| r.clamped) {
+    // The adaptive planner sizes its lines to the real swath, so a clamped
+    // aperture does not mean gaps there.
+    let adaptive = cfg.planner == Planner::Adaptive;
+    for r in regions.regions.iter().filter(|r| r.clamped && !adaptive) {
         warnings.push(format!(
             "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
             r.id, r.depth_mean_m, cfg.sensor.aperture_max_deg, r.swath_mean_m, w
@@ -326,7 +364,45 @@ pub fn plan_area(
         })
         .collect();
 
+    let mut heading_deg = heading_deg;
     let mut path = match cfg.planner {
+        Planner::Adaptive => {
+            stage(progress, "lines", 0.0)?;
+            let acfg = AdaptiveConfig {
+                sensor: cfg.sensor.clone(),
+                overlap: cfg.overlap,
+                turn_radius_m: cfg.turn_radius_m,
+                draft_m: cfg.draft_m,
+                tide_m: cfg.tide_m,
+                min_depth_m: cfg.min_depth_m,
+                heading_deg: cfg.heading_deg,
+                start_local: cfg.start_local,
+            };
+            let ap = adaptive::plan(depth, area, &acfg, &router, gaps);
+            heading_deg = match ap.heading_deg.rem_euclid(360.0) {
+                h if h >= 360.0 - 1e-9 => 0.0,
+                h => h,
+            };
+            let mut p = ap.path;
+            if ap.routed_joins > 0 {
+                warnings.push(format!(
+                    "{} of the joins between adaptive lines had no room for a {:.0} m turn on safe water and follow a routed transit with sharper corners",
+                    ap.routed_joins, cfg.turn_radius_m
+                ));
+            }
+            if p.runs.is_empty() {
+                warnings.push(
+                    "nothing to survey: the target has no cells (no gaps, or no water in the ROI)"
+                        .into(),
+                );
+            }
+            for run in p.runs.iter_mut().filter(|r| r.logging) {
+                run.region = mesh
+                    .locate(run.points[0])
+                    .map(|f| regions.face_region[f as usize]);
+            }
+            p
+        }
         Planner::Mdnuc | Planner::Nuc => {
             stage(progress, "tour", 0.0)?;
             let ftree = facetree::build(&mesh, &regions, &rtree, &roots);

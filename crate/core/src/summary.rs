@@ -66,6 +66,82 @@ pub struct Summary {
     /// Coverage figures, present when the plan was evaluated.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub coverage: Option<CoverageSummary>,
+    /// Heading changes of more than 45° along the whole path (see
+    /// [`turn_count`]).
+    pub turns: usize,
+    /// S-44 compliance (`--order`), when an order was given and the plan
+    /// was evaluated.
+    pub compliance: Option<crate::s44::Compliance>,
+    /// Infill figures (`swathplan infill`).
+    pub infill: Option<InfillSummary>,
+}
+
+/// What an infill plan adds to the coverage it was planned for.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct InfillSummary {
+    /// Gaps of the given coverage raster, m².
+    pub gap_area_before_m2: f64,
+    /// Swath coverage of the given raster and the infill lines together,
+    /// % of the valid cells (`null` when not evaluated).
+    pub combined_coverage_pct: Option<f64>,
+    pub combined_gap_area_m2: Option<f64>,
+}
+
+/// Distance the heading must hold to within [`TURN_SETTLE_DEG`] for a turn
+/// to end, metres.
+pub const TURN_SETTLE_M: f64 = 10.0;
+/// Heading wobble that still counts as settled, degrees.
+pub const TURN_SETTLE_DEG: f64 = 10.0;
+
+/// Turns of the path: the heading (of each path segment, all legs in
+/// order, transits included) leaving its settled direction by more than
+/// 45°. The settled direction is the last heading held within
+/// [`TURN_SETTLE_DEG`] for [`TURN_SETTLE_M`]. One turn lasts until the heading has held within
+/// [`TURN_SETTLE_DEG`] for [`TURN_SETTLE_M`], so a U-turn made of one arc
+/// counts once, a U-turn with a long straight between two 90° corners
+/// counts twice, and a zig-zag counts every corner.
+pub fn turn_count(legs: &[Leg]) -> usize {
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for l in legs {
+        for &p in &l.points_proj {
+            if pts
+                .last()
+                .is_none_or(|q| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6)
+            {
+                pts.push(p);
+            }
+        }
+    }
+    let diff = |a: f64, b: f64| {
+        let d = (a - b).rem_euclid(360.0);
+        d.min(360.0 - d)
+    };
+    let (mut turns, mut reference, mut turning) = (0usize, None::<f64>, false);
+    let (mut anchor, mut held) = (0.0, 0.0);
+    for w in pts.windows(2) {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        let len = dx.hypot(dy);
+        let h = dx.atan2(dy).to_degrees();
+        let Some(r) = reference else {
+            reference = Some(h);
+            (anchor, held) = (h, len);
+            continue;
+        };
+        if diff(h, anchor) <= TURN_SETTLE_DEG {
+            held += len;
+        } else {
+            (anchor, held) = (h, len);
+        }
+        if !turning && diff(h, r) > 45.0 {
+            turns += 1;
+            turning = true;
+        }
+        if held >= TURN_SETTLE_M {
+            reference = Some(anchor);
+            turning = false;
+        }
+    }
+    turns
 }
 
 /// One entry of the aperture schedule: from the start of leg `leg_id`
@@ -167,6 +243,9 @@ impl Summary {
             thinning_tolerance_m: None,
             thinning_coverage_cost_pp: None,
             coverage: None,
+            turns: turn_count(&plan.legs),
+            compliance: None,
+            infill: None,
         }
     }
 }
@@ -206,6 +285,35 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
 mod tests {
     use super::*;
     use crate::export::testutil;
+
+    fn leg(points: Vec<[f64; 2]>) -> Leg {
+        let mut l = testutil::legs()[0].clone();
+        l.points_proj = points;
+        l
+    }
+
+    #[test]
+    fn turns_count_heading_changes_over_45_degrees() {
+        // A U-turn as one 10 m arc between two long lines: one turn.
+        let mut p = vec![[0.0, 0.0], [100.0, 0.0]];
+        for i in 1..=18 {
+            let a = std::f64::consts::PI * (i as f64 / 18.0 - 0.5);
+            p.push([100.0 + 10.0 * a.cos(), 10.0 + 10.0 * a.sin()]);
+        }
+        p.push([0.0, 20.0]);
+        assert_eq!(turn_count(&[leg(p)]), 1);
+        // Two 90° corners 30 m apart: two turns; 30° bends: none.
+        let sq = vec![[0.0, 0.0], [100.0, 0.0], [100.0, 30.0], [0.0, 30.0]];
+        assert_eq!(turn_count(&[leg(sq)]), 2);
+        let bends = vec![[0.0, 0.0], [50.0, 0.0], [93.3, 25.0], [143.3, 25.0]];
+        assert_eq!(turn_count(&[leg(bends)]), 0);
+        // Across legs: the corner between two legs counts.
+        let (a, b) = (
+            leg(vec![[0.0, 0.0], [50.0, 0.0]]),
+            leg(vec![[50.0, 0.0], [50.0, 50.0]]),
+        );
+        assert_eq!(turn_count(&[a, b]), 1);
+    }
 
     #[test]
     fn one_step_at_the_start_and_per_change() {

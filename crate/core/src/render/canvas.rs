@@ -161,7 +161,9 @@ impl Canvas {
             };
             let mut s = 0.0;
             while s < len {
-                if phase < dash {
+                // The margin keeps a phase a rounding error short of the
+                // dash's end from adding nothing forever.
+                if phase < dash - 1e-9 {
                     let e = (s + dash - phase).min(len);
                     self.line(at(s), at(e), width, c);
                     phase += e - s;
