@@ -296,7 +296,7 @@ fn bad_inputs_get_one_line_errors_and_no_output() {
 
 #[test]
 fn help_has_examples() {
-    for sub in ["plan", "demo", "compare", "evaluate", "scene"] {
+    for sub in ["plan", "demo", "compare", "evaluate", "infill", "scene"] {
         let o = run(&[sub, "--help"]);
         assert!(o.status.success());
         assert!(
@@ -430,7 +430,12 @@ fn compare_runs_four_planners_and_evaluate_agrees_with_plan() {
         .iter()
         .map(|r| r["planner"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["bf", "mdbf", "nuc", "mdnuc"]);
+    // Every planner of the enum, the paper's four first.
+    assert_eq!(&names[..4], ["bf", "mdbf", "nuc", "mdnuc"]);
+    assert!(names.contains(&"adaptive"), "{names:?}");
+    for r in &rows {
+        assert!(r["turns"].as_u64().is_some(), "no turns key: {r}");
+    }
     for r in &rows {
         let c = r["coverage_pct"].as_f64().unwrap();
         assert!((0.0..=100.0).contains(&c));
@@ -440,6 +445,7 @@ fn compare_runs_four_planners_and_evaluate_agrees_with_plan() {
         "mdbf.png",
         "nuc.png",
         "mdnuc.png",
+        "adaptive.png",
         "compare.png",
         "compare.md",
         "compare.json",
@@ -533,5 +539,153 @@ fn footprint_roi_and_start_point() {
     assert!(
         !out.join("coverage.tif").exists(),
         "--no-evaluate writes no coverage"
+    );
+}
+
+#[test]
+fn order_sets_the_target_and_reports_compliance() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    let plan = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            roi,
+            "--resolution",
+            "0.25",
+            "--planner",
+            "adaptive",
+            "--no-soundings",
+            "--json",
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let none = plan(&[]);
+    assert!(none["compliance"].is_null());
+    let sp = plan(&["--order", "special"]);
+    let c = &sp["compliance"];
+    assert_eq!(c["order"], "special");
+    assert_eq!(c["coverage_target_pct"], 100.0);
+    assert_eq!(c["passes_required"], 1);
+    // One-pass gaps are the coverage stage's gaps; the largest is part of them.
+    let gap = c["gap_area_m2"].as_f64().unwrap();
+    assert!((gap - sp["gap_area_m2"].as_f64().unwrap()).abs() < 1e-6);
+    let largest = c["largest_gap_m2"].as_f64().unwrap();
+    assert!(largest <= gap + 1e-9 && (gap == 0.0) == (c["gaps"] == 0));
+    assert_eq!(
+        c["meets_coverage"],
+        sp["coverage_pct"].as_f64().unwrap() >= 100.0
+    );
+    let tvu = c["tvu_ok_pct"].as_f64().unwrap();
+    assert!((0.0..=100.0).contains(&tvu) && c["tvu_samples"].as_u64().unwrap() > 0);
+    // Order 2 allows more TVU than Special; a worse sensor passes less.
+    let o2 = plan(&["--order", "2"]);
+    assert!(o2["compliance"]["tvu_ok_pct"].as_f64().unwrap() >= tvu);
+    let bad = plan(&["--order", "special", "--tvu-angle", "1.0"]);
+    assert!(bad["compliance"]["tvu_ok_pct"].as_f64().unwrap() < tvu);
+    // Exclusive: 200 %, a second crossing set of lines.
+    let ex = plan(&["--order", "exclusive"]);
+    assert_eq!(ex["compliance"]["passes_required"], 2);
+    assert!(ex["path_length_m"].as_f64().unwrap() > 1.5 * sp["path_length_m"].as_f64().unwrap());
+    let achieved = ex["compliance"]["coverage_achieved_pct"].as_f64().unwrap();
+    assert!(achieved > 190.0, "exclusive reaches {achieved} %");
+    // A bad order is a one-line refusal.
+    let o = run(&["plan", "--dem", dem, "--order", "3", "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("exclusive, special, 1a, 1b, 2"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn infill_plans_only_the_gaps_of_a_coverage_raster() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    // A day's survey with gaps: back-and-forth at the mean-depth aperture.
+    let day = t.path().join("day");
+    let o = run(&[
+        "plan",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--resolution",
+        "0.25",
+        "--planner",
+        "bf",
+        "--no-soundings",
+        "--quiet",
+        "--out",
+        day.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = read_json(&day.join("summary.json"));
+    let cov = day.join("coverage.tif");
+    let out = t.path().join("infill");
+    let o = run(&[
+        "infill",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--coverage",
+        cov.to_str().unwrap(),
+        "--resolution",
+        "0.25",
+        "--no-soundings",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["planner"], "adaptive");
+    let inf = &s["infill"];
+    let gap_before = inf["gap_area_before_m2"].as_f64().unwrap();
+    assert!((gap_before - before["gap_area_m2"].as_f64().unwrap()).abs() < 1.0);
+    let combined = inf["combined_coverage_pct"].as_f64().unwrap();
+    let was = before["coverage_pct"].as_f64().unwrap();
+    assert!(
+        combined > was + 5.0 && combined >= 99.0,
+        "{was} % → {combined} %"
+    );
+    // The infill lines alone cover less: they fill gaps, not the area.
+    let own = s["coverage_pct"].as_f64().unwrap();
+    assert!(
+        own < combined - 1.0,
+        "infill alone {own} %, with the day {combined} %"
+    );
+    for f in ["plan.geojson", "plan.shp", "legs.csv", "coverage.tif"] {
+        assert!(out.join(f).is_file(), "infill --out lacks {f}");
+    }
+    // The wrong planner, or a file that is not a raster: one-line refusals.
+    let o = run(&[
+        "infill",
+        "--dem",
+        dem,
+        "--coverage",
+        cov.to_str().unwrap(),
+        "--planner",
+        "nuc",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("adaptive"), "{}", stderr(&o));
+    let o = run(&["infill", "--dem", dem, "--coverage", roi, "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("roi") || stderr(&o).contains(".geojson"),
+        "{}",
+        stderr(&o)
     );
 }

@@ -234,3 +234,75 @@ fn separate_water_bodies_are_joined_by_transits() {
     assert_eq!(transits, 1);
     check_legs(&p);
 }
+
+/// Adaptive lines: logging legs stay on navigable water (no land, nodata or
+/// no-go shallows under the track) and near the ROI (at most a swath
+/// outside it, the run-out a swath needs to reach the boundary).
+fn check_adaptive(p: &Plan, d: &DepthModel, area: &MultiPolygon<f64>) {
+    use geo::BoundingRect;
+    check_legs(p);
+    let r = area.bounding_rect().unwrap();
+    let w = p.footprint_width_m;
+    for l in p.legs.iter().filter(|l| l.logging) {
+        for q in &l.points_proj {
+            let q = d.to_local(q[0], q[1]);
+            let depth = d.sample(q[0], q[1]);
+            assert!(
+                depth.is_some_and(|z| z + p.config.tide_m >= p.config.min_depth_m),
+                "survey leg {} on land or no-go water at {q:?}",
+                l.leg_id
+            );
+            assert!(
+                q[0] > r.min().x - w
+                    && q[0] < r.max().x + w
+                    && q[1] > r.min().y - w
+                    && q[1] < r.max().y + w,
+                "survey leg {} far outside the ROI at {q:?}",
+                l.leg_id
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, .. ProptestConfig::default() })]
+
+    #[test]
+    fn adaptive_legs_stay_on_water_near_the_roi(
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -6.0..14.0f64, 8.0..40.0f64), 1..5),
+        radii in prop::collection::vec(0.55..1.0f64, 5..11),
+        hole in prop::option::of(0.1..0.3f64),
+        min_depth in 0.0..6.0f64,
+        heading in prop::option::of(0.0..360.0f64),
+    ) {
+        let d = field(160, 8.0, &bumps);
+        let area = star(&d, &radii, hole);
+        let mut c = cfg(Planner::Adaptive, Banding::Single);
+        c.min_depth_m = min_depth;
+        c.heading_deg = heading;
+        let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
+        check_adaptive(&p, &d, &area);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, .. ProptestConfig::default() })]
+
+    /// On simple seabeds (gentle bumps, a convex-ish ROI, no holes) the
+    /// evaluator's swath coverage reaches the 99.5 % target.
+    #[test]
+    fn adaptive_covers_simple_seabeds(
+        base in 8.0..25.0f64,
+        bumps in prop::collection::vec((0.0..160.0f64, 0.0..160.0f64, -3.0..5.0f64, 20.0..50.0f64), 0..3),
+        radii in prop::collection::vec(0.85..1.0f64, 6..9),
+    ) {
+        use swathplan_core::coverage::{evaluate, CoverageConfig};
+        let d = field(160, base, &bumps);
+        let area = star(&d, &radii, None);
+        let p = plan_area(&d, &area, &cfg(Planner::Adaptive, Banding::Single), &mut NoProgress).unwrap();
+        check_adaptive(&p, &d, &area);
+        let ccfg = CoverageConfig { resolution_m: 0.1, beams: 64, sounding: false, ..CoverageConfig::default() };
+        let cov = evaluate(&d, &area, &p.legs, &ccfg, &mut |_| true).unwrap();
+        prop_assert!(cov.stats.coverage_pct >= 99.5, "swath coverage {:.3} %", cov.stats.coverage_pct);
+    }
+}
