@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# (SWATHPLAN_DATA overrides ../shared/data.)
 # Reproduces docs/results.md: the paper's four-planner experiment plus the
 # adaptive planner on the synthetic scenes (saddle, shaft, harbour) and on
 # the Medes Islands cove and islands ROIs (../shared/data), at 10 cm and
@@ -15,7 +16,7 @@ S=target/release/swathplan
 $S scene saddle --scale 10 --cell 1 --out "$out/saddle.tif" --roi-out "$out/saddle_roi.geojson"
 $S scene shaft --out "$out/shaft.tif" --roi-out "$out/shaft_roi.geojson"
 $S scene harbour --out "$out/harbour.tif" --roi-out "$out/harbour_roi.geojson"
-data=../shared/data/medes_islands_10m
+data=${SWATHPLAN_DATA:-../shared/data}/medes_islands_10m
 for r in 0.1 0.25; do
   $S compare --dem "$out/saddle.tif" --roi "$out/saddle_roi.geojson" --resolution $r --bands 4 --out "$out/saddle_$r" -q --png-width 600 > "$out/saddle_$r.md"
   $S compare --dem "$out/shaft.tif" --roi "$out/shaft_roi.geojson" --resolution $r --depth-breaks 17.5 --out "$out/shaft_$r" -q --png-width 600 > "$out/shaft_$r.md"

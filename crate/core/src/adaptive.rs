@@ -86,6 +86,9 @@ pub const INFILL_ROUNDS: usize = 2;
 /// Leftover components smaller than this many target cells get no infill
 /// line (a turn costs more than they are worth).
 const MIN_INFILL_CELLS: u64 = 4;
+/// A line breaks where neighbouring stations' offsets differ by more than
+/// this many footprints.
+const PIECE_JUMP_FOOTPRINTS: f64 = 3.0;
 /// Safety cap on lines per sweep.
 const MAX_LINES: usize = 5000;
 
@@ -649,6 +652,7 @@ fn sweep(ctx: &Ctx, target: &Target, heading_deg: f64, infill: bool) -> (Vec<Seg
     let down = f.dir([0.0, -1.0]);
     let mut segs = Vec::new();
     let mut swaths = Vec::new();
+    let hugged: Vec<std::cell::Cell<bool>> = vec![std::cell::Cell::new(false); ns];
     for _ in 0..MAX_LINES {
         let open: Vec<bool> = (0..ns)
             .map(|k| !bins[k].is_empty() && e[k] < vmax[k])
@@ -685,16 +689,23 @@ fn sweep(ctx: &Ctx, target: &Target, heading_deg: f64, infill: bool) -> (Vec<Seg
                     v = if it < 2 { vn } else { 0.5 * (v + vn) };
                 }
                 // Off water (shore, grid edge, no-go shallows): the highest
-                // water below it but above the frontier, so the line runs
-                // along the shore instead of over the land. With none (the
-                // frontier has reached the shore), the line crosses the
-                // land unsailed and the frontier moves on over it.
+                // water below it (down to half a footprint under the
+                // frontier, once per station; then only above it), so the
+                // line runs along the shore instead of over the land. With
+                // none, the line crosses the land unsailed and the frontier
+                // moves on over it.
                 let on_water = |v: f64| {
                     let p = f.xy([us[k], v]);
                     ctx.caster.range(p).is_some() && ctx.router.water(p)
                 };
                 if !on_water(lowest) {
-                    let floor = e[k] + c;
+                    // Below the frontier only once per station: a second
+                    // time the shore is already swept.
+                    let floor = if hugged[k].get() {
+                        e[k] + c
+                    } else {
+                        e[k] - 0.5 * ctx.w
+                    };
                     let n = 16;
                     for i in 1..=n {
                         let v = lowest - (lowest - floor) * i as f64 / n as f64;
@@ -710,6 +721,9 @@ fn sweep(ctx: &Ctx, target: &Target, heading_deg: f64, infill: bool) -> (Vec<Seg
                                     hi = m;
                                 }
                             }
+                            if lo <= e[k] + c {
+                                hugged[k].set(true);
+                            }
                             return lo;
                         }
                     }
@@ -724,7 +738,7 @@ fn sweep(ctx: &Ctx, target: &Target, heading_deg: f64, infill: bool) -> (Vec<Seg
         for k in 1..ns {
             let jump = req[k].is_finite()
                 && req[k - 1].is_finite()
-                && (req[k] - req[k - 1]).abs() > 0.5 * ctx.w;
+                && (req[k] - req[k - 1]).abs() > PIECE_JUMP_FOOTPRINTS * ctx.w;
             piece[k] = piece[k - 1] + usize::from(jump);
         }
         let mut vline = Vec::with_capacity(ns);

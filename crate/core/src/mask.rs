@@ -2,7 +2,8 @@
 //!
 //! Owns: [`GridSpec`] (the geometry of an evaluation grid in local metres)
 //! and turning polygons into runs of inside cells ("spans"), for the ROI
-//! mask and for the swath footprints of the coverage evaluation.
+//! mask and for the swath footprints of the coverage evaluation; and the
+//! connected components of a cell mask ([`components`], for gaps).
 //!
 //! Method: classic scanline fill with an active edge table. Every ring edge
 //! (exteriors and holes alike) is crossed with the horizontal line through
