@@ -104,9 +104,9 @@ pub fn turn_count(legs: &[Leg]) -> usize {
     let mut pts: Vec<[f64; 2]> = Vec::new();
     for l in legs {
         for &p in &l.points_proj {
-            if pts
+            if !pts
                 .last()
-                .is_none_or(|q| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6)
+                .is_some_and(|q| (q[0] - p[0]).hypot(q[1] - p[1]) <= 1e-6)
             {
                 pts.push(p);
             }
