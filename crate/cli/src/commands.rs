@@ -60,6 +60,7 @@ fn json<T: serde::Serialize>(v: &T) -> Result<String, Failure> {
 pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     let base = a.survey.to_config()?;
     let evaluate = a.eval.to_options()?;
+    let tvu = a.survey.tvu()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
     let inputs = load_inputs(&a.input, &mut rep)?;
     let mut rows = Vec::new();
@@ -74,6 +75,9 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
             },
             start_lonlat: a.survey.start,
             evaluate: evaluate.clone(),
+            order: a.survey.order,
+            tvu,
+            gaps: None,
         };
         let out = plan(&inputs, &opts, &mut rep)
             .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;

@@ -25,10 +25,19 @@ pub enum Planner {
     /// faces fit the swath it can really achieve.
     #[serde(rename = "mdnuc+")]
     MdnucPlus,
+    /// Swath-edge lines pre-planned on the prior DEM (`adaptive.rs`).
+    Adaptive,
 }
 
 impl Planner {
-    pub const ALL: [Planner; 4] = [Planner::Bf, Planner::Mdbf, Planner::Nuc, Planner::Mdnuc];
+    pub const ALL: [Planner; 6] = [
+        Planner::Bf,
+        Planner::Mdbf,
+        Planner::Nuc,
+        Planner::Mdnuc,
+        Planner::MdnucPlus,
+        Planner::Adaptive,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -37,6 +46,7 @@ impl Planner {
             Planner::Bf => "bf",
             Planner::Mdbf => "mdbf",
             Planner::MdnucPlus => "mdnuc+",
+            Planner::Adaptive => "adaptive",
         }
     }
 }
@@ -50,8 +60,10 @@ impl std::str::FromStr for Planner {
             "bf" | "b&f" => Ok(Planner::Bf),
             "mdbf" | "mdb&f" => Ok(Planner::Mdbf),
             "mdnuc+" | "mdnucplus" => Ok(Planner::MdnucPlus),
+            "adaptive" => Ok(Planner::Adaptive),
             other => Err(format!(
-                "unknown planner '{other}'; use one of mdnuc, nuc, bf, mdbf, mdnuc+"
+                "unknown planner '{other}'; use one of {}",
+                Planner::ALL.map(Planner::as_str).join(", ")
             )),
         }
     }

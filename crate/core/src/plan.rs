@@ -5,6 +5,7 @@
 //! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
 //! [`plan_area`].
 
+use crate::adaptive::{self, AdaptiveConfig, GapRaster};
 use crate::aperture::{self, AperturePer, LegApertureConfig};
 use crate::bf;
 use crate::depth::DepthModel;
@@ -70,6 +71,11 @@ pub struct PlanConfig {
     /// Low depth quantile (0–1) for mdnuc+ face sizes and apertures and for
     /// per-leg apertures.
     pub depth_quantile: f64,
+    /// Adaptive planner: overlap of neighbouring predicted swath edges, as a
+    /// fraction of the swath (0.10 = 10 %).
+    pub overlap: f64,
+    /// Adaptive planner: smallest turning radius of the vessel, metres.
+    pub turn_radius_m: f64,
 }
 
 impl Default for PlanConfig {
@@ -94,6 +100,8 @@ impl Default for PlanConfig {
             aperture_per: AperturePer::Region,
             min_leg_m: 20.0,
             depth_quantile: 0.1,
+            overlap: 0.10,
+            turn_radius_m: 10.0,
         }
     }
 }
@@ -123,6 +131,12 @@ pub enum ConfigError {
     DepthQuantile(f64),
     #[error("minimum leg length {0} m is not a finite number ≥ 0; set --min-leg-m, e.g. 20")]
     MinLeg(f64),
+    #[error("overlap {0} is out of range; give --overlap as a fraction from 0 to 0.9, e.g. 0.1 for 10 %")]
+    Overlap(f64),
+    #[error("turn radius {0} m is not a finite number ≥ 0; give --turn-radius in metres, e.g. 10")]
+    TurnRadius(f64),
+    #[error("planning only the gaps of a coverage raster needs --planner adaptive (got {0})")]
+    InfillPlanner(&'static str),
 }
 
 impl PlanConfig {
@@ -176,6 +190,12 @@ impl PlanConfig {
         }
         if !(self.min_leg_m.is_finite() && self.min_leg_m >= 0.0) {
             return Err(ConfigError::MinLeg(self.min_leg_m));
+        }
+        if !(self.overlap >= 0.0 && self.overlap <= 0.9) {
+            return Err(ConfigError::Overlap(self.overlap));
+        }
+        if !(self.turn_radius_m.is_finite() && self.turn_radius_m >= 0.0) {
+            return Err(ConfigError::TurnRadius(self.turn_radius_m));
         }
         Ok(())
     }
@@ -327,8 +347,23 @@ pub fn plan_area(
     cfg: &PlanConfig,
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
+    plan_area_gaps(depth, area, cfg, None, progress)
+}
+
+/// [`plan_area`], with `gaps`: plan only for the gaps of a coverage raster
+/// (`swathplan infill`; adaptive planner only).
+pub fn plan_area_gaps(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    cfg: &PlanConfig,
+    gaps: Option<&GapRaster>,
+    progress: &mut dyn Progress,
+) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
     cfg.validate()?;
+    if gaps.is_some() && cfg.planner != Planner::Adaptive {
+        return Err(ConfigError::InfillPlanner(cfg.planner.as_str()).into());
+    }
     let mut warnings = Vec::new();
     let w = cfg.sensor.footprint_width_m();
     let heading_deg = cfg
@@ -388,8 +423,9 @@ pub fn plan_area(
                 crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
         }
     }
-    // mdnuc+ sizes the faces of clamped regions for their real swath.
-    let sized = cfg.planner == Planner::MdnucPlus;
+    // mdnuc+ sizes the faces of clamped regions for their real swath, and
+    // the adaptive planner its lines: a clamped aperture means no gaps there.
+    let sized = matches!(cfg.planner, Planner::MdnucPlus | Planner::Adaptive);
     for r in regions.regions.iter().filter(|r| r.clamped && !sized) {
         warnings.push(format!(
             "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
@@ -445,7 +481,45 @@ pub fn plan_area(
         })
         .collect();
 
+    let mut heading_deg = heading_deg;
     let mut path = match cfg.planner {
+        Planner::Adaptive => {
+            stage(progress, "lines", 0.0)?;
+            let acfg = AdaptiveConfig {
+                sensor: cfg.sensor.clone(),
+                overlap: cfg.overlap,
+                turn_radius_m: cfg.turn_radius_m,
+                draft_m: cfg.draft_m,
+                tide_m: cfg.tide_m,
+                min_depth_m: cfg.min_depth_m,
+                heading_deg: cfg.heading_deg,
+                start_local: cfg.start_local,
+            };
+            let ap = adaptive::plan(depth, area, &acfg, &router, gaps);
+            heading_deg = match ap.heading_deg.rem_euclid(360.0) {
+                h if h >= 360.0 - 1e-9 => 0.0,
+                h => h,
+            };
+            let mut p = ap.path;
+            if ap.routed_joins > 0 {
+                warnings.push(format!(
+                    "{} of the joins between adaptive lines had no room for a {:.0} m turn on safe water and follow a routed transit with sharper corners",
+                    ap.routed_joins, cfg.turn_radius_m
+                ));
+            }
+            if p.runs.is_empty() {
+                warnings.push(
+                    "nothing to survey: the target has no cells (no gaps, or no water in the ROI)"
+                        .into(),
+                );
+            }
+            for run in p.runs.iter_mut().filter(|r| r.logging) {
+                run.region = mesh
+                    .locate(run.points[0])
+                    .map(|f| regions.face_region[f as usize]);
+            }
+            p
+        }
         Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus => {
             stage(progress, "tour", 0.0)?;
             let ftree = facetree::build_kind(cfg.tree, &mesh, &regions, &rtree, &roots);
@@ -558,7 +632,8 @@ pub fn plan_area(
         max_leg_m: cfg.max_leg_m,
     };
     let legs = legs::build(&path, cfg.planner, depth, &lcfg);
-    if !legs.iter().any(|l| l.logging) {
+    // (Infill over a raster with no gaps has nothing to plan, legitimately.)
+    if gaps.is_none() && !legs.iter().any(|l| l.logging) {
         // Found by fuzzing: B&F on a one-face mesh had no lane to run.
         return Err(PlanError::NoSurveyLine {
             planner: cfg.planner,

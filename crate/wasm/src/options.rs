@@ -4,14 +4,20 @@
 //! [`EvaluateOptions::default`], [`BundleOptions::default`]).
 
 use serde::{Deserialize, Serialize};
+use swathplan_core::aperture::AperturePer;
 use swathplan_core::depth::ValueConvention;
 use swathplan_core::export::bundle::{BundleOptions, Format};
+use swathplan_core::facetree::TreeKind;
 use swathplan_core::legs::Planner;
 use swathplan_core::pipeline::{EvaluateOptions, PlanOptions};
 use swathplan_core::plan::PlanConfig;
 use swathplan_core::raster::RasterOptions;
 use swathplan_core::regions::Banding;
+use swathplan_core::s44::Order;
 use swathplan_core::sensor::SensorConfig;
+
+/// Default `maxMemoryMb` in the browser (issue 7: the wasm memory limit).
+pub const DEFAULT_MAX_MEMORY_MB: u64 = 2048;
 
 /// `{ planner: 'mdnuc', resolutionM: 0.25, beams: 256, depthBreaks: [15], … }`.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
@@ -46,6 +52,13 @@ pub struct JsOptions {
     pub min_depth_m: Option<f64>,
     pub max_leg_m: Option<f64>,
     pub min_region_faces: Option<usize>,
+    pub tree: Option<String>,
+    pub aperture_per: Option<String>,
+    pub min_leg_m: Option<f64>,
+    pub depth_quantile: Option<f64>,
+    pub overlap: Option<f64>,
+    pub turn_radius_m: Option<f64>,
+    pub order: Option<String>,
     // Evaluation.
     pub no_evaluate: Option<bool>,
     pub beam_mode: Option<String>,
@@ -132,8 +145,25 @@ impl TryFrom<JsOptions> for Settings {
             face_factor: o.face_factor.unwrap_or(d.face_factor),
             min_region_faces: o.min_region_faces.unwrap_or(d.min_region_faces),
             max_leg_m: o.max_leg_m,
+            tree: match o.tree.as_deref() {
+                None => d.tree,
+                Some("bfs") => TreeKind::Bfs,
+                Some("comb") => TreeKind::Comb,
+                Some(t) => return Err(format!("tree '{t}' is not one of bfs, comb")),
+            },
+            aperture_per: match o.aperture_per.as_deref() {
+                None => d.aperture_per,
+                Some("region") => AperturePer::Region,
+                Some("leg") => AperturePer::Leg,
+                Some(a) => return Err(format!("aperturePer '{a}' is not one of region, leg")),
+            },
+            min_leg_m: o.min_leg_m.unwrap_or(d.min_leg_m),
+            depth_quantile: o.depth_quantile.unwrap_or(d.depth_quantile),
+            overlap: o.overlap.unwrap_or(d.overlap),
+            turn_radius_m: o.turn_radius_m.unwrap_or(d.turn_radius_m),
             ..d
         };
+        let order: Option<Order> = o.order.as_deref().map(str::parse).transpose()?;
         config.validate().map_err(|e| e.to_string())?;
         if let Some([lon, lat]) = o.start {
             if !(lon.abs() <= 180.0 && lat.abs() <= 90.0) {
@@ -156,7 +186,15 @@ impl TryFrom<JsOptions> for Settings {
             },
             track_error_m: o.track_error_m.unwrap_or(de.track_error_m),
             seed: o.seed.unwrap_or(de.seed),
-            max_memory_bytes: o.max_memory_mb.map(|mb| mb.saturating_mul(1 << 20)),
+            // A wasm32 page can address 4 GB at most; the default leaves
+            // room for the raster, mesh and exports beside the coverage grid,
+            // so a too-large evaluation is refused with its estimate instead
+            // of the tab running out of memory.
+            max_memory_bytes: Some(
+                o.max_memory_mb
+                    .unwrap_or(DEFAULT_MAX_MEMORY_MB)
+                    .saturating_mul(1 << 20),
+            ),
             sounding: !o.no_soundings.unwrap_or(false),
         };
         evaluate.validate()?;
@@ -185,6 +223,8 @@ impl TryFrom<JsOptions> for Settings {
                 config,
                 start_lonlat: o.start,
                 evaluate: (!o.no_evaluate.unwrap_or(false)).then_some(evaluate),
+                order,
+                ..PlanOptions::default()
             },
             bundle: BundleOptions {
                 formats,
