@@ -150,6 +150,22 @@ def check():
 _planner_cache = {}
 
 
+def _possible_values(help_text, flag):
+    """The values clap lists for ``flag`` in ``--help``: the one-line
+    ``[possible values: a, b]`` form, or the ``Possible values:`` list of
+    ``- name: help`` lines it uses once a value has its own help."""
+    start = help_text.find(flag + " <")
+    if start < 0:
+        return None
+    nxt = re.search(r"\n\s+-(-\w|\w,)", help_text[start + len(flag):])
+    section = help_text[start:start + len(flag) + (nxt.start() if nxt else len(help_text))]
+    m = re.search(r"\[possible values: ([^\]]+)\]", section)
+    if m:
+        return [p.strip() for p in m.group(1).split(",") if p.strip()] or None
+    items = re.findall(r"^\s+- ([^\s:]+)", section, re.M)
+    return items or None
+
+
 def planners():
     """The planners the installed CLI offers (clap's '[possible values: …]'
     of ``plan --help``), else the four every version has."""
@@ -168,9 +184,7 @@ def planners():
                 timeout=30,
                 **_no_window()
             )
-            m = re.search(r"--planner <[A-Z_]+>.*?\[possible values: ([^\]]+)\]", out.stdout, re.S)
-            if m:
-                found = [p.strip() for p in m.group(1).split(",") if p.strip()]
+            found = _possible_values(out.stdout, "--planner")
         except (OSError, subprocess.SubprocessError):
             pass
         _planner_cache[binary] = found or list(DEFAULT_PLANNERS)

@@ -137,6 +137,7 @@ fn settings(options: JsValue) -> Result<Settings, Failure> {
     let o: JsOptions = if options.is_undefined() || options.is_null() {
         JsOptions::default()
     } else {
+        non_finite_check(&options)?;
         // Through JSON text: serde-wasm-bindgen reads only the known keys of
         // an object, so a misspelt option would be silently ignored.
         let text: String = js_sys::JSON::stringify(&options)
@@ -145,6 +146,33 @@ fn settings(options: JsValue) -> Result<Settings, Failure> {
         serde_json::from_str(&text).map_err(|e| Failure(format!("options: {e}")))?
     };
     Settings::try_from(o).map_err(Failure)
+}
+
+/// JSON has no NaN or infinity: `JSON.stringify` would turn
+/// `{ resolutionM: NaN }` into `null`, i.e. silently into the default.
+/// Refuse such numbers by name instead (found by the hostile catalogue).
+fn non_finite_check(options: &JsValue) -> Result<(), Failure> {
+    if !options.is_object() {
+        return Ok(());
+    }
+    let non_finite = |v: &JsValue| v.as_f64().filter(|x| !x.is_finite());
+    for entry in js_sys::Object::entries(&js_sys::Object::from(options.clone())).iter() {
+        let pair = js_sys::Array::from(&entry);
+        let (key, value) = (pair.get(0).as_string().unwrap_or_default(), pair.get(1));
+        let found = if js_sys::Array::is_array(&value) {
+            js_sys::Array::from(&value)
+                .iter()
+                .find_map(|x| non_finite(&x))
+        } else {
+            non_finite(&value)
+        };
+        if let Some(x) = found {
+            return Err(Failure(format!(
+                "options: {key} holds {x}, not a finite number; give a number such as the CLI's default"
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn load(dem: &[u8], roi: Option<&str>, s: &Settings) -> Result<Inputs, Failure> {

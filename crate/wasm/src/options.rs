@@ -281,7 +281,12 @@ mod tests {
         let s = Settings::try_from(JsOptions::default()).unwrap();
         let d = PlanConfig::default();
         assert_eq!(s.plan.config, d);
-        assert_eq!(s.plan.evaluate, Some(EvaluateOptions::default()));
+        // The one browser-specific default: the memory limit of wasm32.
+        let e = EvaluateOptions {
+            max_memory_bytes: Some(DEFAULT_MAX_MEMORY_MB << 20),
+            ..EvaluateOptions::default()
+        };
+        assert_eq!(s.plan.evaluate, Some(e));
         assert_eq!(s.bundle, BundleOptions::default());
         // The defaults object converts to the same settings.
         let s2 = Settings::try_from(defaults()).unwrap();
