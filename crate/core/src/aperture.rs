@@ -21,7 +21,7 @@
 //! Works on any planner's `Path`. Owns: `AperturePer` and the per-leg pass.
 
 use crate::depth::DepthModel;
-use crate::path::{polyline_length, Path, Run};
+use crate::path::{heading_changes, polyline_length, Path, Run};
 use crate::sensor::SensorConfig;
 use serde::Serialize;
 
@@ -149,21 +149,11 @@ fn group(pieces: &mut [Piece], min_leg_m: f64) {
 fn split_at_turns(p: &[[f64; 2]], turn_deg: f64) -> Vec<Vec<[f64; 2]>> {
     let mut out = Vec::new();
     let mut cur = vec![p[0]];
-    let mut prev: Option<f64> = None;
-    for w in p.windows(2) {
-        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
-        if dx.hypot(dy) < 1e-9 {
-            continue;
+    for (i, change) in heading_changes(p) {
+        if change.is_some_and(|d| d > turn_deg) {
+            out.push(std::mem::replace(&mut cur, vec![p[i]]));
         }
-        let h = dx.atan2(dy).to_degrees();
-        if let Some(q) = prev {
-            let d = (h - q).rem_euclid(360.0);
-            if d.min(360.0 - d) > turn_deg {
-                out.push(std::mem::replace(&mut cur, vec![w[0]]));
-            }
-        }
-        prev = Some(h);
-        cur.push(w[1]);
+        cur.push(p[i + 1]);
     }
     if cur.len() > 1 || out.is_empty() {
         out.push(cur);

@@ -101,26 +101,32 @@ pub fn from_tour(mesh: &Mesh, regions: &Regions, tour: &Tour, router: &Router) -
     path
 }
 
+/// The segments of a polyline that have length (zero-length ones are
+/// skipped), each as the index of its first vertex and the absolute heading
+/// change from the previous such segment in degrees (`None` for the first).
+pub fn heading_changes(p: &[[f64; 2]]) -> impl Iterator<Item = (usize, Option<f64>)> + '_ {
+    let mut prev: Option<f64> = None;
+    p.windows(2).enumerate().filter_map(move |(i, w)| {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        if dx.hypot(dy) < 1e-9 {
+            return None;
+        }
+        let h = dx.atan2(dy).to_degrees();
+        let change = prev.map(|q| {
+            let d = (h - q).rem_euclid(360.0);
+            d.min(360.0 - d)
+        });
+        prev = Some(h);
+        Some((i, change))
+    })
+}
+
 /// Heading changes of more than `threshold_deg` along a polyline (the
 /// issue's turn count uses 45°); zero-length segments are skipped.
 pub fn turns(p: &[[f64; 2]], threshold_deg: f64) -> usize {
-    let mut prev: Option<f64> = None;
-    let mut n = 0;
-    for w in p.windows(2) {
-        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
-        if dx.hypot(dy) < 1e-9 {
-            continue;
-        }
-        let h = dx.atan2(dy).to_degrees();
-        if let Some(q) = prev {
-            let d = (h - q).rem_euclid(360.0);
-            if d.min(360.0 - d) > threshold_deg {
-                n += 1;
-            }
-        }
-        prev = Some(h);
-    }
-    n
+    heading_changes(p)
+        .filter(|&(_, c)| c.is_some_and(|d| d > threshold_deg))
+        .count()
 }
 
 /// Re-inserts vertices dropped by a simplification (`keep`, ascending
