@@ -615,11 +615,14 @@ fn scenes_have_their_specified_depths() {
             roi.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{kind}: {}", stderr(&o));
-        let r =
-            swathplan_core::raster::read_raster(&std::fs::read(&tif).unwrap(), &Default::default())
-                .unwrap();
+        let r = swathplan_core::input::raster::read_raster(
+            &std::fs::read(&tif).unwrap(),
+            &Default::default(),
+        )
+        .unwrap();
         assert_eq!(r.epsg, Some(25830));
-        let d = swathplan_core::depth::DepthModel::from_raster(&r, Default::default()).unwrap();
+        let d =
+            swathplan_core::input::depth::DepthModel::from_raster(&r, Default::default()).unwrap();
         assert!(
             (d.stats.min_m - lo).abs() < 0.2 && (d.stats.max_m - hi).abs() < 0.2,
             "{kind}: {:?}",

@@ -10,7 +10,7 @@ use serde_json::Value;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use swathplan_core::crs::{to_wgs84, Crs};
+use swathplan_core::input::crs::{to_wgs84, Crs};
 
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_swathplan"))

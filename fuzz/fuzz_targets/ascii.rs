@@ -1,7 +1,7 @@
 //! ESRI ASCII grid reader on arbitrary text after a plausible header.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use swathplan_core::raster::{read_raster, RasterOptions};
+use swathplan_core::input::raster::{read_raster, RasterOptions};
 
 fuzz_target!(|data: &[u8]| {
     let mut bytes = Vec::new();

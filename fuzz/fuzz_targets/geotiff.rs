@@ -1,7 +1,7 @@
 //! GeoTIFF reader on arbitrary bytes: an error is fine, a panic is a bug.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use swathplan_core::raster::{read_raster, RasterOptions};
+use swathplan_core::input::raster::{read_raster, RasterOptions};
 
 fuzz_target!(|data: &[u8]| {
     let mut bytes = data.to_vec();

@@ -1,8 +1,8 @@
 //! ROI parser (GeoJSON / WKT) on arbitrary text, into a projected CRS.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use swathplan_core::crs::Crs;
-use swathplan_core::roi::parse_roi;
+use swathplan_core::input::crs::Crs;
+use swathplan_core::input::roi::parse_roi;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

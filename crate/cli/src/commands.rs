@@ -6,9 +6,9 @@ use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
 use swathplan_core::export::picture::plan_png;
-use swathplan_core::legs::Planner;
+use swathplan_core::input::raster::RasterOptions;
 use swathplan_core::pipeline::{coverage_config, score};
-use swathplan_core::raster::RasterOptions;
+use swathplan_core::route::legs::Planner;
 use swathplan_core::{plan, Inputs, PlanOptions};
 
 /// Reads the raster (with a `.prj` beside it, if any) and the ROI.
@@ -20,7 +20,8 @@ pub(crate) fn load_inputs(a: &InputArgs, rep: &mut Reporter) -> Result<Inputs, F
     }
     let epsg = match &a.crs {
         Some(c) => Some(
-            swathplan_core::crs::parse_crs(c).map_err(|e| Failure::input(format!("--crs: {e}")))?,
+            swathplan_core::input::crs::parse_crs(c)
+                .map_err(|e| Failure::input(format!("--crs: {e}")))?,
         ),
         None => None,
     };
@@ -69,7 +70,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     for planner in Planner::ALL {
         rep.note(&format!("planning with {}", planner.as_str()));
         let opts = PlanOptions {
-            config: swathplan_core::plan::PlanConfig {
+            config: swathplan_core::planners::PlanConfig {
                 planner,
                 ..base.clone()
             },
@@ -95,7 +96,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
         rows.push(out.summary);
     }
     rep.finish();
-    let table = swathplan_core::summary::compare_table(&rows);
+    let table = swathplan_core::report::summary::compare_table(&rows);
     if let Some(dir) = &a.output.out {
         let side = swathplan_core::render::side_by_side_png(&pngs, 2)
             .map_err(|e| Failure::internal(format!("rendering compare.png: {e}")))?;
@@ -116,7 +117,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
 pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
     let eval = a.eval.to_options()?.unwrap_or_default();
     // Validated before any reading, like `plan`.
-    let cfg = swathplan_core::plan::PlanConfig {
+    let cfg = swathplan_core::planners::PlanConfig {
         sensor: a.sensor.to_sensor(),
         draft_m: a.sensor.draft,
         tide_m: a.sensor.tide,
@@ -132,12 +133,13 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
             a.plan.display()
         ))
     })?;
-    let legs = swathplan_core::lines::parse_lines(&text, &inputs.crs, a.aperture, a.sensor.speed)
-        .map_err(|e| Failure::input(format!("{}: {e}", a.plan.display())))?;
+    let legs =
+        swathplan_core::input::lines::parse_lines(&text, &inputs.crs, a.aperture, a.sensor.speed)
+            .map_err(|e| Failure::input(format!("{}: {e}", a.plan.display())))?;
     let (cov, s) = score(&inputs, &legs, &coverage_config(&cfg, &eval), &mut rep)
         .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;
     rep.finish();
-    let report = swathplan_core::summary::evaluation_report(
+    let report = swathplan_core::report::summary::evaluation_report(
         &a.plan.display().to_string(),
         &cfg.sensor,
         &legs,
@@ -172,14 +174,14 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
 }
 
 pub fn run_scene(a: &SceneArgs) -> Result<(), Failure> {
-    use swathplan_core::scene::{scene, SceneKind};
+    use swathplan_core::input::scene::{scene, SceneKind};
     let kind = match a.kind {
         SceneArg::Saddle => SceneKind::Saddle,
         SceneArg::Shaft => SceneKind::Shaft,
         SceneArg::Harbour => SceneKind::Harbour,
     };
     let s = scene(kind, a.scale, a.cell).map_err(|e| Failure::input(e.to_string()))?;
-    let tif = swathplan_core::raster::write_raster_f32(&s.raster, -9999.0)
+    let tif = swathplan_core::input::raster::write_raster_f32(&s.raster, -9999.0)
         .map_err(|e| Failure::internal(e.to_string()))?;
     let dir = a
         .out
@@ -195,8 +197,9 @@ pub fn run_scene(a: &SceneArgs) -> Result<(), Failure> {
     let mut files = vec![(name, tif)];
     let mut roi_dir = None;
     if let Some(r) = &a.roi_out {
-        let crs = swathplan_core::crs::Crs::from_epsg(swathplan_core::scene::SCENE_EPSG)
-            .map_err(|e| Failure::internal(e.to_string()))?;
+        let crs =
+            swathplan_core::input::crs::Crs::from_epsg(swathplan_core::input::scene::SCENE_EPSG)
+                .map_err(|e| Failure::internal(e.to_string()))?;
         let gj = swathplan_core::export::geojson::polygons_geojson(
             &geo::MultiPolygon(vec![s.roi.clone()]),
             &crs,
@@ -235,7 +238,7 @@ pub fn run_scene(a: &SceneArgs) -> Result<(), Failure> {
         s.raster.width,
         s.raster.height,
         s.raster.transform.dx,
-        swathplan_core::scene::SCENE_EPSG,
+        swathplan_core::input::scene::SCENE_EPSG,
         lo,
         hi,
         match s.bands {

@@ -7,13 +7,13 @@ use crate::commands::load_inputs;
 use crate::output::{read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
-use swathplan_core::crs::{parse_crs, utm_epsg_for, Crs};
 use swathplan_core::export::autopilot::mission_len;
 use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
 use swathplan_core::export::kml::KmlExtras;
 use swathplan_core::export::thin::{fit_tolerance, Water};
-use swathplan_core::legs::Leg;
-use swathplan_core::lines::parse_lines;
+use swathplan_core::input::crs::{parse_crs, utm_epsg_for, Crs};
+use swathplan_core::input::lines::parse_lines;
+use swathplan_core::route::legs::Leg;
 
 pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
     if let Some(ap) = a.aperture {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use swathplan_core::export::bundle::{plan_files, BundleOptions};
 use swathplan_core::export::geojson::polygons_geojson;
 use swathplan_core::pipeline::EvaluateOptions;
-use swathplan_core::summary::Summary;
+use swathplan_core::report::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
 
 pub(crate) fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
@@ -276,17 +276,21 @@ pub fn run_infill(a: &crate::args::InfillArgs) -> Result<(), Failure> {
         ));
     }
     let mut config = p.survey.to_config()?;
-    config.planner = swathplan_core::legs::Planner::Adaptive;
+    config.planner = swathplan_core::route::legs::Planner::Adaptive;
     let evaluate = p.eval.to_options()?;
     let tvu = p.survey.tvu()?;
     let mut rep = Reporter::new(p.output.progress, p.output.quiet);
     let inputs = crate::commands::load_inputs(&p.input, &mut rep)?;
     let bytes = read_file(&a.coverage, "coverage raster")?;
-    let raster = swathplan_core::raster::read_raster(&bytes, &Default::default())
+    let raster = swathplan_core::input::raster::read_raster(&bytes, &Default::default())
         .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
     let passes = p.survey.order.map_or(1, |o| o.passes());
-    let gaps = swathplan_core::adaptive::GapRaster::from_coverage(&raster, &inputs.depth, passes)
-        .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
+    let gaps = swathplan_core::planners::adaptive::GapRaster::from_coverage(
+        &raster,
+        &inputs.depth,
+        passes,
+    )
+    .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
     rep.note(&format!(
         "{}: {} of {} cells are gaps ({:.0} m²)",
         a.coverage.display(),
@@ -314,28 +318,28 @@ pub fn run_infill(a: &crate::args::InfillArgs) -> Result<(), Failure> {
 }
 
 pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
-    use swathplan_core::scene::{scene, SceneKind};
+    use swathplan_core::input::scene::{scene, SceneKind};
     let s = scene(SceneKind::Harbour, 1.0, None).map_err(|e| Failure::internal(e.to_string()))?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
-    let crs = swathplan_core::crs::Crs::from_epsg(s.raster.epsg.unwrap_or(25830))
+    let crs = swathplan_core::input::crs::Crs::from_epsg(s.raster.epsg.unwrap_or(25830))
         .map_err(|e| Failure::internal(e.to_string()))?;
     let roi_proj = geo::MultiPolygon(vec![s.roi.clone()]);
     let roi_json = polygons_geojson(&roi_proj, &crs)
         .map_err(|e| Failure::internal(e.to_string()))?
         .to_string();
-    let tif = swathplan_core::raster::write_raster_f32(&s.raster, -9999.0)
+    let tif = swathplan_core::input::raster::write_raster_f32(&s.raster, -9999.0)
         .map_err(|e| Failure::internal(e.to_string()))?;
     let inputs = Inputs::from_raster(s.raster.clone(), Default::default(), Some(&roi_json))
         .map_err(|e| Failure::internal(e.to_string()))?;
     for n in &inputs.notes {
         rep.note(n);
     }
-    let config = swathplan_core::plan::PlanConfig {
-        sensor: swathplan_core::sensor::SensorConfig {
+    let config = swathplan_core::planners::PlanConfig {
+        sensor: swathplan_core::config::sensor::SensorConfig {
             resolution_m: 0.1,
             ..Default::default()
         },
-        banding: swathplan_core::regions::Banding::Breaks(s.depth_breaks_m.clone()),
+        banding: swathplan_core::mesh::regions::Banding::Breaks(s.depth_breaks_m.clone()),
         ..Default::default()
     };
     config

@@ -1,11 +1,11 @@
 //! The top-level error: every stage's error folded into one enum, each
 //! tagged with the input it concerns so adapters can name the file.
 
-use crate::crs::CrsError;
-use crate::depth::DepthError;
-use crate::plan::PlanError;
-use crate::raster::RasterError;
-use crate::roi::RoiError;
+use crate::input::crs::CrsError;
+use crate::input::depth::DepthError;
+use crate::input::raster::RasterError;
+use crate::input::roi::RoiError;
+use crate::planners::PlanError;
 use thiserror::Error;
 
 /// Which input an error is about.
@@ -34,7 +34,7 @@ pub enum Error {
     #[error("{0}")]
     Coverage(#[from] crate::coverage::CoverageError),
     #[error("{0}")]
-    Lines(#[from] crate::lines::LinesError),
+    Lines(#[from] crate::input::lines::LinesError),
     #[error("start point: {0}")]
     Start(String),
     #[error("{0}")]

@@ -12,38 +12,21 @@
 //! println!("{} legs, {:.0} m", out.summary.legs, out.summary.path_length_m);
 //! ```
 
-pub mod adaptive;
-pub mod aperture;
-pub mod bf;
+pub mod config;
 pub mod coverage;
-pub mod crs;
-pub mod depth;
 pub mod error;
 pub mod export;
-pub mod facetree;
-pub mod gates;
-pub mod inputs;
-pub mod legs;
-pub mod lines;
-pub mod mask;
+pub mod geom;
+pub mod input;
 pub mod mesh;
-pub mod path;
 pub mod pipeline;
-pub mod plan;
+pub mod planners;
 pub mod progress;
-pub mod raster;
-pub mod refine;
-pub mod regions;
 pub mod render;
-pub mod roi;
-pub mod s44;
-pub mod scene;
-pub mod sensor;
-pub mod summary;
-pub mod tour;
-pub mod transit;
+pub mod report;
+pub mod route;
 
 pub use error::Error;
-pub use inputs::Inputs;
+pub use input::Inputs;
 pub use pipeline::{plan, PlanOptions, PlanOutput};
 pub use progress::{NoProgress, Progress};

@@ -2,17 +2,17 @@
 //! calls: [`plan`] runs the planner on loaded [`Inputs`] and, unless told
 //! not to, the coverage evaluation, and returns the plan with its summary.
 
-use crate::adaptive::GapRaster;
 use crate::coverage::{evaluate, BeamMode, Coverage, CoverageConfig};
 use crate::error::Error;
-use crate::inputs::Inputs;
-use crate::legs::{self, LegConfig};
-use crate::path::Path;
-use crate::plan::{plan_area_gaps, Plan, PlanConfig, PlanError};
+use crate::input::Inputs;
+use crate::planners::adaptive::GapRaster;
+use crate::planners::{plan_area_gaps, Plan, PlanConfig, PlanError};
 use crate::progress::Progress;
-use crate::s44::{Order, TvuModel};
-use crate::summary::{CoverageSummary, Summary};
-use crate::transit::Router;
+use crate::report::s44::{Order, TvuModel};
+use crate::report::summary::{CoverageSummary, Summary};
+use crate::route::legs::{self, LegConfig};
+use crate::route::path::Path;
+use crate::route::transit::Router;
 use web_time::Instant;
 
 /// How the plan is scored on the seabed (ALGORITHM.md §5). Resolution,
@@ -96,7 +96,7 @@ pub fn coverage_config(cfg: &PlanConfig, e: &EvaluateOptions) -> CoverageConfig 
 /// Scores legs on the inputs' seabed, with the timing for the summary.
 pub fn score(
     inputs: &Inputs,
-    legs: &[crate::legs::Leg],
+    legs: &[crate::route::legs::Leg],
     cfg: &CoverageConfig,
     progress: &mut dyn Progress,
 ) -> Result<(Coverage, CoverageSummary), Error> {
@@ -132,14 +132,14 @@ pub fn plan(
     let mut summary = Summary::from_plan(&plan);
     summary.epsg = Some(inputs.crs.epsg());
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
-    summary.aperture_schedule = crate::summary::aperture_schedule(&plan.legs, &inputs.crs)
+    summary.aperture_schedule = crate::report::summary::aperture_schedule(&plan.legs, &inputs.crs)
         .map_err(|e| Error::Settings(format!("aperture schedule: {e}")))?;
     let coverage = match &opts.evaluate {
         Some(e) => {
             let (cov, s) = score(inputs, &plan.legs, &coverage_config(&cfg, e), progress)?;
             summary.coverage = Some(s);
             if let Some(order) = opts.order {
-                summary.compliance = Some(crate::s44::compliance(
+                summary.compliance = Some(crate::report::s44::compliance(
                     order,
                     &opts.tvu,
                     &cov,
@@ -156,7 +156,7 @@ pub fn plan(
     if let Some(g) = gaps {
         let cell = g.grid.cell_m * g.grid.cell_m;
         let combined = coverage.as_ref().map(|c| combined_gaps(c, g));
-        summary.infill = Some(crate::summary::InfillSummary {
+        summary.infill = Some(crate::report::summary::InfillSummary {
             gap_area_before_m2: g.gap_cells() as f64 * cell,
             combined_coverage_pct: combined.map(|(pct, _)| (pct * 1000.0).round() / 1000.0),
             combined_gap_area_m2: combined.map(|(_, a)| (a * 1000.0).round() / 1000.0),
@@ -192,9 +192,13 @@ pub fn combined_gaps(cov: &Coverage, done: &GapRaster) -> (f64, f64) {
 
 /// The first plan followed by the second, joined by a routed transit: the
 /// legs renumbered and the totals summed.
-fn join_passes(mut a: Plan, b: Plan, depth: &crate::depth::DepthModel) -> Result<Plan, Error> {
+fn join_passes(
+    mut a: Plan,
+    b: Plan,
+    depth: &crate::input::depth::DepthModel,
+) -> Result<Plan, Error> {
     let cfg = &a.config;
-    let to_local = |l: &crate::legs::Leg, last: bool| {
+    let to_local = |l: &crate::route::legs::Leg, last: bool| {
         let p = if last {
             l.points_proj.last()
         } else {
@@ -208,7 +212,7 @@ fn join_passes(mut a: Plan, b: Plan, depth: &crate::depth::DepthModel) -> Result
     ) {
         let router = Router::new(depth, cfg.min_depth_m, cfg.tide_m);
         let mut path = Path::default();
-        path.runs.push(crate::path::Run {
+        path.runs.push(crate::route::path::Run {
             points: vec![from],
             region: None,
             aperture_deg: b.legs[0].aperture_deg,

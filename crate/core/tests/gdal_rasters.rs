@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use swathplan_core::raster::{
+use swathplan_core::input::raster::{
     epsg_from_prj, read_raster, write_geotiff, write_raster_f32, GeoTransform, Raster,
     RasterOptions,
 };

@@ -4,15 +4,15 @@
 
 use geo::{LineString, MultiPolygon, Polygon};
 use proptest::prelude::*;
-use swathplan_core::aperture::AperturePer;
-use swathplan_core::depth::{DepthModel, ValueConvention};
-use swathplan_core::facetree::TreeKind;
-use swathplan_core::legs::Planner;
-use swathplan_core::plan::{plan_area, Plan, PlanConfig};
+use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::input::depth::{DepthModel, ValueConvention};
+use swathplan_core::input::raster::{GeoTransform, Raster};
+use swathplan_core::mesh::facetree::TreeKind;
+use swathplan_core::mesh::regions::Banding;
+use swathplan_core::planners::{plan_area, Plan, PlanConfig};
 use swathplan_core::progress::NoProgress;
-use swathplan_core::raster::{GeoTransform, Raster};
-use swathplan_core::regions::Banding;
-use swathplan_core::sensor::SensorConfig;
+use swathplan_core::route::aperture::AperturePer;
+use swathplan_core::route::legs::Planner;
 
 /// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
 fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
@@ -333,7 +333,7 @@ fn comb_tour_has_fewer_turns_than_bfs() {
     };
     let turns = |p: &Plan| {
         let pts: Vec<[f64; 2]> = p.legs.iter().flat_map(|l| l.points_proj.clone()).collect();
-        swathplan_core::path::turns(&pts, 45.0)
+        swathplan_core::route::path::turns(&pts, 45.0)
     };
     let (bfs, comb) = (plan(TreeKind::Bfs), plan(TreeKind::Comb));
     check_legs(&comb);

@@ -13,9 +13,9 @@ use js_sys::{Float32Array, Float64Array, Function, Object, Reflect, Uint32Array,
 use options::{JsOptions, Settings};
 use std::cell::RefCell;
 use swathplan_core::export::bundle::{plan_files, Format};
-use swathplan_core::legs::Planner;
 use swathplan_core::pipeline::{coverage_config, score, PlanOutput};
-use swathplan_core::summary::Summary;
+use swathplan_core::report::summary::Summary;
+use swathplan_core::route::legs::Planner;
 use swathplan_core::{Inputs, Progress};
 use wasm_bindgen::prelude::*;
 
@@ -239,7 +239,8 @@ pub fn defaults() -> Result<JsValue, JsError> {
 /// The proj4 definition of an EPSG code (from the bundled EPSG table).
 #[wasm_bindgen(js_name = proj4Def)]
 pub fn proj4_def(epsg: u32) -> Result<String, JsError> {
-    let crs = swathplan_core::crs::Crs::from_epsg(epsg).map_err(|e| Failure(e.to_string()))?;
+    let crs =
+        swathplan_core::input::crs::Crs::from_epsg(epsg).map_err(|e| Failure(e.to_string()))?;
     Ok(crs.proj4().to_string())
 }
 
@@ -468,7 +469,11 @@ pub fn compare(
     }
     let o = Object::new();
     set(&o, "rows", json_value(&rows)?)?;
-    set(&o, "table", swathplan_core::summary::compare_table(&rows))?;
+    set(
+        &o,
+        "table",
+        swathplan_core::report::summary::compare_table(&rows),
+    )?;
     set(&o, "notes", strings(&p.notes))?;
     Ok(o.into())
 }
@@ -486,7 +491,7 @@ pub fn evaluate(
     let s = settings(options)?;
     let inputs = load(dem, roi.as_deref(), &s)?;
     let cfg = &s.plan.config;
-    let legs = swathplan_core::lines::parse_lines(
+    let legs = swathplan_core::input::lines::parse_lines(
         lines_geojson,
         &inputs.crs,
         s.aperture_deg,
@@ -498,7 +503,8 @@ pub fn evaluate(
     let (_, cs) = score(&inputs, &legs, &coverage_config(cfg, &eval), &mut p).map_err(|e| {
         Failure(e.located(&s.dem_name, roi.is_some().then_some(s.roi_name.as_str())))
     })?;
-    let report = swathplan_core::summary::evaluation_report(&s.plan_name, &cfg.sensor, &legs, &cs);
+    let report =
+        swathplan_core::report::summary::evaluation_report(&s.plan_name, &cfg.sensor, &legs, &cs);
     Ok(json_value(&report)?)
 }
 
@@ -507,15 +513,15 @@ pub fn evaluate(
 /// `swathplan scene KIND --out … --roi-out …`.
 #[wasm_bindgen(unchecked_return_type = "SceneResult")]
 pub fn scene(kind: &str, scale: Option<f64>, cell_m: Option<f64>) -> Result<JsValue, JsError> {
-    use swathplan_core::scene::{scene, SceneKind, SCENE_EPSG};
+    use swathplan_core::input::scene::{scene, SceneKind, SCENE_EPSG};
     let k: SceneKind = kind
         .parse()
-        .map_err(|e: swathplan_core::scene::SceneError| Failure(e.to_string()))?;
+        .map_err(|e: swathplan_core::input::scene::SceneError| Failure(e.to_string()))?;
     let sc = scene(k, scale.unwrap_or(1.0), cell_m).map_err(|e| Failure(e.to_string()))?;
-    let tif = swathplan_core::raster::write_raster_f32(&sc.raster, -9999.0)
+    let tif = swathplan_core::input::raster::write_raster_f32(&sc.raster, -9999.0)
         .map_err(|e| Failure(e.to_string()))?;
-    let crs =
-        swathplan_core::crs::Crs::from_epsg(SCENE_EPSG).map_err(|e| Failure(e.to_string()))?;
+    let crs = swathplan_core::input::crs::Crs::from_epsg(SCENE_EPSG)
+        .map_err(|e| Failure(e.to_string()))?;
     let roi = swathplan_core::export::geojson::polygons_geojson(
         &geo::MultiPolygon(vec![sc.roi.clone()]),
         &crs,

@@ -4,17 +4,17 @@
 //! [`EvaluateOptions::default`], [`BundleOptions::default`]).
 
 use serde::{Deserialize, Serialize};
-use swathplan_core::aperture::AperturePer;
-use swathplan_core::depth::ValueConvention;
+use swathplan_core::config::sensor::SensorConfig;
 use swathplan_core::export::bundle::{BundleOptions, Format};
-use swathplan_core::facetree::TreeKind;
-use swathplan_core::legs::Planner;
+use swathplan_core::input::depth::ValueConvention;
+use swathplan_core::input::raster::RasterOptions;
+use swathplan_core::mesh::facetree::TreeKind;
+use swathplan_core::mesh::regions::Banding;
 use swathplan_core::pipeline::{EvaluateOptions, PlanOptions};
-use swathplan_core::plan::PlanConfig;
-use swathplan_core::raster::RasterOptions;
-use swathplan_core::regions::Banding;
-use swathplan_core::s44::Order;
-use swathplan_core::sensor::SensorConfig;
+use swathplan_core::planners::PlanConfig;
+use swathplan_core::report::s44::Order;
+use swathplan_core::route::aperture::AperturePer;
+use swathplan_core::route::legs::Planner;
 
 /// Default `maxMemoryMb` in the browser (issue 7: the wasm memory limit).
 pub const DEFAULT_MAX_MEMORY_MB: u64 = 2048;
@@ -102,7 +102,9 @@ impl TryFrom<JsOptions> for Settings {
             return Err("band is 1-based; use band 1 for the first band".into());
         }
         let epsg = match &o.crs {
-            Some(c) => Some(swathplan_core::crs::parse_crs(c).map_err(|e| format!("crs: {e}"))?),
+            Some(c) => {
+                Some(swathplan_core::input::crs::parse_crs(c).map_err(|e| format!("crs: {e}"))?)
+            }
             None => None,
         };
         let convention = match o.values.as_deref().unwrap_or("auto") {
@@ -321,7 +323,7 @@ mod tests {
         // The same text as `swathplan plan --resolution -1`.
         assert_eq!(
             bad(r#"{"resolutionM":-1}"#),
-            swathplan_core::plan::ConfigError::Resolution(-1.0).to_string()
+            swathplan_core::planners::ConfigError::Resolution(-1.0).to_string()
         );
         assert!(bad(r#"{"planner":"zigzag"}"#).contains("unknown planner 'zigzag'"));
         assert!(bad(r#"{"formats":["gpx"]}"#).contains("valid formats: shp"));

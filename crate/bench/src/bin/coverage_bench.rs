@@ -12,9 +12,9 @@
 use geo::{LineString, MultiPolygon, Polygon};
 use std::time::Instant;
 use swathplan_core::coverage::{evaluate, Coverage, CoverageConfig};
-use swathplan_core::depth::{DepthModel, ValueConvention};
-use swathplan_core::legs::{Leg, Planner};
-use swathplan_core::raster::{GeoTransform, Raster};
+use swathplan_core::input::depth::{DepthModel, ValueConvention};
+use swathplan_core::input::raster::{GeoTransform, Raster};
+use swathplan_core::route::legs::{Leg, Planner};
 
 const SIDE_M: f64 = 1342.0; // 1342² m² ≈ 1.8 km²
 const APERTURE_DEG: f64 = 120.0;

@@ -4,12 +4,12 @@
 
 use geo::{polygon, MultiPolygon};
 use std::time::Instant;
-use swathplan_core::depth::{DepthModel, ValueConvention};
+use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::input::depth::{DepthModel, ValueConvention};
+use swathplan_core::input::raster::{GeoTransform, Raster};
+use swathplan_core::mesh::regions::{partition, Banding, RegionConfig};
+use swathplan_core::mesh::{facetree, gates, tour};
 use swathplan_core::mesh::{Mesh, MeshConfig};
-use swathplan_core::raster::{GeoTransform, Raster};
-use swathplan_core::regions::{partition, Banding, RegionConfig};
-use swathplan_core::sensor::SensorConfig;
-use swathplan_core::{facetree, gates, tour};
 
 fn main() {
     println!("| faces | face tree (ms) | tour (ms) | tree+tour ns/face | check (ms) |");

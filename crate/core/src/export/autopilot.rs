@@ -8,8 +8,8 @@
 //! first ([`super::thin`]) to what an autopilot stores.
 
 use super::ExportError;
-use crate::crs::Crs;
-use crate::legs::Leg;
+use crate::input::crs::Crs;
+use crate::route::legs::Leg;
 use serde_json::{json, Value};
 
 /// MAV_CMD_NAV_WAYPOINT.
@@ -105,7 +105,7 @@ pub fn mission(legs: &[Leg], crs: &Crs) -> Result<Mission, ExportError> {
                 .map(|(_, p)| *p),
         )
         .collect();
-    crate::crs::to_wgs84(crs, &mut pts)?;
+    crate::input::crs::to_wgs84(crs, &mut pts)?;
     let mut geo = pts.into_iter();
     let h = geo.next().expect("home is first");
     let items = items

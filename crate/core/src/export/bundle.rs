@@ -11,12 +11,12 @@ use super::lnw::legs_lnw;
 use super::shapefile::shapefile_files;
 use super::thin::{thin_for_autopilot, ThinConfig};
 use super::ExportError;
-use crate::crs::Crs;
-use crate::inputs::Inputs;
-use crate::legs::Leg;
+use crate::input::crs::Crs;
+use crate::input::Inputs;
 use crate::pipeline::{EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
-use crate::summary::Summary;
+use crate::report::summary::Summary;
+use crate::route::legs::Leg;
 use thiserror::Error;
 
 /// An export format (`--format` in the CLI, `exportPlan(format)` in wasm).

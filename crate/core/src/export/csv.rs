@@ -3,8 +3,8 @@
 //! sidecar for formats without attributes (line files, autopilot missions).
 
 use super::{fixed, legs_wgs84, ExportError};
-use crate::crs::Crs;
-use crate::legs::Leg;
+use crate::input::crs::Crs;
+use crate::route::legs::Leg;
 
 /// The header row of `legs.csv`.
 pub const COLUMNS: &str = "leg_id,planner,region,logging,set_aperture_deg,aperture_deg,swath_m,depth_min_m,depth_mean_m,depth_max_m,length_m,heading_deg,speed_ms,duration_s,vertices,start_x,start_y,end_x,end_y,start_lon,start_lat,end_lon,end_lat";

@@ -1,8 +1,8 @@
 //! RFC 7946 GeoJSON of the legs: one LineString Feature per leg in WGS 84
 //! lon/lat, with every leg attribute as a property.
 
-use crate::crs::{to_wgs84, Crs, CrsError};
-use crate::legs::Leg;
+use crate::input::crs::{to_wgs84, Crs, CrsError};
+use crate::route::legs::Leg;
 use serde_json::{json, Map, Value};
 
 /// Rounds degrees to 1e-8 (about 1 mm) so files stay small and stable.

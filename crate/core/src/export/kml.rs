@@ -10,17 +10,17 @@
 
 use super::geojson::leg_properties;
 use super::{legs_wgs84, ExportError};
-use crate::crs::{to_wgs84, Crs};
-use crate::depth::DepthModel;
-use crate::legs::Leg;
-use crate::plan::GateInfo;
+use crate::input::crs::{to_wgs84, Crs};
+use crate::input::depth::DepthModel;
+use crate::planners::GateInfo;
+use crate::route::legs::Leg;
 use geo::MultiPolygon;
 use serde_json::Value;
 use std::fmt::Write;
 
 static DUMMY: Leg = Leg {
     leg_id: 0,
-    planner: crate::legs::Planner::Mdnuc,
+    planner: crate::route::legs::Planner::Mdnuc,
     region: None,
     aperture_deg: 0.0,
     swath_m: 0.0,

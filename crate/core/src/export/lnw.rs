@@ -3,7 +3,7 @@
 //! ` TRANSIT` appended to non-logging legs).
 
 use super::ExportError;
-use crate::legs::Leg;
+use crate::route::legs::Leg;
 
 /// The line name of a leg as written after `LNN`.
 pub fn line_name(l: &Leg) -> String {

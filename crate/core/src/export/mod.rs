@@ -19,9 +19,9 @@ pub mod thin;
 pub mod zip;
 
 use crate::coverage::Coverage;
-use crate::crs::CrsError;
-use crate::depth::DepthModel;
-use crate::raster::{write_geotiff, GeoTransform, RasterError};
+use crate::input::crs::CrsError;
+use crate::input::depth::DepthModel;
+use crate::input::raster::{write_geotiff, GeoTransform, RasterError};
 use thiserror::Error;
 
 /// Why a plan could not be written in some format. Messages are one line.
@@ -68,13 +68,13 @@ pub(crate) fn heading(deg: f64) -> String {
 
 /// The legs' vertices in WGS 84 (lon, lat), one vector per leg.
 pub(crate) fn legs_wgs84(
-    legs: &[crate::legs::Leg],
-    crs: &crate::crs::Crs,
+    legs: &[crate::route::legs::Leg],
+    crs: &crate::input::crs::Crs,
 ) -> Result<Vec<Vec<[f64; 2]>>, CrsError> {
     legs.iter()
         .map(|l| {
             let mut p = l.points_proj.clone();
-            crate::crs::to_wgs84(crs, &mut p)?;
+            crate::input::crs::to_wgs84(crs, &mut p)?;
             Ok(p)
         })
         .collect()
@@ -108,7 +108,7 @@ pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, R
 
 #[cfg(test)]
 pub(crate) mod testutil {
-    use crate::legs::{Leg, Planner};
+    use crate::route::legs::{Leg, Planner};
 
     /// Three legs in EPSG:25830 near Cartagena: survey, transit, survey,
     /// with an aperture change at leg 3.
@@ -123,7 +123,7 @@ pub(crate) mod testutil {
             depth_min_m: 10.0,
             depth_mean_m: 12.5,
             depth_max_m: 15.0,
-            length_m: crate::path::polyline_length(pts),
+            length_m: crate::route::path::polyline_length(pts),
             heading_deg: 90.0,
             speed_ms: if logging { 2.0 } else { 3.0 },
             duration_s: 10.0,
@@ -145,7 +145,7 @@ pub(crate) mod testutil {
         ]
     }
 
-    pub fn crs() -> crate::crs::Crs {
-        crate::crs::Crs::from_epsg(25830).unwrap()
+    pub fn crs() -> crate::input::crs::Crs {
+        crate::input::crs::Crs::from_epsg(25830).unwrap()
     }
 }

@@ -9,8 +9,8 @@
 //! clock shim (`time` + `wasm-bindgen`) in the core.
 
 use super::{fixed, ExportError};
-use crate::crs::Crs;
-use crate::legs::Leg;
+use crate::input::crs::Crs;
+use crate::route::legs::Leg;
 
 /// dBase field: name (≤ 10 chars), type (N, C, L), width, decimals.
 struct Field {
@@ -56,7 +56,7 @@ pub fn field_names() -> Vec<&'static str> {
 /// (a 10 000 km leg) are written as null rather than truncated.
 ///
 /// ```
-/// # use swathplan_core::{crs::Crs, export::shapefile::shapefile_files};
+/// # use swathplan_core::{input::crs::Crs, export::shapefile::shapefile_files};
 /// let files = shapefile_files(&[], &Crs::from_epsg(25830).unwrap(), "plan").unwrap();
 /// assert_eq!(files.len(), 5);
 /// ```

@@ -11,12 +11,12 @@
 //! so thinning never cuts a corner over land.
 
 use super::ExportError;
-use crate::depth::DepthModel;
-use crate::inputs::Inputs;
-use crate::legs::Leg;
+use crate::input::depth::DepthModel;
+use crate::input::Inputs;
 use crate::pipeline::{coverage_config, score, EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
-use crate::transit::Router;
+use crate::route::legs::Leg;
+use crate::route::transit::Router;
 use geo::{LineString, Simplify};
 
 /// Limits of the autopilot thinning.
@@ -101,7 +101,7 @@ impl<'a> Water<'a> {
     /// (segments of the original path that are already dry stay as they
     /// are).
     fn repair(&self, pts: &[[f64; 2]], keep: Vec<usize>) -> Vec<usize> {
-        crate::path::keep_clear(pts, keep, |a, b| self.clear(a, b))
+        crate::route::path::keep_clear(pts, keep, |a, b| self.clear(a, b))
     }
 }
 

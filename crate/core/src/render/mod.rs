@@ -11,8 +11,8 @@
 //! the grid size; vector layers are drawn segment by segment.
 //!
 //! ```no_run
-//! # fn demo(depth: &swathplan_core::depth::DepthModel,
-//! #         roi: &geo::MultiPolygon<f64>, plan: &swathplan_core::plan::Plan) {
+//! # fn demo(depth: &swathplan_core::input::depth::DepthModel,
+//! #         roi: &geo::MultiPolygon<f64>, plan: &swathplan_core::planners::Plan) {
 //! use swathplan_core::render::{render_plan_png, RenderOptions};
 //! let png = render_plan_png(depth, roi, plan, None, &RenderOptions {
 //!     title: "MDNUC".into(),
@@ -26,9 +26,9 @@ mod canvas;
 mod colour;
 mod text;
 
-use crate::depth::DepthModel;
+use crate::input::depth::DepthModel;
 use crate::mesh::NONE;
-use crate::plan::Plan;
+use crate::planners::Plan;
 use canvas::{coverage_mask, over, Canvas, Rgba};
 use colour::*;
 use geo::{BoundingRect, MultiPolygon};
@@ -117,7 +117,7 @@ pub enum RenderError {
 }
 
 /// Renders `plan` over `depth` inside `roi_local` (local coordinates, as
-/// given to [`crate::plan::plan_area`]) to a PNG.
+/// given to [`crate::planners::plan_area`]) to a PNG.
 ///
 /// Layers, bottom up: bathymetry (light cyan → navy over the ROI's depth
 /// range, hillshade from the north-west multiplied in, land/nodata in
@@ -918,7 +918,7 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
             pen.text(0, "! at aperture limit,", [160, 30, 30, 255]);
             pen.y += text_height(lay.ts) as i64 + 2;
             // mdnuc+ sizes the faces of such regions for their real swath.
-            let note = if info.plan.config.planner == crate::legs::Planner::MdnucPlus {
+            let note = if info.plan.config.planner == crate::route::legs::Planner::MdnucPlus {
                 "  swath < W: finer faces"
             } else {
                 "  swath < W: gaps"
@@ -971,13 +971,13 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::depth::ValueConvention;
-    use crate::legs::Planner;
-    use crate::plan::{plan_area, PlanConfig};
+    use crate::config::sensor::SensorConfig;
+    use crate::input::depth::ValueConvention;
+    use crate::input::raster::{GeoTransform, Raster};
+    use crate::mesh::regions::Banding;
+    use crate::planners::{plan_area, PlanConfig};
     use crate::progress::NoProgress;
-    use crate::raster::{GeoTransform, Raster};
-    use crate::regions::Banding;
-    use crate::sensor::SensorConfig;
+    use crate::route::legs::Planner;
     use geo::{Contains, LineString, Point, Polygon};
 
     /// Two depth bands: a shelf in the west (~6–9 m) dropping to a basin in

@@ -4,8 +4,8 @@
 //! Owns: banding (explicit breaks, equal bands, quantiles), connected
 //! components, merging of tiny regions, region statistics and apertures.
 
+use crate::config::sensor::SensorConfig;
 use crate::mesh::{Mesh, NONE};
-use crate::sensor::SensorConfig;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -27,7 +27,7 @@ pub enum Banding {
 impl Banding {
     /// The banding from the adapters' three mutually exclusive settings
     /// (`--depth-breaks`, `--bands`, `--quantile-bands`, first given wins);
-    /// none given: [`PlanConfig`](crate::plan::PlanConfig)'s default.
+    /// none given: [`PlanConfig`](crate::planners::PlanConfig)'s default.
     pub fn choose(
         breaks: Option<Vec<f64>>,
         bands: Option<usize>,
@@ -37,7 +37,7 @@ impl Banding {
             (Some(b), _, _) => Banding::Breaks(b),
             (None, Some(k), _) => Banding::Equal(k),
             (None, None, Some(k)) => Banding::Quantile(k),
-            (None, None, None) => crate::plan::PlanConfig::default().banding,
+            (None, None, None) => crate::planners::PlanConfig::default().banding,
         }
     }
 }
@@ -185,9 +185,9 @@ pub fn partition(
         let ap = sensor.aperture_for_range(range);
         r.aperture_deg = ap.deg;
         r.clamped = ap.clamped_max;
-        r.swath_mean_m = crate::sensor::swath_width_m(range, ap.deg);
+        r.swath_mean_m = crate::config::sensor::swath_width_m(range, ap.deg);
         r.swath_shallow_m =
-            crate::sensor::swath_width_m(shallow - cfg.draft_m + cfg.tide_m, ap.deg);
+            crate::config::sensor::swath_width_m(shallow - cfg.draft_m + cfg.tide_m, ap.deg);
     }
     Ok(Regions {
         face_region: label,

@@ -13,8 +13,8 @@
 //!
 //! Owns: the `RegionTree` (parents, gates) and the allowed-edge predicate.
 
+use crate::mesh::regions::Regions;
 use crate::mesh::{Mesh, NONE};
-use crate::regions::Regions;
 use serde::Serialize;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
@@ -200,9 +200,9 @@ pub fn build(mesh: &Mesh, regions: &Regions, root_regions: &[u32]) -> RegionTree
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::sensor::SensorConfig;
+    use crate::mesh::regions::{partition, Banding, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
-    use crate::regions::{partition, Banding, RegionConfig};
-    use crate::sensor::SensorConfig;
 
     #[test]
     fn ring_of_regions_gets_a_tree_not_a_cycle() {

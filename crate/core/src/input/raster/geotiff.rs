@@ -572,7 +572,7 @@ fn is_geographic(code: u16) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{read_raster, RasterOptions};
+    use crate::input::raster::{read_raster, RasterOptions};
 
     fn sample_raster() -> Raster {
         let (width, height) = (7, 5);

@@ -257,7 +257,7 @@ fn esri_name_to_epsg(wkt: &str) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{read_raster, RasterOptions};
+    use crate::input::raster::{read_raster, RasterOptions};
 
     const GRID: &str = "NCOLS 3\nnrows 2\nxllcorner 586500\nYllCorner 4801000\ncellsize 0.5\nNODATA_value -9999\n1 2.5 3\n-4 -9999 6\n";
 

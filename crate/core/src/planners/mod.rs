@@ -5,21 +5,23 @@
 //! Owns: `PlanConfig` (validated settings), `Plan` (the result) and
 //! [`plan_area`].
 
-use crate::adaptive::{self, AdaptiveConfig, GapRaster};
-use crate::aperture::{self, AperturePer, LegApertureConfig};
-use crate::bf;
-use crate::depth::DepthModel;
-use crate::facetree::{self, TreeKind};
-use crate::gates;
-use crate::legs::{self, Leg, LegConfig, Planner};
+pub mod adaptive;
+pub mod bf;
+
+use crate::config::sensor::SensorConfig;
+use crate::input::depth::DepthModel;
+use crate::mesh::facetree::{self, TreeKind};
+use crate::mesh::gates;
+use crate::mesh::refine;
+use crate::mesh::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
+use crate::mesh::tour;
 use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError};
-use crate::path::{self, Path};
+use crate::planners::adaptive::{AdaptiveConfig, GapRaster};
 use crate::progress::Progress;
-use crate::refine;
-use crate::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
-use crate::sensor::SensorConfig;
-use crate::tour;
-use crate::transit::Router;
+use crate::route::aperture::{self, AperturePer, LegApertureConfig};
+use crate::route::legs::{self, Leg, LegConfig, Planner};
+use crate::route::path::{self, Path};
+use crate::route::transit::Router;
 use geo::{Contains, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
@@ -297,7 +299,7 @@ fn depth_limited(
     let dq = refine::region_depth_quantiles(&mesh, &regions, cfg.depth_quantile);
     for ((r, &g), d) in regions.regions.iter().zip(&generations).zip(dq) {
         let range = d - cfg.draft_m + cfg.tide_m;
-        let swath = crate::sensor::swath_width_m(range, r.aperture_deg);
+        let swath = crate::config::sensor::swath_width_m(range, r.aperture_deg);
         if g == refine::MAX_GENERATION && r.face_side_m > cfg.face_factor * swath {
             warnings.push(format!(
                 "region {} (depth {:.1} m at the {:.0}% quantile) has a swath of only {:.2} m: its faces stop at {:.2} m (the finest mdnuc+ makes), so expect gaps there",
@@ -419,8 +421,10 @@ pub fn plan_area_gaps(
         for r in &mut regions.regions {
             r.aperture_deg = ap.deg;
             r.clamped = ap.clamped_max;
-            r.swath_mean_m =
-                crate::sensor::swath_width_m(r.depth_mean_m - cfg.draft_m + cfg.tide_m, ap.deg);
+            r.swath_mean_m = crate::config::sensor::swath_width_m(
+                r.depth_mean_m - cfg.draft_m + cfg.tide_m,
+                ap.deg,
+            );
         }
     }
     // mdnuc+ sizes the faces of clamped regions for their real swath, and

@@ -15,7 +15,7 @@
 //!
 //! Owns: quad numbering, waypoints and the tour walk.
 
-use crate::facetree::FaceTree;
+use crate::mesh::facetree::FaceTree;
 use crate::mesh::{Mesh, NONE};
 
 /// Quad id `3·face + k`.
@@ -188,10 +188,10 @@ pub fn check(mesh: &Mesh, tree: &FaceTree, tour: &Tour) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gates;
+    use crate::config::sensor::SensorConfig;
+    use crate::mesh::gates;
+    use crate::mesh::regions::{partition, Banding, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
-    use crate::regions::{partition, Banding, RegionConfig};
-    use crate::sensor::SensorConfig;
 
     #[test]
     fn tour_on_a_flat_square_satisfies_invariants() {
@@ -200,7 +200,7 @@ mod tests {
         let rc = RegionConfig::new(Banding::Single);
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         let rt = gates::build(&m, &r, &[0]);
-        let ft = crate::facetree::build(&m, &r, &rt, &[0]);
+        let ft = crate::mesh::facetree::build(&m, &r, &rt, &[0]);
         let t = build(&m, &ft);
         assert_eq!(t.parts.len(), 1);
         assert_eq!(t.parts[0].len(), m.len() * 3);
@@ -218,7 +218,7 @@ mod tests {
         let root = (0..m.len() as u32)
             .find(|&f| m.neighbours[f as usize].iter().all(|&g| g != NONE))
             .unwrap();
-        let ft = crate::facetree::build(&m, &r, &rt, &[root]);
+        let ft = crate::mesh::facetree::build(&m, &r, &rt, &[root]);
         let t = build(&m, &ft);
         check(&m, &ft, &t).unwrap();
     }
@@ -230,7 +230,7 @@ mod tests {
         let rc = RegionConfig::new(Banding::Single);
         let r = partition(&m, &SensorConfig::default(), &rc).unwrap();
         let rt = gates::build(&m, &r, &[0]);
-        let ft = crate::facetree::build(&m, &r, &rt, &[0]);
+        let ft = crate::mesh::facetree::build(&m, &r, &rt, &[0]);
         let good = build(&m, &ft);
         check(&m, &ft, &good).unwrap();
 

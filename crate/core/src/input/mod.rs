@@ -7,11 +7,17 @@
 //!
 //! Owns: `Inputs` and loading them from bytes.
 
-use crate::crs::{utm_epsg_for, Crs, Transformer};
-use crate::depth::{DepthModel, ValueConvention};
+pub mod crs;
+pub mod depth;
+pub mod lines;
+pub mod raster;
+pub mod roi;
+pub mod scene;
+
 use crate::error::Error;
-use crate::raster::{read_raster, sample_bilinear, GeoTransform, Raster, RasterOptions};
-use crate::roi;
+use crate::input::crs::{utm_epsg_for, Crs, Transformer};
+use crate::input::depth::{DepthModel, ValueConvention};
+use crate::input::raster::{read_raster, sample_bilinear, GeoTransform, Raster, RasterOptions};
 use geo::MultiPolygon;
 
 #[derive(Clone, Debug)]
@@ -107,7 +113,8 @@ impl Inputs {
     /// A WGS 84 lon/lat point in local coordinates.
     pub fn lonlat_to_local(&self, lon: f64, lat: f64) -> Result<[f64; 2], Error> {
         let mut p = [[lon, lat]];
-        crate::crs::from_wgs84(&self.crs, &mut p).map_err(|e| Error::Start(e.to_string()))?;
+        crate::input::crs::from_wgs84(&self.crs, &mut p)
+            .map_err(|e| Error::Start(e.to_string()))?;
         Ok(self.depth.to_local(p[0][0], p[0][1]))
     }
 }

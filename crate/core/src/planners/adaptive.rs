@@ -64,14 +64,14 @@
 //! circle-tangent geometry; no crate for them is in this workspace's
 //! registries list, so they are written here.
 
+use crate::config::sensor::SensorConfig;
 use crate::coverage::EdgeCaster;
-use crate::depth::DepthModel;
-use crate::mask::{components, for_each_span, GridSpec};
+use crate::geom::mask::{components, for_each_span, GridSpec};
+use crate::input::depth::DepthModel;
+use crate::input::raster::Raster;
 use crate::mesh::main_axis_heading_deg;
-use crate::path::{polyline_length, Path, Run};
-use crate::raster::Raster;
-use crate::sensor::SensorConfig;
-use crate::transit::Router;
+use crate::route::path::{polyline_length, Path, Run};
+use crate::route::transit::Router;
 use geo::MultiPolygon;
 use std::f64::consts::PI;
 

@@ -8,7 +8,7 @@
 //!
 //! *Grid.* A north-up grid at `resolution_m` over the ROI's bounding box
 //! (local metres). A cell is **valid** when its centre is inside the ROI
-//! (scanline mask, [`crate::mask`]) and on water (`DepthModel::sample`).
+//! (scanline mask, [`crate::geom::mask`]) and on water (`DepthModel::sample`).
 //!
 //! *Track.* Logging legs are pinged; transit legs only carry the vessel
 //! along. Consecutive legs whose ends meet form one continuous track, so the
@@ -55,9 +55,9 @@
 //! reproduces a result across crate upgrades and on wasm. The offset moves
 //! the transducer; the heading is taken from the planned track.
 
-use crate::depth::DepthModel;
-use crate::legs::Leg;
-use crate::mask::{for_each_span, for_each_span_ring, GridSpec};
+use crate::geom::mask::{for_each_span, for_each_span_ring, GridSpec};
+use crate::input::depth::DepthModel;
+use crate::route::legs::Leg;
 use geo::{BoundingRect, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
@@ -278,9 +278,9 @@ pub struct CoverageStats {
 /// ```
 /// use geo::{polygon, MultiPolygon};
 /// use swathplan_core::coverage::{evaluate, CoverageConfig};
-/// use swathplan_core::depth::{DepthModel, ValueConvention};
-/// use swathplan_core::legs::{Leg, Planner};
-/// use swathplan_core::raster::{GeoTransform, Raster};
+/// use swathplan_core::input::depth::{DepthModel, ValueConvention};
+/// use swathplan_core::route::legs::{Leg, Planner};
+/// use swathplan_core::input::raster::{GeoTransform, Raster};
 ///
 /// // A flat 20 m seabed, 100 m square, and one 90° line through it.
 /// let t = GeoTransform { x0: 0.0, y0: 100.0, dx: 1.0, dy: 1.0 };
@@ -1091,8 +1091,8 @@ fn swath_fans(
 
 /// The swath-edge prediction of [`evaluate`], one beam at a time, for the
 /// planners that place lines from the predicted seabed edge
-/// ([`crate::adaptive`]) and for the S-44 outer-beam check
-/// ([`crate::s44`]): the same ray cast on the same bilinear seabed, with the
+/// ([`crate::planners::adaptive`]) and for the S-44 outer-beam check
+/// ([`crate::report::s44`]): the same ray cast on the same bilinear seabed, with the
 /// same flat-bottom fallback when the beam leaves the grid.
 pub struct EdgeCaster<'a> {
     caster: Caster<'a>,
@@ -1466,9 +1466,9 @@ fn sound(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::depth::ValueConvention;
-    use crate::legs::Planner;
-    use crate::raster::{GeoTransform, Raster};
+    use crate::input::depth::ValueConvention;
+    use crate::input::raster::{GeoTransform, Raster};
+    use crate::route::legs::Planner;
     use geo::{LineString, Polygon};
 
     /// A 1 m grid, 240 × 240 cells, depth `f(x, y)` in local coordinates

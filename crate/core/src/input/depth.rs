@@ -7,7 +7,7 @@
 //! downstream (rendering, ray casting) does not lose half a metre at UTM
 //! northings.
 
-use crate::raster::Raster;
+use crate::input::raster::Raster;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -196,7 +196,7 @@ impl DepthModel {
     #[inline]
     pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
         let (gx, gy) = self.grid_coords(x, y);
-        crate::raster::sample_bilinear(&self.depth, self.width, self.height, gx, gy)
+        crate::input::raster::sample_bilinear(&self.depth, self.width, self.height, gx, gy)
     }
 
     /// Local bounding box of the grid (cell edges): [xmin, ymin, xmax, ymax].
@@ -215,7 +215,7 @@ impl DepthModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{GeoTransform, Raster};
+    use crate::input::raster::{GeoTransform, Raster};
 
     fn ramp(sign: f32) -> Raster {
         let (w, h) = (4, 3);

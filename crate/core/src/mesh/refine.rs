@@ -32,10 +32,10 @@
 //! Owns: the bisection, the per-region generations and the regions of the
 //! refined mesh.
 
-use crate::depth::DepthModel;
+use crate::config::sensor::{swath_width_m, SensorConfig};
+use crate::input::depth::DepthModel;
+use crate::mesh::regions::{Region, Regions};
 use crate::mesh::{Mesh, MeshError, NONE};
-use crate::regions::{Region, Regions};
-use crate::sensor::{swath_width_m, SensorConfig};
 use std::collections::HashMap;
 
 /// Most bisections of a base face (leg `a/16`): bounds the mesh size in
@@ -471,10 +471,10 @@ mod tests {
         let r = refine(&m, &d, &target, usize::MAX, |c| c[1].abs() > 20.0).unwrap();
         assert!(r.mesh.centroids.iter().all(|c| c[1].abs() > 20.0));
         r.mesh.sanity_check().unwrap();
-        let mut base = crate::regions::partition(
+        let mut base = crate::mesh::regions::partition(
             &m,
             &SensorConfig::default(),
-            &crate::regions::RegionConfig::new(crate::regions::Banding::Single),
+            &crate::mesh::regions::RegionConfig::new(crate::mesh::regions::Banding::Single),
         )
         .unwrap();
         base.regions[0].aperture_deg = 77.0;

@@ -10,7 +10,13 @@
 //!
 //! Owns: the `Mesh` type, face adjacency, per-face depth statistics.
 
-use crate::depth::DepthModel;
+pub mod facetree;
+pub mod gates;
+pub mod refine;
+pub mod regions;
+pub mod tour;
+
+use crate::input::depth::DepthModel;
 use geo::{Contains, MultiPolygon, Point};
 use std::collections::HashMap;
 use thiserror::Error;
@@ -552,8 +558,8 @@ pub fn adjacency(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::depth::ValueConvention;
-    use crate::raster::{GeoTransform, Raster};
+    use crate::input::depth::ValueConvention;
+    use crate::input::raster::{GeoTransform, Raster};
     use geo::{polygon, MultiPolygon};
 
     /// A depth model of `w`×`h` cells of `cell` metres from a depth function

@@ -3,9 +3,9 @@
 //!
 //! Owns: the `Leg` type and cutting a path into legs with their attributes.
 
-use crate::depth::DepthModel;
-use crate::path::{polyline_length, Path};
-use crate::sensor::swath_width_m;
+use crate::config::sensor::swath_width_m;
+use crate::input::depth::DepthModel;
+use crate::route::path::{polyline_length, Path};
 use serde::Serialize;
 
 /// Which planner produced a plan.

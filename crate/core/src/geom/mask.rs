@@ -18,7 +18,7 @@ use geo::{LineString, MultiPolygon};
 use std::ops::Range;
 
 /// A regular north-up grid in *local* metric coordinates (see
-/// [`crate::depth::DepthModel::to_local`]).
+/// [`crate::input::depth::DepthModel::to_local`]).
 ///
 /// Cell `(col, row)` has its centre at `(x0 + col·cell_m, y0 − row·cell_m)`:
 /// row 0 is the north row and rows go south.
@@ -153,7 +153,7 @@ fn push_ring(
 ///
 /// ```
 /// use geo::{polygon, MultiPolygon};
-/// use swathplan_core::mask::{for_each_span, GridSpec};
+/// use swathplan_core::geom::mask::{for_each_span, GridSpec};
 /// let sq = polygon![(x: 0.0, y: 0.0), (x: 4.0, y: 0.0), (x: 4.0, y: 4.0), (x: 0.0, y: 4.0)];
 /// let grid = GridSpec { x0: 0.5, y0: 3.5, cell_m: 1.0, width: 8, height: 8 };
 /// let mut cells = 0;

@@ -9,7 +9,7 @@
 //!
 //! Owns: the `Router`.
 
-use crate::depth::DepthModel;
+use crate::input::depth::DepthModel;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 

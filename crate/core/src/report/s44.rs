@@ -25,9 +25,9 @@
 //! order's TVU at the seabed depth they hit.
 
 use crate::coverage::{Coverage, EdgeCaster};
-use crate::depth::DepthModel;
-use crate::legs::Leg;
-use crate::mask::components;
+use crate::geom::mask::components;
+use crate::input::depth::DepthModel;
+use crate::route::legs::Leg;
 use serde::Serialize;
 
 /// An S-44 order.

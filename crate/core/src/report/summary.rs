@@ -4,9 +4,9 @@
 //! Keys are a contract: add, never rename. Coverage keys are filled by the
 //! coverage stage when it runs.
 
-use crate::crs::{to_wgs84, Crs, CrsError};
-use crate::legs::Leg;
-use crate::plan::Plan;
+use crate::input::crs::{to_wgs84, Crs, CrsError};
+use crate::planners::Plan;
+use crate::route::legs::Leg;
 use serde::Serialize;
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -73,7 +73,7 @@ pub struct Summary {
     pub turns: usize,
     /// S-44 compliance (`--order`), when an order was given and the plan
     /// was evaluated.
-    pub compliance: Option<crate::s44::Compliance>,
+    pub compliance: Option<crate::report::s44::Compliance>,
     /// Infill figures (`swathplan infill`).
     pub infill: Option<InfillSummary>,
 }
@@ -258,7 +258,7 @@ impl Summary {
 ///
 /// One step at the first leg and one at every leg whose aperture differs
 /// from the previous leg's (the same test as
-/// [`crate::legs::aperture_changes`], so there are `aperture_changes + 1`
+/// [`crate::route::legs::aperture_changes`], so there are `aperture_changes + 1`
 /// steps for a non-empty plan). Positions are the legs' first points in
 /// WGS 84, degrees to 1e-8; apertures are rounded to 0.01°.
 pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, CrsError> {
@@ -322,7 +322,7 @@ mod tests {
     fn one_step_at_the_start_and_per_change() {
         let legs = testutil::legs();
         let s = aperture_schedule(&legs, &testutil::crs()).unwrap();
-        assert_eq!(s.len(), crate::legs::aperture_changes(&legs) + 1);
+        assert_eq!(s.len(), crate::route::legs::aperture_changes(&legs) + 1);
         assert_eq!(
             (
                 s[0].leg_id,
@@ -366,7 +366,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
 /// the wasm `evaluate`: what was scored and its coverage figures.
 pub fn evaluation_report(
     plan_name: &str,
-    sensor: &crate::sensor::SensorConfig,
+    sensor: &crate::config::sensor::SensorConfig,
     legs: &[Leg],
     coverage: &CoverageSummary,
 ) -> serde_json::Value {

@@ -7,7 +7,7 @@
 //! Pasaia — so it exercises the same `Raster → DepthModel` path as a user's
 //! GeoTIFF, including the depth/elevation detection and land holes.
 
-use crate::raster::{GeoTransform, Raster};
+use crate::input::raster::{GeoTransform, Raster};
 use geo::{LineString, Polygon};
 use std::fmt;
 use std::str::FromStr;

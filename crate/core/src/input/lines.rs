@@ -9,9 +9,9 @@
 //!
 //! Owns: `parse_lines`.
 
-use crate::crs::{Crs, Transformer, WGS84};
-use crate::legs::{Leg, Planner};
-use crate::roi::{legacy_crs, RoiError};
+use crate::input::crs::{Crs, Transformer, WGS84};
+use crate::input::roi::{legacy_crs, RoiError};
+use crate::route::legs::{Leg, Planner};
 use serde_json::Value;
 use thiserror::Error;
 

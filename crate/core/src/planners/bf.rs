@@ -12,8 +12,8 @@
 //! Owns: lane generation and ordering.
 
 use crate::mesh::Mesh;
-use crate::path::{Path, Run};
-use crate::transit::Router;
+use crate::route::path::{Path, Run};
+use crate::route::transit::Router;
 
 /// One straight survey line segment, local coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -20,9 +20,9 @@
 //!
 //! Works on any planner's `Path`. Owns: `AperturePer` and the per-leg pass.
 
-use crate::depth::DepthModel;
-use crate::path::{heading_changes, polyline_length, Path, Run};
-use crate::sensor::SensorConfig;
+use crate::config::sensor::SensorConfig;
+use crate::input::depth::DepthModel;
+use crate::route::path::{heading_changes, polyline_length, Path, Run};
 use serde::Serialize;
 
 /// Where the aperture is chosen.

@@ -8,10 +8,10 @@
 //!
 //! Owns: `Run`, `Path`, and turning a tour into a path.
 
+use crate::mesh::regions::Regions;
+use crate::mesh::tour::{waypoint, Tour};
 use crate::mesh::Mesh;
-use crate::regions::Regions;
-use crate::tour::{waypoint, Tour};
-use crate::transit::Router;
+use crate::route::transit::Router;
 
 /// A stretch of track with one setting.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,8 +9,8 @@
 //! [`Roi::translated`] gives it in local coordinates; [`footprint`] works in
 //! the [`DepthModel`]'s local coordinates.
 
-use crate::crs::{parse_crs, Crs, CrsError, Transformer, WGS84};
-use crate::depth::DepthModel;
+use crate::input::crs::{parse_crs, Crs, CrsError, Transformer, WGS84};
+use crate::input::depth::DepthModel;
 use geo::orient::Direction;
 use geo::{
     Area, BooleanOps, BoundingRect, Coord, LineString, MultiPolygon, OpType, Orient, Polygon,
@@ -168,7 +168,7 @@ pub const MAX_COORD: f64 = 1e8;
 /// Not handled: rings crossing the antimeridian (split them first).
 ///
 /// ```
-/// use swathplan_core::{crs::Crs, roi::parse_roi};
+/// use swathplan_core::input::{crs::Crs, roi::parse_roi};
 /// let utm = Crs::from_epsg(32631).unwrap();
 /// let roi = parse_roi("POLYGON((0 0, 100 0, 100 50, 0 50))", &utm).unwrap();
 /// assert!((roi.area_m2() - 5000.0).abs() < 1e-9);
@@ -855,8 +855,8 @@ fn trace_mask(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::depth::ValueConvention;
-    use crate::raster::{GeoTransform, Raster};
+    use crate::input::depth::ValueConvention;
+    use crate::input::raster::{GeoTransform, Raster};
 
     fn utm31() -> Crs {
         Crs::from_epsg(32631).unwrap()
@@ -866,7 +866,7 @@ mod tests {
     /// we build a lon/lat square around the inverse of a UTM square.
     fn lonlat_of(crs: &Crs, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let mut v = pts.to_vec();
-        crate::crs::to_wgs84(crs, &mut v).unwrap();
+        crate::input::crs::to_wgs84(crs, &mut v).unwrap();
         v
     }
 
@@ -1328,7 +1328,7 @@ mod tests {
     /// i_overlay ("CoordinatesOutOfRange").
     #[test]
     fn fuzz_regression_huge_coordinate_is_an_error() {
-        let text = include_str!("../../../fuzz/regressions/roi-huge-hole-coordinate.wkt");
+        let text = include_str!("../../../../fuzz/regressions/roi-huge-hole-coordinate.wkt");
         let e = parse_roi(text, &utm31()).unwrap_err();
         assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
         assert!(e.to_string().contains("fix that vertex"), "{e}");
@@ -1341,7 +1341,7 @@ mod tests {
     #[test]
     fn fuzz_regression_huge_northing_is_an_error() {
         let text =
-            include_str!("../../../fuzz/regressions/roi-huge-northing-stalls-repair.geojson");
+            include_str!("../../../../fuzz/regressions/roi-huge-northing-stalls-repair.geojson");
         let e = parse_roi(text, &utm31()).unwrap_err();
         assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
     }

@@ -8,9 +8,9 @@
 //!
 //! Owns: the `FaceTree` type.
 
-use crate::gates::RegionTree;
+use crate::mesh::gates::RegionTree;
+use crate::mesh::regions::Regions;
 use crate::mesh::{Mesh, NONE};
-use crate::regions::Regions;
 use std::collections::VecDeque;
 
 #[derive(Clone, Debug)]
@@ -175,9 +175,9 @@ pub fn build_kind(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::sensor::SensorConfig;
+    use crate::mesh::regions::{partition, Banding, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
-    use crate::regions::{partition, Banding, RegionConfig};
-    use crate::sensor::SensorConfig;
 
     fn flat_tree(kind: TreeKind) -> (Mesh, FaceTree) {
         // 100 m × 60 m at 5 m squares: 20 × 12 squares.
@@ -189,7 +189,7 @@ mod tests {
             &RegionConfig::new(Banding::Single),
         )
         .unwrap();
-        let rt = crate::gates::build(&m, &r, &[0]);
+        let rt = crate::mesh::gates::build(&m, &r, &[0]);
         let t = build_kind(kind, &m, &r, &rt, &[0]);
         (m, t)
     }
@@ -223,7 +223,7 @@ mod tests {
             across.iter().all(|&c| c == first),
             "spine not at the low-u end: {across:?}"
         );
-        let tour = crate::tour::build(&m, &t);
-        crate::tour::check(&m, &t, &tour).unwrap();
+        let tour = crate::mesh::tour::build(&m, &t);
+        crate::mesh::tour::check(&m, &t, &tour).unwrap();
     }
 }

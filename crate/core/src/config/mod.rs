@@ -1,0 +1,3 @@
+//! Settings: the sensor physics and every planning option.
+
+pub mod sensor;

@@ -1,0 +1,3 @@
+//! Plane geometry on the local grid: masks and scanline rasterisation.
+
+pub mod mask;

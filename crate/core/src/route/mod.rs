@@ -1,0 +1,7 @@
+//! From a planner's visiting order to sailed legs: the path of runs,
+//! transits on safe water, per-leg apertures and the legs themselves.
+
+pub mod aperture;
+pub mod legs;
+pub mod path;
+pub mod transit;
