@@ -882,6 +882,7 @@ fn same_within(a: &Path, b: &Path, tol: f64) {
         }
     }
 }
+#[test]
 fn order_sets_the_target_and_reports_compliance() {
     let t = tempfile::tempdir().unwrap();
     let (dem, roi) = demo(&t.path().join("demo"));

@@ -4,15 +4,15 @@ use crate::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::AperturePer;
+use swathplan_core::config::Banding;
+use swathplan_core::config::PlanConfig;
+use swathplan_core::config::Planner;
+use swathplan_core::config::TreeKind;
 use swathplan_core::export::bundle::BundleOptions;
 use swathplan_core::input::depth::ValueConvention;
-use swathplan_core::mesh::facetree::TreeKind;
-use swathplan_core::mesh::regions::Banding;
 use swathplan_core::pipeline::EvaluateOptions;
-use swathplan_core::planners::PlanConfig;
 use swathplan_core::report::s44::{Order, TvuModel};
-use swathplan_core::route::aperture::AperturePer;
-use swathplan_core::route::legs::Planner;
 
 #[derive(Parser, Debug)]
 #[command(name = "swathplan", version, about = "Depth-aware multibeam survey planner (MDNUC and baselines)", long_about = None)]

@@ -5,10 +5,10 @@ use crate::output::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
 use std::fs;
+use swathplan_core::config::Planner;
 use swathplan_core::export::picture::plan_png;
 use swathplan_core::input::raster::RasterOptions;
 use swathplan_core::pipeline::{coverage_config, score};
-use swathplan_core::route::legs::Planner;
 use swathplan_core::{plan, Inputs, PlanOptions};
 
 /// Reads the raster (with a `.prj` beside it, if any) and the ROI.
@@ -70,7 +70,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     for planner in Planner::ALL {
         rep.note(&format!("planning with {}", planner.as_str()));
         let opts = PlanOptions {
-            config: swathplan_core::planners::PlanConfig {
+            config: swathplan_core::config::PlanConfig {
                 planner,
                 ..base.clone()
             },
@@ -117,7 +117,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
 pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
     let eval = a.eval.to_options()?.unwrap_or_default();
     // Validated before any reading, like `plan`.
-    let cfg = swathplan_core::planners::PlanConfig {
+    let cfg = swathplan_core::config::PlanConfig {
         sensor: a.sensor.to_sensor(),
         draft_m: a.sensor.draft,
         tide_m: a.sensor.tide,

@@ -276,7 +276,7 @@ pub fn run_infill(a: &crate::args::InfillArgs) -> Result<(), Failure> {
         ));
     }
     let mut config = p.survey.to_config()?;
-    config.planner = swathplan_core::route::legs::Planner::Adaptive;
+    config.planner = swathplan_core::config::Planner::Adaptive;
     let evaluate = p.eval.to_options()?;
     let tvu = p.survey.tvu()?;
     let mut rep = Reporter::new(p.output.progress, p.output.quiet);
@@ -334,12 +334,12 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
     for n in &inputs.notes {
         rep.note(n);
     }
-    let config = swathplan_core::planners::PlanConfig {
+    let config = swathplan_core::config::PlanConfig {
         sensor: swathplan_core::config::sensor::SensorConfig {
             resolution_m: 0.1,
             ..Default::default()
         },
-        banding: swathplan_core::mesh::regions::Banding::Breaks(s.depth_breaks_m.clone()),
+        banding: swathplan_core::config::Banding::Breaks(s.depth_breaks_m.clone()),
         ..Default::default()
     };
     config

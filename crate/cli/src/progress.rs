@@ -4,6 +4,7 @@
 use crate::args::ProgressArg;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
+use swathplan_core::progress::Stage;
 use swathplan_core::Progress;
 
 pub enum Reporter {
@@ -57,7 +58,8 @@ fn json_line(v: serde_json::Value) {
 }
 
 impl Progress for Reporter {
-    fn update(&mut self, stage: &str, fraction: f64) -> bool {
+    fn update(&mut self, stage: Stage, fraction: f64) -> bool {
+        let stage = stage.as_str();
         match self {
             Reporter::Quiet => {}
             Reporter::Json => {

@@ -2,12 +2,13 @@
 //! calls: [`plan`] runs the planner on loaded [`Inputs`] and, unless told
 //! not to, the coverage evaluation, and returns the plan with its summary.
 
+use crate::config::PlanConfig;
 use crate::coverage::{evaluate, BeamMode, Coverage, CoverageConfig};
 use crate::error::Error;
 use crate::input::Inputs;
 use crate::planners::adaptive::GapRaster;
-use crate::planners::{plan_area_gaps, Plan, PlanConfig, PlanError};
-use crate::progress::Progress;
+use crate::planners::{plan_area_gaps, Plan, PlanError};
+use crate::progress::{Progress, Stage};
 use crate::report::s44::{Order, TvuModel};
 use crate::report::summary::{CoverageSummary, Summary};
 use crate::route::legs::{self, LegConfig};
@@ -102,7 +103,7 @@ pub fn score(
 ) -> Result<(Coverage, CoverageSummary), Error> {
     let t0 = Instant::now();
     let cov = evaluate(&inputs.depth, &inputs.roi_local, legs, cfg, &mut |f| {
-        progress.update("coverage", f)
+        progress.update(Stage::Coverage, f)
     })?;
     let s = CoverageSummary::new(&cov.stats, t0.elapsed().as_secs_f64() * 1e3);
     Ok((cov, s))

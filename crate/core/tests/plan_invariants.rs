@@ -5,14 +5,15 @@
 use geo::{LineString, MultiPolygon, Polygon};
 use proptest::prelude::*;
 use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::AperturePer;
+use swathplan_core::config::Banding;
+use swathplan_core::config::PlanConfig;
+use swathplan_core::config::Planner;
+use swathplan_core::config::TreeKind;
 use swathplan_core::input::depth::{DepthModel, ValueConvention};
 use swathplan_core::input::raster::{GeoTransform, Raster};
-use swathplan_core::mesh::facetree::TreeKind;
-use swathplan_core::mesh::regions::Banding;
-use swathplan_core::planners::{plan_area, Plan, PlanConfig};
+use swathplan_core::planners::{plan_area, Plan};
 use swathplan_core::progress::NoProgress;
-use swathplan_core::route::aperture::AperturePer;
-use swathplan_core::route::legs::Planner;
 
 /// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
 fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {

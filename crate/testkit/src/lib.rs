@@ -14,11 +14,11 @@
 
 use serde::Serialize;
 use std::path::Path;
+use swathplan_core::config::Banding;
+use swathplan_core::config::Planner;
 use swathplan_core::input::depth::ValueConvention;
 use swathplan_core::input::raster::{write_geotiff, GeoTransform, Raster};
-use swathplan_core::mesh::regions::Banding;
 use swathplan_core::pipeline::EvaluateOptions;
-use swathplan_core::route::legs::Planner;
 use swathplan_core::{Inputs, PlanOptions};
 
 /// EPSG:25830 (ETRS89 / UTM 30N), off Pasaia like the built-in scenes.

@@ -12,10 +12,11 @@ pub mod options;
 use js_sys::{Float32Array, Float64Array, Function, Object, Reflect, Uint32Array, Uint8Array};
 use options::{JsOptions, Settings};
 use std::cell::RefCell;
+use swathplan_core::config::Planner;
 use swathplan_core::export::bundle::{plan_files, Format};
 use swathplan_core::pipeline::{coverage_config, score, PlanOutput};
+use swathplan_core::progress::Stage;
 use swathplan_core::report::summary::Summary;
-use swathplan_core::route::legs::Planner;
 use swathplan_core::{Inputs, Progress};
 use wasm_bindgen::prelude::*;
 
@@ -111,7 +112,8 @@ impl JsProgress {
 }
 
 impl Progress for JsProgress {
-    fn update(&mut self, stage: &str, fraction: f64) -> bool {
+    fn update(&mut self, stage: Stage, fraction: f64) -> bool {
+        let stage = stage.as_str();
         let Some(cb) = &self.cb else { return true };
         if self.last.0 == stage && (fraction - self.last.1).abs() < 0.01 && fraction < 1.0 {
             return true;

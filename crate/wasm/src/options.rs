@@ -5,16 +5,16 @@
 
 use serde::{Deserialize, Serialize};
 use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::AperturePer;
+use swathplan_core::config::Banding;
+use swathplan_core::config::PlanConfig;
+use swathplan_core::config::Planner;
+use swathplan_core::config::TreeKind;
 use swathplan_core::export::bundle::{BundleOptions, Format};
 use swathplan_core::input::depth::ValueConvention;
 use swathplan_core::input::raster::RasterOptions;
-use swathplan_core::mesh::facetree::TreeKind;
-use swathplan_core::mesh::regions::Banding;
 use swathplan_core::pipeline::{EvaluateOptions, PlanOptions};
-use swathplan_core::planners::PlanConfig;
 use swathplan_core::report::s44::Order;
-use swathplan_core::route::aperture::AperturePer;
-use swathplan_core::route::legs::Planner;
 
 /// Default `maxMemoryMb` in the browser (issue 7: the wasm memory limit).
 pub const DEFAULT_MAX_MEMORY_MB: u64 = 2048;
@@ -323,7 +323,7 @@ mod tests {
         // The same text as `swathplan plan --resolution -1`.
         assert_eq!(
             bad(r#"{"resolutionM":-1}"#),
-            swathplan_core::planners::ConfigError::Resolution(-1.0).to_string()
+            swathplan_core::config::ConfigError::Resolution(-1.0).to_string()
         );
         assert!(bad(r#"{"planner":"zigzag"}"#).contains("unknown planner 'zigzag'"));
         assert!(bad(r#"{"formats":["gpx"]}"#).contains("valid formats: shp"));

@@ -11,10 +11,11 @@
 
 use geo::{LineString, MultiPolygon, Polygon};
 use std::time::Instant;
+use swathplan_core::config::Planner;
 use swathplan_core::coverage::{evaluate, Coverage, CoverageConfig};
 use swathplan_core::input::depth::{DepthModel, ValueConvention};
 use swathplan_core::input::raster::{GeoTransform, Raster};
-use swathplan_core::route::legs::{Leg, Planner};
+use swathplan_core::route::legs::Leg;
 
 const SIDE_M: f64 = 1342.0; // 1342² m² ≈ 1.8 km²
 const APERTURE_DEG: f64 = 120.0;

@@ -5,9 +5,10 @@
 use geo::{polygon, MultiPolygon};
 use std::time::Instant;
 use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::Banding;
 use swathplan_core::input::depth::{DepthModel, ValueConvention};
 use swathplan_core::input::raster::{GeoTransform, Raster};
-use swathplan_core::mesh::regions::{partition, Banding, RegionConfig};
+use swathplan_core::mesh::regions::{partition, RegionConfig};
 use swathplan_core::mesh::{facetree, gates, tour};
 use swathplan_core::mesh::{Mesh, MeshConfig};
 

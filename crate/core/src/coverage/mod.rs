@@ -279,7 +279,7 @@ pub struct CoverageStats {
 /// use geo::{polygon, MultiPolygon};
 /// use swathplan_core::coverage::{evaluate, CoverageConfig};
 /// use swathplan_core::input::depth::{DepthModel, ValueConvention};
-/// use swathplan_core::route::legs::{Leg, Planner};
+/// use swathplan_core::route::legs::Leg;
 /// use swathplan_core::input::raster::{GeoTransform, Raster};
 ///
 /// // A flat 20 m seabed, 100 m square, and one 90° line through it.
@@ -1466,9 +1466,9 @@ fn sound(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Planner;
     use crate::input::depth::ValueConvention;
     use crate::input::raster::{GeoTransform, Raster};
-    use crate::route::legs::Planner;
     use geo::{LineString, Polygon};
 
     /// A 1 m grid, 240 × 240 cells, depth `f(x, y)` in local coordinates

@@ -20,7 +20,7 @@ use std::fmt::Write;
 
 static DUMMY: Leg = Leg {
     leg_id: 0,
-    planner: crate::route::legs::Planner::Mdnuc,
+    planner: crate::config::Planner::Mdnuc,
     region: None,
     aperture_deg: 0.0,
     swath_m: 0.0,

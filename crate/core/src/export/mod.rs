@@ -108,7 +108,8 @@ pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, R
 
 #[cfg(test)]
 pub(crate) mod testutil {
-    use crate::route::legs::{Leg, Planner};
+    use crate::config::Planner;
+    use crate::route::legs::Leg;
 
     /// Three legs in EPSG:25830 near Cartagena: survey, transit, survey,
     /// with an aperture change at leg 3.

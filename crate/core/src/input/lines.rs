@@ -9,9 +9,10 @@
 //!
 //! Owns: `parse_lines`.
 
+use crate::config::Planner;
 use crate::input::crs::{Crs, Transformer, WGS84};
 use crate::input::roi::{legacy_crs, RoiError};
-use crate::route::legs::{Leg, Planner};
+use crate::route::legs::Leg;
 use serde_json::Value;
 use thiserror::Error;
 

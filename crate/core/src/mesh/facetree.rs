@@ -8,6 +8,7 @@
 //!
 //! Owns: the `FaceTree` type.
 
+use crate::config::TreeKind;
 use crate::mesh::gates::RegionTree;
 use crate::mesh::regions::Regions;
 use crate::mesh::{Mesh, NONE};
@@ -64,18 +65,6 @@ pub fn build(mesh: &Mesh, regions: &Regions, rtree: &RegionTree, roots: &[u32]) 
         parent,
         roots: used_roots,
     }
-}
-
-/// Shape of the face tree the tour walks around.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TreeKind {
-    /// Breadth-first from the root face (the reference).
-    #[default]
-    Bfs,
-    /// A comb: long teeth along the mesh's u axis (the sweep direction),
-    /// joined by a spine across it at the low-u end where the shape allows.
-    Comb,
 }
 
 /// A comb-shaped spanning tree (ALGORITHM.md §3.5): a minimum spanning tree
@@ -176,7 +165,8 @@ pub fn build_kind(
 mod tests {
     use super::*;
     use crate::config::sensor::SensorConfig;
-    use crate::mesh::regions::{partition, Banding, RegionConfig};
+    use crate::config::Banding;
+    use crate::mesh::regions::{partition, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
 
     fn flat_tree(kind: TreeKind) -> (Mesh, FaceTree) {

@@ -201,7 +201,8 @@ pub fn build(mesh: &Mesh, regions: &Regions, root_regions: &[u32]) -> RegionTree
 mod tests {
     use super::*;
     use crate::config::sensor::SensorConfig;
-    use crate::mesh::regions::{partition, Banding, RegionConfig};
+    use crate::config::Banding;
+    use crate::mesh::regions::{partition, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
 
     #[test]

@@ -474,7 +474,7 @@ mod tests {
         let mut base = crate::mesh::regions::partition(
             &m,
             &SensorConfig::default(),
-            &crate::mesh::regions::RegionConfig::new(crate::mesh::regions::Banding::Single),
+            &crate::mesh::regions::RegionConfig::new(crate::config::Banding::Single),
         )
         .unwrap();
         base.regions[0].aperture_deg = 77.0;

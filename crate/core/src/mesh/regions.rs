@@ -5,42 +5,10 @@
 //! components, merging of tiny regions, region statistics and apertures.
 
 use crate::config::sensor::SensorConfig;
+use crate::config::Banding;
 use crate::mesh::{Mesh, NONE};
 use serde::Serialize;
 use thiserror::Error;
-
-/// How depth is cut into bands.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Banding {
-    /// Interior break depths (metres, ascending); the outer bands reach the
-    /// shallowest and deepest water (the paper's `3.26–15`, `15–25.96`).
-    Breaks(Vec<f64>),
-    /// `k` equal-width bands between the shallowest and deepest face.
-    Equal(usize),
-    /// `k` bands holding equal numbers of faces.
-    Quantile(usize),
-    /// A single band: NUC and B&F.
-    Single,
-}
-
-impl Banding {
-    /// The banding from the adapters' three mutually exclusive settings
-    /// (`--depth-breaks`, `--bands`, `--quantile-bands`, first given wins);
-    /// none given: [`PlanConfig`](crate::planners::PlanConfig)'s default.
-    pub fn choose(
-        breaks: Option<Vec<f64>>,
-        bands: Option<usize>,
-        quantile: Option<usize>,
-    ) -> Banding {
-        match (breaks, bands, quantile) {
-            (Some(b), _, _) => Banding::Breaks(b),
-            (None, Some(k), _) => Banding::Equal(k),
-            (None, None, Some(k)) => Banding::Quantile(k),
-            (None, None, None) => crate::planners::PlanConfig::default().banding,
-        }
-    }
-}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionConfig {

@@ -189,8 +189,9 @@ pub fn check(mesh: &Mesh, tree: &FaceTree, tour: &Tour) -> Result<(), String> {
 mod tests {
     use super::*;
     use crate::config::sensor::SensorConfig;
+    use crate::config::Banding;
     use crate::mesh::gates;
-    use crate::mesh::regions::{partition, Banding, RegionConfig};
+    use crate::mesh::regions::{partition, RegionConfig};
     use crate::mesh::tests::{cfg, full_area, model};
 
     #[test]

@@ -8,204 +8,26 @@
 pub mod adaptive;
 pub mod bf;
 
-use crate::config::sensor::SensorConfig;
+use crate::config::ConfigError;
+use crate::config::PlanConfig;
+use crate::config::{AperturePer, Banding, Planner, TreeKind};
 use crate::input::depth::DepthModel;
-use crate::mesh::facetree::{self, TreeKind};
+use crate::mesh::facetree;
 use crate::mesh::gates;
 use crate::mesh::refine;
-use crate::mesh::regions::{self, Banding, Region, RegionConfig, RegionError, Regions};
+use crate::mesh::regions::{self, Region, RegionConfig, RegionError, Regions};
 use crate::mesh::tour;
 use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig, MeshError};
 use crate::planners::adaptive::{AdaptiveConfig, GapRaster};
-use crate::progress::Progress;
-use crate::route::aperture::{self, AperturePer, LegApertureConfig};
-use crate::route::legs::{self, Leg, LegConfig, Planner};
+use crate::progress::{Progress, Stage};
+use crate::route::aperture::{self, LegApertureConfig};
+use crate::route::legs::{self, Leg, LegConfig};
 use crate::route::path::{self, Path};
 use crate::route::transit::Router;
 use geo::{Contains, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
 use web_time::Instant;
-
-/// Every planning setting, validated by [`PlanConfig::validate`] before any
-/// work starts.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PlanConfig {
-    pub planner: Planner,
-    pub sensor: SensorConfig,
-    /// Depth bands for the multi-depth planners (NUC and B&F use one band).
-    pub banding: Banding,
-    /// Transducer depth below the surface, metres.
-    pub draft_m: f64,
-    /// Tide above chart datum, metres (adds to the water depth).
-    pub tide_m: f64,
-    pub speed_ms: f64,
-    /// Speed on non-logging transits (default: the survey speed).
-    pub transit_speed_ms: Option<f64>,
-    /// Water shallower than this (after tide) is a no-go hole, metres.
-    pub min_depth_m: f64,
-    /// Direction of the mesh and of B&F lines, degrees from grid north;
-    /// default: the ROI's main axis.
-    pub heading_deg: Option<f64>,
-    /// Mesh square side over footprint width, `a / W`. The paper's rule
-    /// (`W` just over half the hypotenuse) is 1.39.
-    pub face_factor: f64,
-    /// Regions with fewer faces merge into a neighbour.
-    pub min_region_faces: usize,
-    /// Launch point in local coordinates: the tour starts and ends at the
-    /// face nearest to it.
-    #[serde(skip)]
-    pub start_local: Option<[f64; 2]>,
-    /// Split legs longer than this (metres).
-    pub max_leg_m: Option<f64>,
-    /// Refuse meshes larger than this many faces.
-    pub max_faces: usize,
-    /// Check the costlier stage invariants (mesh; on in debug builds). The
-    /// tour check runs always.
-    pub check_invariants: bool,
-    /// Shape of the face tree of the NUC planners.
-    pub tree: TreeKind,
-    /// One aperture per depth region, or per leg from the depth under it.
-    pub aperture_per: AperturePer,
-    /// With `aperture_per: Leg`, the shortest stretch with its own
-    /// aperture, metres.
-    pub min_leg_m: f64,
-    /// Low depth quantile (0–1) for mdnuc+ face sizes and apertures and for
-    /// per-leg apertures.
-    pub depth_quantile: f64,
-    /// Adaptive planner: overlap of neighbouring predicted swath edges, as a
-    /// fraction of the swath (0.10 = 10 %).
-    pub overlap: f64,
-    /// Adaptive planner: smallest turning radius of the vessel, metres.
-    pub turn_radius_m: f64,
-}
-
-impl Default for PlanConfig {
-    fn default() -> Self {
-        PlanConfig {
-            planner: Planner::Mdnuc,
-            sensor: SensorConfig::default(),
-            banding: Banding::Equal(2),
-            draft_m: 0.0,
-            tide_m: 0.0,
-            speed_ms: 2.0,
-            transit_speed_ms: None,
-            min_depth_m: 0.0,
-            heading_deg: None,
-            face_factor: 1.39,
-            min_region_faces: 3,
-            start_local: None,
-            max_leg_m: None,
-            max_faces: 5_000_000,
-            check_invariants: cfg!(debug_assertions),
-            tree: TreeKind::Bfs,
-            aperture_per: AperturePer::Region,
-            min_leg_m: 20.0,
-            depth_quantile: 0.1,
-            overlap: 0.10,
-            turn_radius_m: 10.0,
-        }
-    }
-}
-
-/// A setting that cannot be planned with.
-#[derive(Debug, Error, PartialEq)]
-pub enum ConfigError {
-    #[error("resolution {0} m is not a positive number; set --resolution to the target sounding spacing, e.g. 0.25")]
-    Resolution(f64),
-    #[error(
-        "beam count {0} is out of range; set --beams between 1 and 10000 (typical: 256 or 512)"
-    )]
-    Beams(u32),
-    #[error("aperture limits {min}°..{max}° are invalid; need 0 < --aperture-min < --aperture-max < 180")]
-    Aperture { min: f64, max: f64 },
-    #[error("speed {0} m/s is not a positive number; set --speed, e.g. 2")]
-    Speed(f64),
-    #[error("{name} {value} is not a finite number of metres")]
-    NotFinite { name: &'static str, value: f64 },
-    #[error("face factor {0} is not a positive number; --face-factor is the mesh square side over the footprint width (paper: 1.39)")]
-    FaceFactor(f64),
-    #[error("depth breaks {0:?} are not strictly increasing finite depths; give them shallow to deep, e.g. --depth-breaks 10,20")]
-    Breaks(Vec<f64>),
-    #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
-    Heading(f64),
-    #[error("depth quantile {0} is not between 0 and 1; --depth-quantile is the share of a region's (or leg's) seabed shallower than the depth the swath is sized for, e.g. 0.1")]
-    DepthQuantile(f64),
-    #[error("minimum leg length {0} m is not a finite number ≥ 0; set --min-leg-m, e.g. 20")]
-    MinLeg(f64),
-    #[error("overlap {0} is out of range; give --overlap as a fraction from 0 to 0.9, e.g. 0.1 for 10 %")]
-    Overlap(f64),
-    #[error("turn radius {0} m is not a finite number ≥ 0; give --turn-radius in metres, e.g. 10")]
-    TurnRadius(f64),
-    #[error("planning only the gaps of a coverage raster needs --planner adaptive (got {0})")]
-    InfillPlanner(&'static str),
-}
-
-impl PlanConfig {
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        let s = &self.sensor;
-        if !(s.resolution_m.is_finite() && s.resolution_m > 0.0) {
-            return Err(ConfigError::Resolution(s.resolution_m));
-        }
-        if s.beams == 0 || s.beams > 10_000 {
-            return Err(ConfigError::Beams(s.beams));
-        }
-        if !(s.aperture_min_deg > 0.0
-            && s.aperture_min_deg < s.aperture_max_deg
-            && s.aperture_max_deg < 180.0)
-        {
-            return Err(ConfigError::Aperture {
-                min: s.aperture_min_deg,
-                max: s.aperture_max_deg,
-            });
-        }
-        for (v, ok) in [
-            (self.speed_ms, true),
-            (self.transit_speed_ms.unwrap_or(1.0), true),
-        ] {
-            if ok && !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::Speed(v));
-            }
-        }
-        for (name, value) in [
-            ("draft (--draft)", self.draft_m),
-            ("tide (--tide)", self.tide_m),
-            ("minimum depth (--min-depth)", self.min_depth_m),
-        ] {
-            if !value.is_finite() {
-                return Err(ConfigError::NotFinite { name, value });
-            }
-        }
-        if !(self.face_factor.is_finite() && self.face_factor > 0.0) {
-            return Err(ConfigError::FaceFactor(self.face_factor));
-        }
-        if let Banding::Breaks(b) = &self.banding {
-            if b.windows(2).any(|w| !(w[0] < w[1])) || b.iter().any(|x| !x.is_finite()) {
-                return Err(ConfigError::Breaks(b.clone()));
-            }
-        }
-        if let Some(h) = self.heading_deg.filter(|h| !h.is_finite()) {
-            return Err(ConfigError::Heading(h));
-        }
-        if !(0.0..=1.0).contains(&self.depth_quantile) {
-            return Err(ConfigError::DepthQuantile(self.depth_quantile));
-        }
-        if !(self.min_leg_m.is_finite() && self.min_leg_m >= 0.0) {
-            return Err(ConfigError::MinLeg(self.min_leg_m));
-        }
-        if !(self.overlap >= 0.0 && self.overlap <= 0.9) {
-            return Err(ConfigError::Overlap(self.overlap));
-        }
-        if !(self.turn_radius_m.is_finite() && self.turn_radius_m >= 0.0) {
-            return Err(ConfigError::TurnRadius(self.turn_radius_m));
-        }
-        Ok(())
-    }
-
-    pub fn face_side_m(&self) -> f64 {
-        self.face_factor * self.sensor.footprint_width_m()
-    }
-}
 
 #[derive(Debug, Error, PartialEq)]
 pub enum PlanError {
@@ -254,7 +76,7 @@ pub struct Plan {
     pub warnings: Vec<String>,
 }
 
-fn stage(progress: &mut dyn Progress, name: &str, f: f64) -> Result<(), PlanError> {
+fn stage(progress: &mut dyn Progress, name: Stage, f: f64) -> Result<(), PlanError> {
     if progress.update(name, f) {
         Ok(())
     } else {
@@ -372,7 +194,7 @@ pub fn plan_area_gaps(
         .heading_deg
         .map(|h| h.rem_euclid(360.0))
         .unwrap_or_else(|| main_axis_heading_deg(area));
-    stage(progress, "mesh", 0.0)?;
+    stage(progress, Stage::Mesh, 0.0)?;
     let mesh = Mesh::build(
         depth,
         area,
@@ -391,7 +213,7 @@ pub fn plan_area_gaps(
             detail,
         })?;
     }
-    stage(progress, "regions", 0.0)?;
+    stage(progress, Stage::Regions, 0.0)?;
     let multi_depth = matches!(
         cfg.planner,
         Planner::Mdnuc | Planner::Mdbf | Planner::MdnucPlus
@@ -464,7 +286,7 @@ pub fn plan_area_gaps(
         .map(|&f| regions.face_region[f as usize])
         .collect();
 
-    stage(progress, "gates", 0.0)?;
+    stage(progress, Stage::Gates, 0.0)?;
     let rtree = gates::build(&mesh, &regions, &root_regions);
     let nuc = matches!(
         cfg.planner,
@@ -488,7 +310,7 @@ pub fn plan_area_gaps(
     let mut heading_deg = heading_deg;
     let mut path = match cfg.planner {
         Planner::Adaptive => {
-            stage(progress, "lines", 0.0)?;
+            stage(progress, Stage::Lines, 0.0)?;
             let acfg = AdaptiveConfig {
                 sensor: cfg.sensor.clone(),
                 overlap: cfg.overlap,
@@ -525,7 +347,7 @@ pub fn plan_area_gaps(
             p
         }
         Planner::Mdnuc | Planner::Nuc | Planner::MdnucPlus => {
-            stage(progress, "tour", 0.0)?;
+            stage(progress, Stage::Tour, 0.0)?;
             let ftree = facetree::build_kind(cfg.tree, &mesh, &regions, &rtree, &roots);
             let t = tour::build(&mesh, &ftree);
             // Always on (O(F), ~10% of the tour build): a broken tour is an
@@ -534,7 +356,7 @@ pub fn plan_area_gaps(
                 stage: "tour",
                 detail,
             })?;
-            stage(progress, "path", 0.0)?;
+            stage(progress, Stage::Path, 0.0)?;
             let mut p = path::from_tour(&mesh, &regions, &t, &router);
             if cfg.tree == TreeKind::Comb {
                 path::straighten(&mut p, &router, |run| {
@@ -545,7 +367,7 @@ pub fn plan_area_gaps(
             p
         }
         Planner::Bf => {
-            stage(progress, "lanes", 0.0)?;
+            stage(progress, Stage::Lanes, 0.0)?;
             let ap = regions.regions[0].aperture_deg;
             let lanes = bf::lanes(&mesh, w, |_, p| router.water(p));
             let mut p = Path::default();
@@ -565,7 +387,7 @@ pub fn plan_area_gaps(
             p
         }
         Planner::Mdbf => {
-            stage(progress, "lanes", 0.0)?;
+            stage(progress, Stage::Lanes, 0.0)?;
             let per_region: Vec<Vec<bf::Lane>> = (0..regions.regions.len() as u32)
                 .map(|r| {
                     bf::lanes(&mesh, w, |f, p| {
@@ -614,7 +436,7 @@ pub fn plan_area_gaps(
     };
     warnings.append(&mut path.warnings);
     if cfg.aperture_per == AperturePer::Leg {
-        stage(progress, "apertures", 0.0)?;
+        stage(progress, Stage::Apertures, 0.0)?;
         aperture::per_leg(
             &mut path,
             depth,
@@ -627,7 +449,7 @@ pub fn plan_area_gaps(
             },
         );
     }
-    stage(progress, "legs", 0.0)?;
+    stage(progress, Stage::Legs, 0.0)?;
     let lcfg = LegConfig {
         survey_speed_ms: cfg.speed_ms,
         transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
@@ -647,7 +469,7 @@ pub fn plan_area_gaps(
     let aperture_changes = legs::aperture_changes(&legs);
     let path_length_m = legs.iter().map(|l| l.length_m).sum();
     let survey_time_s = legs.iter().map(|l| l.duration_s).sum();
-    stage(progress, "legs", 1.0)?;
+    stage(progress, Stage::Legs, 1.0)?;
     Ok(Plan {
         config: cfg.clone(),
         legs,

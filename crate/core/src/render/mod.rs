@@ -918,7 +918,7 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
             pen.text(0, "! at aperture limit,", [160, 30, 30, 255]);
             pen.y += text_height(lay.ts) as i64 + 2;
             // mdnuc+ sizes the faces of such regions for their real swath.
-            let note = if info.plan.config.planner == crate::route::legs::Planner::MdnucPlus {
+            let note = if info.plan.config.planner == crate::config::Planner::MdnucPlus {
                 "  swath < W: finer faces"
             } else {
                 "  swath < W: gaps"
@@ -972,12 +972,13 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
 mod tests {
     use super::*;
     use crate::config::sensor::SensorConfig;
+    use crate::config::Banding;
+    use crate::config::PlanConfig;
+    use crate::config::Planner;
     use crate::input::depth::ValueConvention;
     use crate::input::raster::{GeoTransform, Raster};
-    use crate::mesh::regions::Banding;
-    use crate::planners::{plan_area, PlanConfig};
+    use crate::planners::plan_area;
     use crate::progress::NoProgress;
-    use crate::route::legs::Planner;
     use geo::{Contains, LineString, Point, Polygon};
 
     /// Two depth bands: a shelf in the west (~6–9 m) dropping to a basin in

@@ -23,18 +23,6 @@
 use crate::config::sensor::SensorConfig;
 use crate::input::depth::DepthModel;
 use crate::route::path::{heading_changes, polyline_length, Path, Run};
-use serde::Serialize;
-
-/// Where the aperture is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum AperturePer {
-    /// One aperture per depth region (the paper's MDNUC).
-    #[default]
-    Region,
-    /// Per leg, from the depth under the leg's swath.
-    Leg,
-}
 
 /// Apertures this close count as one setting when grouping.
 pub const SAME_APERTURE_DEG: f64 = 1.0;

@@ -4,70 +4,10 @@
 //! Owns: the `Leg` type and cutting a path into legs with their attributes.
 
 use crate::config::sensor::swath_width_m;
+use crate::config::Planner;
 use crate::input::depth::DepthModel;
 use crate::route::path::{polyline_length, Path};
 use serde::Serialize;
-
-/// Which planner produced a plan.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Planner {
-    /// Multi-depth non-revisiting uniform coverage (the paper's method).
-    #[default]
-    Mdnuc,
-    /// NUC with a single region and the mean-depth aperture.
-    Nuc,
-    /// Back-and-forth with one aperture from the mean depth.
-    Bf,
-    /// Back-and-forth inside each depth region with that region's aperture.
-    Mdbf,
-    /// MDNUC with depth-limit-aware face sizes (`refine`): each region's
-    /// faces fit the swath it can really achieve.
-    #[serde(rename = "mdnuc+")]
-    MdnucPlus,
-    /// Swath-edge lines pre-planned on the prior DEM (`adaptive.rs`).
-    Adaptive,
-}
-
-impl Planner {
-    pub const ALL: [Planner; 6] = [
-        Planner::Bf,
-        Planner::Mdbf,
-        Planner::Nuc,
-        Planner::Mdnuc,
-        Planner::MdnucPlus,
-        Planner::Adaptive,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Planner::Mdnuc => "mdnuc",
-            Planner::Nuc => "nuc",
-            Planner::Bf => "bf",
-            Planner::Mdbf => "mdbf",
-            Planner::MdnucPlus => "mdnuc+",
-            Planner::Adaptive => "adaptive",
-        }
-    }
-}
-
-impl std::str::FromStr for Planner {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "mdnuc" => Ok(Planner::Mdnuc),
-            "nuc" => Ok(Planner::Nuc),
-            "bf" | "b&f" => Ok(Planner::Bf),
-            "mdbf" | "mdb&f" => Ok(Planner::Mdbf),
-            "mdnuc+" | "mdnucplus" => Ok(Planner::MdnucPlus),
-            "adaptive" => Ok(Planner::Adaptive),
-            other => Err(format!(
-                "unknown planner '{other}'; use one of {}",
-                Planner::ALL.map(Planner::as_str).join(", ")
-            )),
-        }
-    }
-}
 
 /// One leg of a plan. Coordinates are in the plan's projected CRS (metres).
 #[derive(Clone, Debug, Serialize, PartialEq)]
