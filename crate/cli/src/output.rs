@@ -285,12 +285,9 @@ pub fn run_infill(a: &crate::args::InfillArgs) -> Result<(), Failure> {
     let raster = swathplan_core::input::raster::read_raster(&bytes, &Default::default())
         .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
     let passes = p.survey.order.map_or(1, |o| o.passes());
-    let gaps = swathplan_core::planners::adaptive::GapRaster::from_coverage(
-        &raster,
-        &inputs.depth,
-        passes,
-    )
-    .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
+    let gaps =
+        swathplan_core::input::gaps::GapRaster::from_coverage(&raster, &inputs.depth, passes)
+            .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;
     rep.note(&format!(
         "{}: {} of {} cells are gaps ({:.0} m²)",
         a.coverage.display(),

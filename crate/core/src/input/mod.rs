@@ -9,6 +9,7 @@
 
 pub mod crs;
 pub mod depth;
+pub mod gaps;
 pub mod lines;
 pub mod raster;
 pub mod roi;

@@ -1,0 +1,83 @@
+//! The planning target: a north-up grid of cells over the area, each
+//! marked while it still needs a swath.
+
+use crate::geom::mask::{components, for_each_span, GridSpec};
+use crate::input::depth::DepthModel;
+use crate::input::gaps::GapRaster;
+use geo::MultiPolygon;
+
+/// Cells still to be swept.
+#[derive(Clone, Debug)]
+pub struct Target {
+    pub grid: GridSpec,
+    pub need: Vec<bool>,
+}
+
+impl Target {
+    /// The valid cells (inside the area, on charted seabed) of a grid of
+    /// `cell_m` over the area.
+    pub fn over_area(depth: &DepthModel, area: &MultiPolygon<f64>, cell_m: f64) -> Target {
+        use geo::BoundingRect;
+        let Some(r) = area.bounding_rect() else {
+            return Target {
+                grid: GridSpec {
+                    x0: 0.0,
+                    y0: 0.0,
+                    cell_m,
+                    width: 0,
+                    height: 0,
+                },
+                need: Vec::new(),
+            };
+        };
+        let grid = GridSpec {
+            x0: r.min().x + 0.5 * cell_m,
+            y0: r.max().y - 0.5 * cell_m,
+            cell_m,
+            width: ((r.max().x - r.min().x) / cell_m).ceil().max(1.0) as usize,
+            height: ((r.max().y - r.min().y) / cell_m).ceil().max(1.0) as usize,
+        };
+        let mut need = vec![false; grid.width * grid.height];
+        for_each_span(area, &grid, |row, a, b| {
+            for c in a..b {
+                let p = grid.centre(c, row);
+                need[row * grid.width + c] = depth.sample(p[0], p[1]).is_some();
+            }
+        });
+        Target { grid, need }
+    }
+
+    pub fn count(&self) -> u64 {
+        self.need.iter().filter(|&&n| n).count() as u64
+    }
+
+    /// Keeps only the cells that hold at least one gap of `gaps`.
+    pub fn restrict_to(&mut self, gaps: &GapRaster) {
+        let mut keep = vec![false; self.need.len()];
+        for row in 0..gaps.grid.height {
+            for col in 0..gaps.grid.width {
+                if gaps.gap[row * gaps.grid.width + col] {
+                    let p = gaps.grid.centre(col, row);
+                    if let Some((c, r)) = self.grid.cell_of(p[0], p[1]) {
+                        keep[r * self.grid.width + c] = true;
+                    }
+                }
+            }
+        }
+        for (n, k) in self.need.iter_mut().zip(keep) {
+            *n &= k;
+        }
+    }
+
+    /// Drops components of fewer than `min_cells` cells.
+    pub(super) fn drop_specks(&mut self, min_cells: u64) {
+        let comp = components(self.grid.width, self.grid.height, |i| self.need[i]);
+        for &(row, a, b, l) in &comp.runs {
+            if comp.sizes[l as usize] < min_cells {
+                for c in a..b {
+                    self.need[row * self.grid.width + c] = false;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,192 @@
+//! Tests of the adaptive planner.
+
+use super::sweep::smooth_below;
+use super::*;
+use crate::config::sensor::SensorConfig;
+use crate::geom::dubins::smallest_turn_radius as turn_radius_of;
+use crate::geom::mask::GridSpec;
+use crate::input::gaps::GapRaster;
+use crate::mesh::tests::{full_area, model};
+use crate::route::path::Run;
+use geo::polygon;
+
+fn cfg(r: f64) -> AdaptiveConfig {
+    AdaptiveConfig {
+        sensor: SensorConfig {
+            resolution_m: r,
+            ..SensorConfig::default()
+        },
+        overlap: 0.1,
+        turn_radius_m: 10.0,
+        draft_m: 0.0,
+        tide_m: 0.0,
+        min_depth_m: 0.0,
+        heading_deg: Some(90.0),
+        start_local: None,
+    }
+}
+
+fn inset(d: &DepthModel, m: f64) -> MultiPolygon<f64> {
+    let b = d.bounds();
+    MultiPolygon(vec![
+        polygon![(x: b[0] + m, y: b[1] + m), (x: b[2] - m, y: b[1] + m), (x: b[2] - m, y: b[3] - m), (x: b[0] + m, y: b[3] - m)],
+    ])
+}
+
+#[test]
+fn lines_keep_the_overlap_on_a_flat_bottom() {
+    // Flat 20 m, an area of 400 m × 300 m inside 500 m × 400 m of water
+    // (room to turn). W = 64 m at 25 cm; θ = 2·atan(64/40).
+    let d = model(500, 400, 1.0, |_, _| 20.0);
+    let area = inset(&d, 50.0);
+    let router = Router::new(&d, 0.0, 0.0);
+    let p = plan(&d, &area, &cfg(0.25), &router, None);
+    let ys: Vec<f64> = p
+        .path
+        .runs
+        .iter()
+        .filter(|r| r.logging && (r.points[0][1] - r.points[r.points.len() - 1][1]).abs() < 1.0)
+        .map(|r| r.points[r.points.len() / 2][1])
+        .collect();
+    let mut ys2 = ys.clone();
+    ys2.sort_by(f64::total_cmp);
+    ys2.dedup_by(|a, b| (*a - *b).abs() < 1.0);
+    // Each line is placed for the ideal 116° (swath 64 m, 10 % = 6.4 m
+    // overlap) but flown at 120° (rounded up to 5°), whose upper edge is
+    // 20·tan 60° = 34.64 m out: spacing 34.64 + 32 − 6.4 = 60.24 m (the
+    // last line may run closer, along the far boundary).
+    let expect = 20.0 * 60f64.to_radians().tan() + 32.0 - 6.4;
+    let n = ys2.len();
+    for (i, w) in ys2.windows(2).enumerate() {
+        let s = w[1] - w[0];
+        assert!(s < expect + 1.5, "spacing {s}");
+        assert!(i + 2 == n || (s - expect).abs() < 1.5, "spacing {s}");
+    }
+    // The first line's lower edge overlaps the boundary by 10 % of the
+    // swath: 32 − 6.4 m above it, less a planning cell.
+    let b = d.bounds();
+    let b = [b[0] + 50.0, b[1] + 50.0];
+    assert!(
+        (ys2[0] - b[1] - 25.6).abs() < 4.0,
+        "first line at {}",
+        ys2[0] - b[1]
+    );
+    assert!(
+        p.predicted_coverage_pct > 99.5,
+        "{}",
+        p.predicted_coverage_pct
+    );
+    assert_eq!(p.routed_joins, 0);
+}
+
+#[test]
+fn shallow_water_closes_the_lines_up() {
+    // 5 m deep: θ clamps at 150°, swath 2·5·tan 75° = 37.3 m < W = 64 m.
+    let d = model(300, 300, 1.0, |_, _| 5.0);
+    let router = Router::new(&d, 0.0, 0.0);
+    let p = plan(&d, &full_area(&d), &cfg(0.25), &router, None);
+    let mut ys: Vec<f64> = p
+        .path
+        .runs
+        .iter()
+        .filter(|r| r.logging)
+        .map(|r| r.points[r.points.len() / 2][1])
+        .collect();
+    ys.sort_by(f64::total_cmp);
+    ys.dedup_by(|a, b| (*a - *b).abs() < 1.0);
+    let s = 2.0 * 5.0 * 75f64.to_radians().tan();
+    let n = ys.len();
+    for (i, w) in ys.windows(2).enumerate() {
+        let g = w[1] - w[0];
+        assert!(g < 0.9 * s + 1.5, "spacing {g}");
+        assert!(i + 2 == n || (g - 0.9 * s).abs() < 1.5, "spacing {g}");
+    }
+    assert!(p
+        .path
+        .runs
+        .iter()
+        .filter(|r| r.logging)
+        .all(|r| r.aperture_deg == 150.0));
+}
+
+#[test]
+fn lines_are_clipped_at_an_island_and_joins_stay_on_water() {
+    let d = model(400, 300, 1.0, |x, y| {
+        if (x - 200.0).abs() < 40.0 && (y - 150.0).abs() < 40.0 {
+            f32::NAN
+        } else {
+            15.0
+        }
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let p = plan(&d, &full_area(&d), &cfg(0.25), &router, None);
+    for run in &p.path.runs {
+        for w in run.points.windows(2) {
+            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+        }
+    }
+    assert!(
+        p.predicted_coverage_pct > 99.0,
+        "{}",
+        p.predicted_coverage_pct
+    );
+    // Joins are Dubins turns that keep the radius, except the routed
+    // ones the plan counts.
+    let joins: Vec<&Run> = p.path.runs.iter().filter(|r| !r.logging).collect();
+    let keep = joins
+        .iter()
+        .filter(|r| turn_radius_of(&r.points) > 10.0 - 1e-6)
+        .count();
+    assert!(
+        keep + p.routed_joins >= joins.len(),
+        "{keep} + {} < {}",
+        p.routed_joins,
+        joins.len()
+    );
+    assert!(keep > 0);
+}
+
+#[test]
+fn smoothing_never_rises_above_the_requirement() {
+    let req: Vec<f64> = (0..60)
+        .map(|k| {
+            if (20..25).contains(&k) {
+                5.0
+            } else {
+                30.0 + (k as f64 * 0.7).sin() * 4.0
+            }
+        })
+        .collect();
+    let v = smooth_below(&req, 1.0);
+    for k in 0..60 {
+        assert!(v[k] <= req[k] + 1e-9);
+    }
+    for w in v.windows(2) {
+        assert!((w[1] - w[0]).abs() <= 1.5, "{w:?}");
+    }
+}
+
+#[test]
+fn infill_target_is_the_gaps_only() {
+    let d = model(200, 200, 1.0, |_, _| 20.0);
+    let area = full_area(&d);
+    let mut t = Target::over_area(&d, &area, 2.0);
+    let all = t.count();
+    let g = &t.grid;
+    let gaps = GapRaster {
+        grid: GridSpec {
+            cell_m: 1.0,
+            width: 10,
+            height: 10,
+            ..*g
+        },
+        gap: vec![true; 100],
+        valid_cells: 100,
+    };
+    t.restrict_to(&gaps);
+    assert!(
+        t.count() > 0 && t.count() < all / 50,
+        "{} of {all}",
+        t.count()
+    );
+}
