@@ -16,7 +16,7 @@ use crate::route::path::Path;
 use crate::route::transit::Router;
 use web_time::Instant;
 
-/// How the plan is scored on the seabed (ALGORITHM.md §5). Resolution,
+/// How the plan is scored on the seabed (docs/algorithm.md §5). Resolution,
 /// beams, draft and tide come from the plan's settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvaluateOptions {
@@ -220,14 +220,12 @@ fn join_passes(
             logging: false,
         });
         path.transit_to(&router, to, b.legs[0].aperture_deg);
-        let lcfg = LegConfig {
-            survey_speed_ms: cfg.speed_ms,
-            transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
-            draft_m: cfg.draft_m,
-            tide_m: cfg.tide_m,
-            max_leg_m: cfg.max_leg_m,
-        };
-        a.legs.extend(legs::build(&path, cfg.planner, depth, &lcfg));
+        a.legs.extend(legs::build(
+            &path,
+            cfg.planner,
+            depth,
+            &LegConfig::from(cfg),
+        ));
         a.warnings.extend(path.warnings);
     }
     a.legs.extend(b.legs);

@@ -1,4 +1,4 @@
-//! Back-and-forth baselines (ALGORITHM.md §4): B&F over the whole area with
+//! Back-and-forth baselines (docs/algorithm.md §4): B&F over the whole area with
 //! one aperture, and MDB&F inside each depth region with its own aperture.
 //!
 //! Lines run along the mesh's u axis (the ROI's main axis or `--heading`),
@@ -11,9 +11,81 @@
 //!
 //! Owns: lane generation and ordering.
 
+use super::{stage, PlanError, Planned, PlannerSpec, Setup};
 use crate::mesh::Mesh;
+use crate::progress::{Progress, Stage};
 use crate::route::path::{Path, Run};
 use crate::route::transit::Router;
+
+pub const BF: PlannerSpec = PlannerSpec {
+    path: bf_path,
+    multi_depth: false,
+    depth_limited: false,
+    sizes_for_clamp: false,
+    infill: false,
+};
+
+pub const MDBF: PlannerSpec = PlannerSpec {
+    path: mdbf_path,
+    multi_depth: true,
+    ..BF
+};
+
+/// B&F: lanes over the whole mesh with the one aperture.
+fn bf_path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
+    stage(progress, Stage::Lanes, 0.0)?;
+    let ap = s.regions.regions[0].aperture_deg;
+    let lanes = lanes(&s.mesh, s.footprint_m, |_, p| s.router.water(p));
+    let mut p = Path::default();
+    append_lanes(&mut p, &s.router, &lanes, s.start(), None, ap);
+    Ok(Planned::new(s, p))
+}
+
+/// MDB&F: lanes inside each region with its aperture, the regions taken
+/// nearest-first (by their nearest lane end) from the current position.
+fn mdbf_path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
+    stage(progress, Stage::Lanes, 0.0)?;
+    let (regions, router, w) = (&s.regions, &s.router, s.footprint_m);
+    let per_region: Vec<Vec<Lane>> = (0..regions.regions.len() as u32)
+        .map(|r| {
+            lanes(&s.mesh, w, |f, p| {
+                regions.face_region[f as usize] == r && router.water(p)
+            })
+        })
+        .collect();
+    let mut p = Path::default();
+    let mut done = vec![false; per_region.len()];
+    let mut pos = s.start();
+    for _ in 0..per_region.len() {
+        let d2 = |q: [f64; 2]| (q[0] - pos[0]).powi(2) + (q[1] - pos[1]).powi(2);
+        let nearest_end = |r: usize| {
+            per_region[r]
+                .iter()
+                .map(|l| d2(l.a).min(d2(l.b)))
+                .fold(f64::MAX, f64::min)
+        };
+        let next = (0..per_region.len())
+            .filter(|&r| !done[r] && !per_region[r].is_empty())
+            .min_by(|&a, &b| nearest_end(a).total_cmp(&nearest_end(b)));
+        let Some(r) = next else { break };
+        done[r] = true;
+        append_lanes(
+            &mut p,
+            router,
+            &per_region[r],
+            pos,
+            Some(r as u32),
+            regions.regions[r].aperture_deg,
+        );
+        pos = *p.runs.last().and_then(|x| x.points.last()).unwrap_or(&pos);
+    }
+    let mut planned = Planned::new(s, p);
+    let skipped = per_region.iter().filter(|l| l.is_empty()).count();
+    if skipped > 0 {
+        planned.warnings.push(format!("{skipped} region(s) are too small for a back-and-forth line at {w:.1} m spacing and get no survey line"));
+    }
+    Ok(planned)
+}
 
 /// One straight survey line segment, local coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]

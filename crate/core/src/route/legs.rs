@@ -4,7 +4,7 @@
 //! Owns: the `Leg` type and cutting a path into legs with their attributes.
 
 use crate::config::sensor::swath_width_m;
-use crate::config::Planner;
+use crate::config::{PlanConfig, Planner};
 use crate::input::depth::DepthModel;
 use crate::route::path::{polyline_length, Path};
 use serde::Serialize;
@@ -46,6 +46,19 @@ pub struct LegConfig {
     pub tide_m: f64,
     /// Split longer legs into pieces of at most this length.
     pub max_leg_m: Option<f64>,
+}
+
+impl From<&PlanConfig> for LegConfig {
+    /// Transits run at the survey speed unless a transit speed is set.
+    fn from(cfg: &PlanConfig) -> LegConfig {
+        LegConfig {
+            survey_speed_ms: cfg.speed_ms,
+            transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
+            draft_m: cfg.draft_m,
+            tide_m: cfg.tide_m,
+            max_leg_m: cfg.max_leg_m,
+        }
+    }
 }
 
 /// Cuts a path into legs and computes their attributes. Runs shorter than a

@@ -74,10 +74,13 @@ mod tests;
 
 pub use target::Target;
 
+use super::{stage, PlanError, Planned, PlannerSpec, Setup};
 use crate::config::sensor::SensorConfig;
+use crate::config::PlanConfig;
 use crate::coverage::EdgeCaster;
 use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
+use crate::progress::{Progress, Stage};
 use crate::route::path::Path;
 use crate::route::transit::Router;
 use geo::MultiPolygon;
@@ -116,6 +119,64 @@ pub struct AdaptiveConfig {
     pub heading_deg: Option<f64>,
     /// Launch point, local metres.
     pub start_local: Option<[f64; 2]>,
+}
+
+impl From<&PlanConfig> for AdaptiveConfig {
+    fn from(cfg: &PlanConfig) -> AdaptiveConfig {
+        AdaptiveConfig {
+            sensor: cfg.sensor.clone(),
+            overlap: cfg.overlap,
+            turn_radius_m: cfg.turn_radius_m,
+            draft_m: cfg.draft_m,
+            tide_m: cfg.tide_m,
+            min_depth_m: cfg.min_depth_m,
+            heading_deg: cfg.heading_deg,
+            start_local: cfg.start_local,
+        }
+    }
+}
+
+pub const SPEC: PlannerSpec = PlannerSpec {
+    path,
+    multi_depth: false,
+    depth_limited: false,
+    sizes_for_clamp: true,
+    infill: true,
+};
+
+/// The adaptive planner behind the common interface: [`plan`] on the
+/// setup's area and gaps, with its heading and warnings.
+fn path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
+    stage(progress, Stage::Lines, 0.0)?;
+    let ap = plan(
+        s.depth,
+        s.area,
+        &AdaptiveConfig::from(s.cfg),
+        &s.router,
+        s.gaps,
+    );
+    let heading_deg = match ap.heading_deg.rem_euclid(360.0) {
+        h if h >= 360.0 - 1e-9 => 0.0,
+        h => h,
+    };
+    let mut warnings = Vec::new();
+    if ap.routed_joins > 0 {
+        warnings.push(format!(
+            "{} of the joins between adaptive lines had no room for a {:.0} m turn on safe water and follow a routed transit with sharper corners",
+            ap.routed_joins, s.cfg.turn_radius_m
+        ));
+    }
+    if ap.path.runs.is_empty() {
+        warnings.push(
+            "nothing to survey: the target has no cells (no gaps, or no water in the ROI)".into(),
+        );
+    }
+    Ok(Planned {
+        path: ap.path,
+        gates: Vec::new(),
+        heading_deg,
+        warnings,
+    })
 }
 
 /// The adaptive planner's result.
