@@ -1,11 +1,11 @@
-//! Aperture per leg (issue 8, `--aperture-per leg`): instead of one opening
+//! Aperture per leg (`--aperture-per leg`): instead of one opening
 //! angle per depth region, each stretch of survey track gets the aperture
 //! for the depth under its own swath, and short stretches are merged so the
 //! sonar is not reconfigured every few metres.
 //!
 //! 1. Each survey run is cut at turns of more than 45° into straight
 //!    pieces.
-//! 2. A piece's aperture is `θ(d_q)` (ALGORITHM.md §1, clamped to the
+//! 2. A piece's aperture is `θ(d_q)` (docs/algorithm.md §1, clamped to the
 //!    limits) at the low depth quantile `d_q` of the seabed sampled under
 //!    its swath (along the piece and across it to ±W/2): the footprint is
 //!    `W` at `d_q` and wider over deeper water, never past the limits.
@@ -18,7 +18,7 @@
 //! 4. Pieces of one region with one aperture are joined back into runs;
 //!    transits take the aperture of the survey run after them.
 //!
-//! Works on any planner's `Path`. Owns: `AperturePer` and the per-leg pass.
+//! Works on any planner's `Path`. Owns: the per-leg pass.
 
 use crate::config::sensor::SensorConfig;
 use crate::input::depth::DepthModel;

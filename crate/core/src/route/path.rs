@@ -1,10 +1,10 @@
-//! Path (ALGORITHM.md §3.7): the vessel track as a sequence of runs, each
+//! Path (docs/algorithm.md §3.7): the vessel track as a sequence of runs, each
 //! with one region, aperture and logging state, in local coordinates.
 //!
 //! For the NUC planners the path follows the tour's quad waypoints and is
 //! cut where it crosses a gate (at the midpoint of the link, which lies on
 //! the gate edge); separate parts of the area are joined by routed transits.
-//! The back-and-forth planners build their `Path` in `bf.rs`.
+//! The back-and-forth planners build their `Path` in `planners/bf.rs`.
 //!
 //! Owns: `Run`, `Path`, and turning a tour into a path.
 
@@ -122,7 +122,7 @@ pub fn heading_changes(p: &[[f64; 2]]) -> impl Iterator<Item = (usize, Option<f6
 }
 
 /// Heading changes of more than `threshold_deg` along a polyline (the
-/// issue's turn count uses 45°); zero-length segments are skipped.
+/// tests count turns at 45°); zero-length segments are skipped.
 pub fn turns(p: &[[f64; 2]], threshold_deg: f64) -> usize {
     heading_changes(p)
         .filter(|&(_, c)| c.is_some_and(|d| d > threshold_deg))
