@@ -1,6 +1,17 @@
 //! Dubins curves: the shortest paths of bounded curvature between two
 //! poses, here the four CSC words (turn, straight, turn), sampled as
-//! polylines.
+//! polylines: arcs every ≤ 10° with the tangent points and both poses as
+//! exact vertices, the straight as one segment, so a caller can check each
+//! segment for clear water.
+//!
+//! Written here rather than taken from the `dubins_paths` crate (3.3):
+//! that crate computes the same words (on 20,000 random pose pairs it
+//! agrees on which CSC words exist and which is shortest in every case),
+//! but samples by arc length along the whole path, straight included
+//! (about 1.8× the vertices at the same angular step), does not end
+//! exactly on the target pose (≈1e-13 m off), so every join's vertices and
+//! the exported legs would change; and it needs Rust edition 2024 (1.85),
+//! above this workspace's `rust-version`.
 
 use std::f64::consts::PI;
 

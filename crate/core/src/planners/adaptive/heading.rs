@@ -77,7 +77,9 @@ pub(super) fn candidate_headings(
 
 /// Direction of the dominant isobath (perpendicular to the dominant depth
 /// gradient, from the gradient's structure tensor over the target), when
-/// the gradient has a clear direction (coherence ≥ 0.3).
+/// the gradient has a clear direction (coherence ≥ 0.3). The 2×2
+/// symmetric eigenproblem has a closed form (orientation
+/// `½·atan2(2·Jxy, Jxx − Jyy)`), so no linear-algebra crate is used.
 fn dominant_isobath_deg(depth: &DepthModel, target: &Target) -> Option<f64> {
     let g = &target.grid;
     let h = g.cell_m.max(depth.dx);

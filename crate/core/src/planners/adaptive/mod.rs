@@ -60,9 +60,8 @@
 //! (LSL, RSR, LSR, RSL) of radius `turn_radius_m` whose samples all lie on
 //! navigable water; when none does (a line ending at a quay), the join is a
 //! routed transit (`transit::Router`, A* on navigable water) and is counted
-//! in [`AdaptivePlan::routed_joins`]. Dubins words are a few lines of
-//! circle-tangent geometry; no crate for them is in this workspace's
-//! registries list, so they are written here.
+//! in [`AdaptivePlan::routed_joins`]. The Dubins words are
+//! [`crate::geom::dubins`].
 
 mod heading;
 mod infill;
