@@ -191,7 +191,7 @@ pub fn straighten(path: &mut Path, router: &Router, tol_m: impl Fn(&Run) -> f64)
         .filter(|r| r.logging && r.points.len() > 2)
     {
         let tol = tol_m(run);
-        if !(tol > 0.0) {
+        if tol.is_nan() || tol <= 0.0 {
             continue;
         }
         let p = &run.points;

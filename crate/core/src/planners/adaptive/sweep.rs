@@ -53,11 +53,11 @@ pub(super) fn sweep(
         };
         let line = st.lay(vline, piece, &e);
         let mut new_e = e.clone();
-        for k in 0..ns {
+        for ((ne, &needed), &hi) in new_e.iter_mut().zip(&line.needed).zip(&line.raw_hi) {
             // Nothing unswept in this station's swath: the frontier moves to
             // its upper edge whether or not the line is sailed here.
-            if !line.needed[k] {
-                new_e[k] = new_e[k].max(line.raw_hi[k]);
+            if !needed {
+                *ne = (*ne).max(hi);
             }
         }
         for run in st.sailed_runs(&line) {
@@ -284,18 +284,18 @@ impl<'a> Stations<'a> {
                 return None;
             }
             let mut last = None;
-            for k in 0..ns {
-                if vline[k].is_finite() {
-                    last = Some(vline[k]);
+            for x in vline.iter_mut() {
+                if x.is_finite() {
+                    last = Some(*x);
                 } else if let Some(v) = last {
-                    vline[k] = v;
+                    *x = v;
                 }
             }
-            for k in (0..ns).rev() {
-                if vline[k].is_finite() {
-                    last = Some(vline[k]);
+            for x in vline.iter_mut().rev() {
+                if x.is_finite() {
+                    last = Some(*x);
                 } else if let Some(v) = last {
-                    vline[k] = v;
+                    *x = v;
                 }
             }
         }
