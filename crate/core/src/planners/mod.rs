@@ -94,8 +94,9 @@ pub type PathFn = fn(&Setup, &mut dyn Progress) -> Result<Planned, PlanError>;
 pub struct PlannerSpec {
     /// Draws the path.
     pub path: PathFn,
-    /// Depth regions with one aperture each; otherwise one region banding
-    /// with one aperture from the mean depth of the whole area.
+    /// Depth regions from the configured banding, one aperture each;
+    /// otherwise a single depth band and one aperture from the mean depth
+    /// of the whole area.
     pub multi_depth: bool,
     /// Faces refined to the swath each region's depth allows (mdnuc+): the
     /// mesh keeps faces partly inside the area, and each part is rooted on
