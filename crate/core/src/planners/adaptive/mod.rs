@@ -1,0 +1,359 @@
+//! Adaptive swath-edge lines (`--planner adaptive`), pre-planned on the prior
+//! DEM in the manner of NRL AutoSurvey and UNH CCOM's depth-adaptive USV
+//! behaviour: each next line is placed so that its predicted seabed swath
+//! edge overlaps the previous line's predicted edge by `overlap`.
+//!
+//! Owns: the planning target (a cell mask of what still needs a swath), the
+//! line sweep, infill of slivers, the choice of the first line, the ordering
+//! and the radius-respecting joins.
+//!
+//! # Method
+//!
+//! *Target.* A north-up grid of cells `c ≈ W/20` over the area; a cell needs
+//! a swath when its centre is inside the area and over charted seabed (the
+//! evaluator's valid cells). `swathplan infill` narrows it to the gaps of a
+//! coverage raster ([`GapRaster`]).
+//!
+//! *Sweep.* In a frame whose `u` axis is the line direction, stations every
+//! `W/8` along `u` carry a *frontier* `e(u)`: everything of the target below
+//! `e` in `v` is already swept. The first frontier is the lower boundary of
+//! the target, so the first line follows the area's boundary on that side.
+//! At each station the next line's offset solves
+//! `v − h⁻(v) = e − overlap·(h⁻(v) + h⁺(v))`, the half-swaths `h±` being
+//! ray-cast on the bilinear seabed ([`EdgeCaster`], the evaluator's own
+//! cast) with the aperture `θ(d) = 2·atan(W/2d)` clamped to the sonar's
+//! limits — so in shallow water the swath is `2·d·tan(θmax/2)` and lines
+//! close up. The line is the lower envelope of those offsets with its slope
+//! limited to [`MAX_SLOPE_DEG`] and then smoothed without ever rising above
+//! an offset (so the overlap rule still holds). Its final edges are cast
+//! across its own local direction and raise the frontier.
+//!
+//! *Clipping.* A station is sailed when the vessel is on navigable water
+//! (`Router::water`: charted, at least `min_depth` after tide) and its swath
+//! still meets unswept target; runs of such stations become survey
+//! segments, so lines stop at holes, land, no-go shallows and where the ROI
+//! ends (plus the run-out needed for the swath to reach the boundary).
+//!
+//! *Apertures.* Each segment is cut into chunks of at least
+//! [`CHUNK_FOOTPRINTS`]·W; a chunk takes the widest aperture its stations
+//! need (rounded up to [`APERTURE_STEP_DEG`], within the limits; equal
+//! neighbours merge), so the sonar is
+//! not reconfigured every few metres and the swath is never narrower than
+//! planned. Chunks become runs, so every export carries the aperture.
+//!
+//! *Infill.* The predicted swaths are rasterised on the target grid; the
+//! cells left over (slivers between offset lines, corners behind islands)
+//! are swept again as a smaller target, giving short infill lines, up to
+//! [`INFILL_ROUNDS`] times: first across the main lines (the corners their
+//! ends leave along a boundary line up across them), then along them.
+//!
+//! *First line.* Candidates are the direction of the ROI's longest boundary
+//! edge (sweeping away from it), the dominant isobath (the structure
+//! tensor of the depth gradient; both sweep senses) and the ROI's main axis
+//! (both senses); `--heading` fixes it. The candidate with the best
+//! predicted coverage (within 0.1 point) and then the shortest path wins.
+//!
+//! *Order and joins.* Segments are taken greedily, the cheapest next among
+//! the nearest few ends by the length of the Dubins turn onto them (the
+//! boustrophedon on simple areas, no loops for a line that starts behind
+//! the vessel). Joins are the shortest Dubins CSC path
+//! (LSL, RSR, LSR, RSL) of radius `turn_radius_m` whose samples all lie on
+//! navigable water; when none does (a line ending at a quay), the join is a
+//! routed transit (`transit::Router`, A* on navigable water) and is counted
+//! in [`AdaptivePlan::routed_joins`]. The Dubins words are
+//! [`crate::geom::dubins`].
+
+mod heading;
+mod infill;
+mod order;
+mod sweep;
+mod target;
+#[cfg(test)]
+mod tests;
+
+pub use target::Target;
+
+use super::{stage, PlanError, Planned, PlannerSpec, Setup};
+use crate::config::sensor::SensorConfig;
+use crate::config::PlanConfig;
+use crate::coverage::EdgeCaster;
+use crate::input::depth::DepthModel;
+use crate::input::gaps::GapRaster;
+use crate::progress::{Progress, Stage};
+use crate::route::path::Path;
+use crate::route::transit::Router;
+use geo::MultiPolygon;
+
+/// Largest angle between a survey line and its sweep axis, degrees.
+pub const MAX_SLOPE_DEG: f64 = 15.0;
+/// Shortest aperture chunk along a line, in footprint widths.
+pub const CHUNK_FOOTPRINTS: f64 = 2.0;
+/// Apertures are set in steps of this many degrees (rounded up).
+pub const APERTURE_STEP_DEG: f64 = 5.0;
+/// Sweeps over the leftover cells after the main sweep.
+pub const INFILL_ROUNDS: usize = 2;
+/// Leftover components smaller than this many target cells get no infill
+/// line (a turn costs more than they are worth).
+const MIN_INFILL_CELLS: u64 = 4;
+/// A line breaks where neighbouring stations' offsets differ by more than
+/// this many footprints.
+const PIECE_JUMP_FOOTPRINTS: f64 = 3.0;
+/// Safety cap on lines per sweep.
+const MAX_LINES: usize = 5000;
+
+/// Settings of the adaptive planner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptiveConfig {
+    pub sensor: SensorConfig,
+    /// Overlap of neighbouring predicted swath edges, as a fraction of the
+    /// new line's swath (0.10 = 10 %).
+    pub overlap: f64,
+    /// Smallest turning radius of the vessel, metres.
+    pub turn_radius_m: f64,
+    pub draft_m: f64,
+    pub tide_m: f64,
+    pub min_depth_m: f64,
+    /// Fixed line direction (degrees from grid north); default: best of the
+    /// candidates (see the module documentation).
+    pub heading_deg: Option<f64>,
+    /// Launch point, local metres.
+    pub start_local: Option<[f64; 2]>,
+}
+
+impl From<&PlanConfig> for AdaptiveConfig {
+    fn from(cfg: &PlanConfig) -> AdaptiveConfig {
+        AdaptiveConfig {
+            sensor: cfg.sensor.clone(),
+            overlap: cfg.overlap,
+            turn_radius_m: cfg.turn_radius_m,
+            draft_m: cfg.draft_m,
+            tide_m: cfg.tide_m,
+            min_depth_m: cfg.min_depth_m,
+            heading_deg: cfg.heading_deg,
+            start_local: cfg.start_local,
+        }
+    }
+}
+
+pub const SPEC: PlannerSpec = PlannerSpec {
+    path,
+    multi_depth: false,
+    depth_limited: false,
+    sizes_for_clamp: true,
+    infill: true,
+};
+
+/// The adaptive planner behind the common interface: [`plan`] on the
+/// setup's area and gaps, with its heading and warnings.
+fn path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
+    stage(progress, Stage::Lines, 0.0)?;
+    let ap = plan(
+        s.depth,
+        s.area,
+        &AdaptiveConfig::from(s.cfg),
+        &s.router,
+        s.gaps,
+    );
+    let heading_deg = match ap.heading_deg.rem_euclid(360.0) {
+        h if h >= 360.0 - 1e-9 => 0.0,
+        h => h,
+    };
+    let mut warnings = Vec::new();
+    if ap.routed_joins > 0 {
+        warnings.push(format!(
+            "{} of the joins between adaptive lines had no room for a {:.0} m turn on safe water and follow a routed transit with sharper corners",
+            ap.routed_joins, s.cfg.turn_radius_m
+        ));
+    }
+    if ap.path.runs.is_empty() {
+        warnings.push(
+            "nothing to survey: the target has no cells (no gaps, or no water in the ROI)".into(),
+        );
+    }
+    Ok(Planned {
+        path: ap.path,
+        gates: Vec::new(),
+        heading_deg,
+        warnings,
+    })
+}
+
+/// The adaptive planner's result.
+#[derive(Clone, Debug, Default)]
+pub struct AdaptivePlan {
+    pub path: Path,
+    pub heading_deg: f64,
+    /// Survey segments of the main sweep and of the infill sweeps.
+    pub lines: usize,
+    pub infill_lines: usize,
+    /// Joins that could not keep the turn radius on safe water and were
+    /// routed instead.
+    pub routed_joins: usize,
+    /// Share of the target cells inside the predicted swaths, %.
+    pub predicted_coverage_pct: f64,
+}
+
+/// A survey segment: consecutive chunks of one aperture each.
+#[derive(Clone, Debug)]
+struct Segment {
+    chunks: Vec<(Vec<[f64; 2]>, f64)>,
+    infill: bool,
+}
+
+impl Segment {
+    fn first(&self) -> [f64; 2] {
+        self.chunks[0].0[0]
+    }
+    fn last(&self) -> [f64; 2] {
+        *self.chunks.last().and_then(|c| c.0.last()).expect("chunk")
+    }
+    fn reversed(&self) -> Segment {
+        Segment {
+            chunks: self
+                .chunks
+                .iter()
+                .rev()
+                .map(|(p, a)| (p.iter().rev().copied().collect(), *a))
+                .collect(),
+            infill: self.infill,
+        }
+    }
+    /// Unit direction at the start and at the end.
+    fn dirs(&self) -> ([f64; 2], [f64; 2]) {
+        let c0 = &self.chunks[0].0;
+        let cl = &self.chunks.last().expect("chunk").0;
+        (
+            unit(sub(c0[1.min(c0.len() - 1)], c0[0])),
+            unit(sub(cl[cl.len() - 1], cl[cl.len().saturating_sub(2)])),
+        )
+    }
+}
+
+/// Predicted swath of a segment: quads between consecutive stations.
+type Swath = Vec<([f64; 2], [f64; 2])>;
+
+/// Rotation of local metres into the sweep frame: `u` along the heading,
+/// `v` to its left.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    a: [f64; 2],
+    n: [f64; 2],
+}
+
+impl Frame {
+    fn new(heading_deg: f64) -> Frame {
+        let h = heading_deg.to_radians();
+        let a = [h.sin(), h.cos()];
+        Frame {
+            a,
+            n: [-a[1], a[0]],
+        }
+    }
+    fn uv(&self, p: [f64; 2]) -> [f64; 2] {
+        [
+            p[0] * self.a[0] + p[1] * self.a[1],
+            p[0] * self.n[0] + p[1] * self.n[1],
+        ]
+    }
+    fn xy(&self, q: [f64; 2]) -> [f64; 2] {
+        [
+            q[0] * self.a[0] + q[1] * self.n[0],
+            q[0] * self.a[1] + q[1] * self.n[1],
+        ]
+    }
+    /// A direction given in (u, v) as a local direction.
+    fn dir(&self, d: [f64; 2]) -> [f64; 2] {
+        self.xy(d)
+    }
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn unit(d: [f64; 2]) -> [f64; 2] {
+    let l = d[0].hypot(d[1]);
+    if l > 0.0 {
+        [d[0] / l, d[1] / l]
+    } else {
+        [1.0, 0.0]
+    }
+}
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+struct Ctx<'a> {
+    cfg: &'a AdaptiveConfig,
+    caster: EdgeCaster<'a>,
+    router: &'a Router<'a>,
+    w: f64,
+}
+
+impl Ctx<'_> {
+    /// Aperture for the nadir range `z`.
+    fn aperture(&self, z: f64) -> f64 {
+        self.cfg.sensor.aperture_for_range(z).deg
+    }
+
+    /// Horizontal half-swath from `p` along `u` with `aperture`; `None` off
+    /// water.
+    fn half(&self, p: [f64; 2], u: [f64; 2], aperture: f64) -> Option<f64> {
+        self.caster.edge(p, u, aperture / 2.0).map(|e| e.0)
+    }
+}
+
+/// Plans adaptive lines over `area` (local metres) on `depth`; with `gaps`,
+/// only over the gaps of that coverage raster.
+pub fn plan(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    cfg: &AdaptiveConfig,
+    router: &Router,
+    gaps: Option<&GapRaster>,
+) -> AdaptivePlan {
+    let w = cfg.sensor.footprint_width_m();
+    let ctx = Ctx {
+        cfg,
+        caster: EdgeCaster::new(depth, cfg.draft_m, cfg.tide_m, cfg.sensor.resolution_m),
+        router,
+        w,
+    };
+    let bbox = {
+        use geo::BoundingRect;
+        area.bounding_rect()
+            .map(|r| (r.max().x - r.min().x) * (r.max().y - r.min().y))
+            .unwrap_or(0.0)
+    };
+    let cell = (w / 20.0).max((bbox / 2.0e6).sqrt()).max(1e-3);
+    let mut target = Target::over_area(depth, area, cell);
+    if let Some(g) = gaps {
+        target.restrict_to(g);
+    }
+    if target.count() == 0 {
+        return AdaptivePlan {
+            heading_deg: cfg.heading_deg.unwrap_or(0.0),
+            predicted_coverage_pct: 100.0,
+            ..Default::default()
+        };
+    }
+    let candidates: Vec<f64> = match cfg.heading_deg {
+        Some(h) => vec![h.rem_euclid(360.0)],
+        None => heading::candidate_headings(depth, area, &target),
+    };
+    let mut best: Option<(AdaptivePlan, f64)> = None;
+    for h in candidates {
+        let p = infill::plan_heading(&ctx, &target, h);
+        let len = p.path.length_m();
+        let better = match &best {
+            None => true,
+            Some((b, blen)) => {
+                p.predicted_coverage_pct > b.predicted_coverage_pct + 0.1
+                    || (p.predicted_coverage_pct >= b.predicted_coverage_pct - 0.1 && len < *blen)
+            }
+        };
+        if better {
+            best = Some((p, len));
+        }
+    }
+    best.map(|b| b.0).unwrap_or_default()
+}
