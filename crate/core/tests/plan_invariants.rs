@@ -452,3 +452,34 @@ proptest! {
         prop_assert!(cov.stats.coverage_pct >= 99.5, "swath coverage {:.3} %", cov.stats.coverage_pct);
     }
 }
+
+/// A random seabed on which the adaptive planner's legs were not contiguous
+/// (a gap between two legs) — found by `adaptive_legs_stay_on_water_near_the_roi`
+/// searched around its earlier shrunk case.
+#[test]
+fn adaptive_legs_are_contiguous_regression() {
+    let bumps = [
+        (
+            105.83 + 0.003792552181795448,
+            30.13 + 0.002588196187744018,
+            13.49 + 0.0016735199587049644,
+            33.55,
+        ),
+        (0.0, 0.0, 13.04, 8.0),
+        (32.81, 105.45, -5.86, 36.68),
+    ];
+    let d = field(160, 8.0, &bumps);
+    let radii = [
+        0.78 + 0.0005798814491199266,
+        0.93 - 0.002055218994110625,
+        0.55,
+        0.96,
+        0.66,
+    ];
+    let area = star(&d, &radii, None);
+    let mut c = cfg(Planner::Adaptive, Banding::Single);
+    c.min_depth_m = 5.388339028804226;
+    c.heading_deg = Some(0.0);
+    let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
+    check_adaptive(&p, &d, &area);
+}

@@ -62,15 +62,24 @@ impl From<&PlanConfig> for LegConfig {
 }
 
 /// Cuts a path into legs and computes their attributes. Runs shorter than a
-/// millimetre are dropped; legs are numbered from 1 along the path.
+/// millimetre are dropped, and the next leg then starts exactly where the
+/// previous one ended, so the legs stay one continuous track; legs are
+/// numbered from 1 along the path.
 pub fn build(path: &Path, planner: Planner, depth: &DepthModel, cfg: &LegConfig) -> Vec<Leg> {
     let mut legs = Vec::new();
     let step = depth.dx.min(depth.dy).max(1e-3);
+    let mut end: Option<[f64; 2]> = None;
     for run in &path.runs {
         if run.points.len() < 2 || polyline_length(&run.points) < 1e-3 {
             continue;
         }
-        for piece in split_by_length(&run.points, cfg.max_leg_m) {
+        for mut piece in split_by_length(&run.points, cfg.max_leg_m) {
+            // A dropped sub-millimetre run leaves at most that much between
+            // this piece and the last: close it.
+            if let Some(e) = end.filter(|e| (e[0] - piece[0][0]).hypot(e[1] - piece[0][1]) < 1e-3) {
+                piece[0] = e;
+            }
+            end = piece.last().copied();
             let length_m = polyline_length(&piece);
             let (mut lo, mut hi, mut sum, mut n) = (f64::MAX, f64::MIN, 0.0, 0usize);
             for w in piece.windows(2) {
