@@ -25,6 +25,7 @@ pub mod progress;
 pub mod render;
 pub mod report;
 pub mod route;
+pub mod seabed;
 
 pub use error::Error;
 pub use input::Inputs;

@@ -58,9 +58,12 @@
 use crate::geom::mask::{for_each_span, for_each_span_ring, GridSpec};
 use crate::input::depth::DepthModel;
 use crate::route::legs::Leg;
+use crate::seabed::{Cast, Caster, Seabed};
 use geo::{BoundingRect, MultiPolygon};
 use serde::Serialize;
 use thiserror::Error;
+
+pub use crate::seabed::EdgeCaster; // merge shim
 
 /// Half-length of the path window whose chord gives a fan's heading, metres.
 pub const HEADING_HALF_WINDOW_M: f64 = 2.5;
@@ -69,9 +72,6 @@ pub const TRACK_ERROR_CORRELATION_M: f64 = 20.0;
 /// A cell hit again after more than this many resolutions of track since
 /// its last hit counts as a new pass.
 pub const PASS_GAP_RESOLUTIONS: f64 = 4.0;
-/// A sounding fan side jumps ahead only when the slope bound allows at
-/// least this many profile steps at once.
-const SKIP_STEPS: f64 = 8.0;
 /// Largest number of beams accepted.
 pub const MAX_BEAMS: usize = 10_000;
 /// Target size of one row band's "last hit" buffer, cells (4 bytes each).
@@ -358,7 +358,7 @@ pub fn evaluate(
         return Err(CoverageError::NoValidCells);
     }
 
-    let caster = Caster::new(depth, cfg, res);
+    let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, res);
     let terr = TrackError::new(&track, cfg)?;
 
     // Swath coverage.
@@ -789,227 +789,6 @@ impl TrackError {
 }
 
 // ---------------------------------------------------------------------------
-// Ray casting against the bilinear seabed.
-
-/// [`DepthModel::sample`] with the same semantics (checked against it in
-/// the tests), specialised for the hot loops: reciprocal cell sizes, and
-/// truncation instead of `floor`/`round`, which on the baseline x86-64
-/// target are library calls.
-struct Seabed<'a> {
-    depth: &'a [f32],
-    w: usize,
-    h: usize,
-    fx0: f64,
-    fy0: f64,
-    inv_dx: f64,
-    inv_dy: f64,
-}
-
-impl<'a> Seabed<'a> {
-    fn new(m: &'a DepthModel) -> Self {
-        Seabed {
-            depth: &m.depth,
-            w: m.width,
-            h: m.height,
-            fx0: m.first_centre[0],
-            fy0: m.first_centre[1],
-            inv_dx: 1.0 / m.dx,
-            inv_dy: 1.0 / m.dy,
-        }
-    }
-
-    #[inline(always)]
-    fn sample(&self, x: f64, y: f64) -> Option<f64> {
-        let gx = (x - self.fx0) * self.inv_dx;
-        let gy = (self.fy0 - y) * self.inv_dy;
-        if !(gx > -0.5 && gy > -0.5 && gx < self.w as f64 - 0.5 && gy < self.h as f64 - 0.5) {
-            return None;
-        }
-        // gx > −0.5: truncation is floor for gx ≥ 0, and floor(gx).max(0)
-        // is 0 below.
-        let c0 = if gx > 0.0 {
-            (gx as usize).min(self.w - 2)
-        } else {
-            0
-        };
-        let r0 = if gy > 0.0 {
-            (gy as usize).min(self.h - 2)
-        } else {
-            0
-        };
-        let fx = (gx - c0 as f64).clamp(0.0, 1.0);
-        let fy = (gy - r0 as f64).clamp(0.0, 1.0);
-        let i = r0 * self.w + c0;
-        let (a, b, c, d) = (
-            self.depth[i],
-            self.depth[i + 1],
-            self.depth[i + self.w],
-            self.depth[i + self.w + 1],
-        );
-        if a.is_finite() && b.is_finite() && c.is_finite() && d.is_finite() {
-            let top = a as f64 * (1.0 - fx) + b as f64 * fx;
-            let bot = c as f64 * (1.0 - fx) + d as f64 * fx;
-            return Some(top * (1.0 - fy) + bot * fy);
-        }
-        self.nearest(gx, gy)
-    }
-
-    #[cold]
-    fn nearest(&self, gx: f64, gy: f64) -> Option<f64> {
-        let nc = (gx.round().max(0.0) as usize).min(self.w - 1);
-        let nr = (gy.round().max(0.0) as usize).min(self.h - 1);
-        let v = self.depth[nr * self.w + nc];
-        v.is_finite().then_some(v as f64)
-    }
-}
-
-struct Caster<'a> {
-    depth: &'a DepthModel,
-    seabed: Seabed<'a>,
-    /// Transducer depth below the datum: draft − tide.
-    zt: f64,
-    /// Floor of the march step: half a depth cell.
-    h: f64,
-    /// Step of the sounding profile walk: 8 survey cells, but between half
-    /// and one depth cell. The profile is interpolated linearly between
-    /// steps; bilinear depth is linear along grid-parallel lines and nearly
-    /// so within a cell otherwise, and the cap at 8·r keeps coarse grids
-    /// (10 m cells under a 0.1 m survey) at the half-cell walk.
-    walk: f64,
-    /// Bound on |dz/dt| along any horizontal direction.
-    slope: f64,
-    /// Bisection tolerance, metres.
-    tol: f64,
-}
-
-/// Where a beam ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Cast {
-    /// Meets the seabed at horizontal distance `t`, range below the
-    /// transducer `z`.
-    Hit { t: f64, z: f64 },
-    /// Left the grid or entered nodata after `t` metres in water.
-    Lost { t: f64 },
-}
-
-impl<'a> Caster<'a> {
-    fn new(depth: &'a DepthModel, cfg: &CoverageConfig, res: f64) -> Self {
-        let (mut gx, mut gy) = (0.0f64, 0.0f64);
-        for r in 0..depth.height {
-            for c in 0..depth.width {
-                let v = depth.cell(c, r);
-                if c + 1 < depth.width {
-                    let d = (depth.cell(c + 1, r) - v).abs();
-                    if d.is_finite() {
-                        gx = gx.max(d as f64);
-                    }
-                }
-                if r + 1 < depth.height {
-                    let d = (depth.cell(c, r + 1) - v).abs();
-                    if d.is_finite() {
-                        gy = gy.max(d as f64);
-                    }
-                }
-            }
-        }
-        let h = 0.5 * depth.dx.min(depth.dy);
-        Caster {
-            depth,
-            seabed: Seabed::new(depth),
-            zt: cfg.draft_m - cfg.tide_m,
-            h,
-            walk: (8.0 * res).clamp(h, 2.0 * h),
-            slope: gx / depth.dx + gy / depth.dy,
-            tol: 0.01 * res.min(h),
-        }
-    }
-
-    /// Range below the transducer at a local point, `None` off water.
-    #[inline]
-    fn z(&self, x: f64, y: f64) -> Option<f64> {
-        self.seabed.sample(x, y).map(|d| d - self.zt)
-    }
-
-    /// Marches one beam (`tan φ > 0`) from `p` along unit `u`, starting over
-    /// water `z0 > 0` below the transducer, and refines the first seabed
-    /// crossing by bisection.
-    fn cast(&self, p: [f64; 2], u: [f64; 2], tan: f64, z0: f64) -> Cast {
-        let (mut t, mut z) = (0.0, z0);
-        let rate = 1.0 + tan * self.slope;
-        for _ in 0..1_000_000 {
-            let g = t - z * tan;
-            let tn = t + (-g / rate).max(self.h);
-            let Some(zn) = self.z(p[0] + u[0] * tn, p[1] + u[1] * tn) else {
-                return Cast::Lost { t };
-            };
-            if tn - zn * tan >= 0.0 {
-                let (mut lo, mut hi, mut zhi) = (t, tn, zn);
-                for _ in 0..60 {
-                    if hi - lo <= self.tol {
-                        break;
-                    }
-                    let m = 0.5 * (lo + hi);
-                    match self.z(p[0] + u[0] * m, p[1] + u[1] * m) {
-                        Some(zm) if m - zm * tan < 0.0 => lo = m,
-                        Some(zm) => (hi, zhi) = (m, zm),
-                        // Nodata between: the beam ends at its edge.
-                        None => hi = m,
-                    }
-                }
-                return Cast::Hit { t: hi, z: zhi };
-            }
-            (t, z) = (tn, zn);
-        }
-        Cast::Lost { t }
-    }
-
-    /// Walks the seabed profile from `p` along `u` once and assigns every
-    /// beam of `tans` (ascending, all > 0) to its first crossing, calling
-    /// `hit(t, z)` in order. The profile is taken as linear between samples
-    /// `h` apart; a stretch where the slope bound proves that the next beam
-    /// cannot reach the seabed within [`SKIP_STEPS`]·h is jumped. Fixed
-    /// steps keep the sample addresses independent of the sampled depths,
-    /// so the memory loads overlap instead of queueing behind each other.
-    /// Returns the outermost beam when it reached the seabed.
-    #[inline]
-    fn fan_side(
-        &self,
-        p: [f64; 2],
-        u: [f64; 2],
-        tans: &[f64],
-        z0: f64,
-        mut hit: impl FnMut(f64, f64),
-    ) -> Option<(f64, f64)> {
-        let (mut t, mut z) = (0.0, z0);
-        let mut k = 0;
-        let mut last = None;
-        let far = SKIP_STEPS * self.walk;
-        let mut guard = 0u32;
-        while k < tans.len() && guard < 10_000_000 {
-            guard += 1;
-            let tan = tans[k];
-            let skip = (z * tan - t) / (1.0 + tan * self.slope);
-            let tn = t + if skip > far { skip } else { self.walk };
-            let zn = self.z(p[0] + u[0] * tn, p[1] + u[1] * tn)?;
-            while k < tans.len() {
-                let tk = tans[k];
-                let (ga, gb) = (t - z * tk, tn - zn * tk);
-                if gb < 0.0 {
-                    break;
-                }
-                let lam = if ga < gb { -ga / (gb - ga) } else { 1.0 };
-                let (th, zh) = (t + lam * (tn - t), z + lam * (zn - z));
-                hit(th, zh);
-                last = Some((th, zh));
-                k += 1;
-            }
-            (t, z) = (tn, zn);
-        }
-        (k == tans.len()).then_some(last).flatten()
-    }
-}
-
-// ---------------------------------------------------------------------------
 // Swath coverage.
 
 /// The two edge points of one fan of the swath model.
@@ -1087,48 +866,6 @@ fn swath_fans(
         done += len;
     }
     Ok(fans)
-}
-
-/// The swath-edge prediction of [`evaluate`], one beam at a time, for the
-/// planners that place lines from the predicted seabed edge
-/// ([`crate::planners::adaptive`]) and for the S-44 outer-beam check
-/// ([`crate::report::s44`]): the same ray cast on the same bilinear seabed, with the
-/// same flat-bottom fallback when the beam leaves the grid.
-pub struct EdgeCaster<'a> {
-    caster: Caster<'a>,
-}
-
-impl<'a> EdgeCaster<'a> {
-    /// `resolution_m` sets the bisection tolerance (1 % of it).
-    pub fn new(depth: &'a DepthModel, draft_m: f64, tide_m: f64, resolution_m: f64) -> Self {
-        let cfg = CoverageConfig {
-            draft_m,
-            tide_m,
-            ..CoverageConfig::default()
-        };
-        EdgeCaster {
-            caster: Caster::new(depth, &cfg, resolution_m),
-        }
-    }
-
-    /// Range below the transducer at a local point, `None` off water or
-    /// where the seabed is above the transducer.
-    pub fn range(&self, p: [f64; 2]) -> Option<f64> {
-        self.caster.z(p[0], p[1]).filter(|&z| z > 0.0)
-    }
-
-    /// Where the beam at `half_aperture_deg` from nadir, fired from `p`
-    /// along the unit horizontal `u`, meets the seabed: horizontal distance
-    /// and range below the transducer there. `None` when `p` is not over
-    /// water.
-    pub fn edge(&self, p: [f64; 2], u: [f64; 2], half_aperture_deg: f64) -> Option<(f64, f64)> {
-        let z0 = self.range(p)?;
-        let tan = half_aperture_deg.to_radians().tan();
-        Some(match self.caster.cast(p, u, tan, z0) {
-            Cast::Hit { t, z } => (t, z),
-            Cast::Lost { t } => (t.max(z0 * tan), z0),
-        })
-    }
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
@@ -1770,7 +1507,7 @@ mod tests {
     #[test]
     fn sounding_spacing_matches_geometry() {
         let d = model(|_, _| 20.0);
-        let c = Caster::new(&d, &cfg(0.25), 0.25);
+        let c = Caster::new(&d, 0.0, 0.0, 0.25);
         let (p, u) = ([3.3, -7.1], [0.6, -0.8]);
         for mode in [BeamMode::Equiangular, BeamMode::Equidistant] {
             let (tans, nadir) = fan_tans(11, 120.0, mode);
@@ -1802,7 +1539,7 @@ mod tests {
     #[test]
     fn sounding_fan_on_a_slope_matches_the_ray_cast() {
         let d = model(|x, _| 30.0 + 0.2 * x);
-        let c = Caster::new(&d, &cfg(0.25), 0.25);
+        let c = Caster::new(&d, 0.0, 0.0, 0.25);
         let (tans, _) = fan_tans(2, 90.0, BeamMode::Equiangular);
         let west = c
             .fan_side([0.0, 0.0], [-1.0, 0.0], &tans, 30.0, |_, _| ())
@@ -2061,7 +1798,7 @@ mod tests {
         };
         let valid = valid_cells(&d, &roi, &grid, &mut stage).unwrap();
         let track = Track::build(&d, &legs).unwrap();
-        let caster = Caster::new(&d, &c, 0.25);
+        let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.25);
         let terr = TrackError::new(&track, &c).unwrap();
         let fans = swath_fans(&track, &legs, &caster, &terr, 0.125, &mut stage).unwrap();
         let whole = fill_passes(&grid, &valid, &fans, grid.height, 1.0, &mut stage).unwrap();

@@ -24,10 +24,11 @@
 //! (the evaluator's ray cast) and reports the share of them inside the
 //! order's TVU at the seabed depth they hit.
 
-use crate::coverage::{Coverage, EdgeCaster};
+use crate::coverage::Coverage;
 use crate::geom::mask::components;
 use crate::input::depth::DepthModel;
 use crate::route::legs::Leg;
+use crate::seabed::EdgeCaster;
 use serde::Serialize;
 
 /// An S-44 order.
