@@ -1,0 +1,127 @@
+//! The coverage grid over the ROI: the per-cell bitset and the valid cells.
+
+use super::{try_vec, CoverageError, Stage};
+use crate::geom::mask::{for_each_span, GridSpec};
+use crate::input::depth::DepthModel;
+use crate::seabed::Seabed;
+use geo::{BoundingRect, MultiPolygon};
+
+/// A fixed-length set of bits (one per grid cell), 64 to a word.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Bitset {
+    words: Vec<u64>,
+    len: usize,
+}
+
+impl Bitset {
+    pub(super) fn try_new(len: usize) -> Result<Self, CoverageError> {
+        let n = len.div_ceil(64);
+        Ok(Bitset {
+            words: try_vec(n, 0u64)?,
+            len,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Bit `i`; false past the end.
+    #[inline]
+    pub fn get(&self, i: usize) -> bool {
+        i < self.len && (self.words[i >> 6] >> (i & 63)) & 1 == 1
+    }
+
+    #[inline]
+    pub(super) fn set(&mut self, i: usize) {
+        self.words[i >> 6] |= 1 << (i & 63);
+    }
+
+    /// Sets bits `a..b`.
+    pub(super) fn set_range(&mut self, a: usize, b: usize) {
+        for i in a..b {
+            self.set(i);
+        }
+    }
+
+    pub fn count_ones(&self) -> u64 {
+        self.words.iter().map(|w| w.count_ones() as u64).sum()
+    }
+
+    /// The words, bit `i` at `words[i / 64] >> (i % 64)`.
+    pub fn words(&self) -> &[u64] {
+        &self.words
+    }
+}
+
+/// The grid over the ROI's bounding box, cells aligned to its north-west
+/// corner.
+pub(super) fn grid_over(roi: &MultiPolygon<f64>, res: f64) -> Result<GridSpec, CoverageError> {
+    let r = roi.bounding_rect().ok_or(CoverageError::EmptyRoi)?;
+    let (min, max) = (r.min(), r.max());
+    let (w, h) = ((max.x - min.x) / res, (max.y - min.y) / res);
+    if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+        return Err(CoverageError::EmptyRoi);
+    }
+    // Beyond 2^40 cells a side nothing could be allocated anyway.
+    let lim = (1u64 << 40) as f64;
+    if w.ceil() > lim || h.ceil() > lim {
+        return Err(CoverageError::OutOfMemory {
+            estimate_bytes: u64::MAX,
+        });
+    }
+    Ok(GridSpec {
+        x0: min.x + 0.5 * res,
+        y0: max.y - 0.5 * res,
+        cell_m: res,
+        width: w.ceil() as usize,
+        height: h.ceil() as usize,
+    })
+}
+
+pub(super) fn valid_cells(
+    depth: &DepthModel,
+    roi: &MultiPolygon<f64>,
+    grid: &GridSpec,
+    stage: &mut Stage,
+) -> Result<Bitset, CoverageError> {
+    let mut valid = Bitset::try_new(grid.cells().unwrap_or(0))?;
+    let all_water = depth.stats.valid_cells == depth.width * depth.height;
+    // Columns whose centres are strictly inside the depth model's sampling
+    // domain; with no nodata at all, `sample` is Some for every one of them.
+    let [bx0, by0, bx1, by1] = depth.bounds();
+    let inside_x = |c: usize| {
+        let x = grid.col_x(c);
+        x > bx0 && x < bx1
+    };
+    let seabed = Seabed::new(depth);
+    let mut cancelled = None;
+    for_each_span(roi, grid, |row, a, b| {
+        if cancelled.is_some() {
+            return;
+        }
+        if let Err(e) = stage.at(row as f64 / grid.height as f64) {
+            cancelled = Some(e);
+            return;
+        }
+        let y = grid.row_y(row);
+        let base = row * grid.width;
+        if all_water && y > by0 && y < by1 && inside_x(a) && inside_x(b - 1) {
+            valid.set_range(base + a, base + b);
+        } else {
+            for c in a..b {
+                if seabed.sample(grid.col_x(c), y).is_some() {
+                    valid.set(base + c);
+                }
+            }
+        }
+    });
+    match cancelled {
+        Some(e) => Err(e),
+        None => Ok(valid),
+    }
+}

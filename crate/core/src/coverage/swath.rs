@@ -1,0 +1,299 @@
+//! Swath coverage: edge-beam fans along the track, grouped into strips and
+//! filled band by band into the passes raster.
+
+use super::track::{Track, TrackError};
+use super::{try_vec, Bitset, CoverageError, Stage};
+use crate::geom::mask::{for_each_span_ring, GridSpec};
+use crate::route::legs::Leg;
+use crate::seabed::{Cast, Caster};
+
+/// The two edge points of one fan of the swath model.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Fan {
+    pub(super) port: [f64; 2],
+    pub(super) stbd: [f64; 2],
+    /// Global arc length, metres.
+    pub(super) s: f64,
+    /// Consecutive fans with the same stretch id are joined by a footprint;
+    /// `u32::MAX` marks a fan without seabed at nadir.
+    pub(super) stretch: u32,
+}
+
+/// Edge points of every fan, in track order.
+pub(super) fn swath_fans(
+    track: &Track,
+    legs: &[Leg],
+    caster: &Caster,
+    terr: &TrackError,
+    ds_max: f64,
+    stage: &mut Stage,
+) -> Result<Vec<Fan>, CoverageError> {
+    let mut fans = Vec::new();
+    let mut stretch = 0u32;
+    let mut prev: Option<(usize, f64)> = None; // (run, s1) of the previous logging leg
+    let total = track.logging_length_m.max(1e-9);
+    let mut done = 0.0;
+    for sp in &track.spans {
+        let leg = &legs[sp.leg];
+        if !leg.logging {
+            continue;
+        }
+        let len = sp.s1 - sp.s0;
+        if !prev.is_some_and(|(run, s1)| run == sp.run && s1 == sp.s0) {
+            stretch += 1;
+        }
+        prev = Some((sp.run, sp.s1));
+        let run = &track.runs[sp.run];
+        let n = (len / ds_max).ceil().max(1.0) as usize;
+        let tan = (0.5 * leg.aperture_deg.to_radians()).tan();
+        for i in 0..=n {
+            let s = sp.s0 + len * i as f64 / n as f64;
+            let sg = run.offset + s;
+            let hd = run.heading(s);
+            let stbd_u = [hd[1], -hd[0]];
+            let port_u = [-hd[1], hd[0]];
+            let e = terr.at(sg);
+            let c = run.at(s);
+            let p = [c[0] + e * stbd_u[0], c[1] + e * stbd_u[1]];
+            let mut fan = Fan {
+                port: p,
+                stbd: p,
+                s: sg,
+                stretch: u32::MAX,
+            };
+            if let Some(z0) = caster.z(p[0], p[1]).filter(|&z| z > 0.0) {
+                let flat = z0 * tan;
+                let edge = |u: [f64; 2]| {
+                    let t = match caster.cast(p, u, tan, z0) {
+                        Cast::Hit { t, .. } => t,
+                        Cast::Lost { t } => t.max(flat),
+                    };
+                    [p[0] + u[0] * t, p[1] + u[1] * t]
+                };
+                fan.port = edge(port_u);
+                fan.stbd = edge(stbd_u);
+                fan.stretch = stretch;
+            }
+            fans.push(fan);
+            if fans.len() % 1024 == 0 {
+                stage.at((done + len * i as f64 / n as f64) / total)?;
+            }
+        }
+        done += len;
+    }
+    Ok(fans)
+}
+
+/// Fills the footprints between consecutive fans into a passes raster,
+/// band by band. Bands are independent (each owns its rows of `passes` and
+/// its own last-hit buffer), so natively they run on up to
+/// [`fill_threads`] threads in rounds, with progress and cancellation
+/// between rounds; in wasm there is one thread.
+pub(super) fn fill_passes(
+    grid: &GridSpec,
+    valid: &Bitset,
+    fans: &[Fan],
+    band_rows: usize,
+    gap_m: f64,
+    stage: &mut Stage,
+) -> Result<Vec<u16>, CoverageError> {
+    let w = grid.width;
+    let mut passes = try_vec(grid.cells().unwrap_or(0), 0u16)?;
+    let band_len = band_rows * w;
+    let threads = fill_threads().min(grid.height.div_ceil(band_rows)).max(1);
+    let mut lasts = Vec::with_capacity(threads);
+    for _ in 0..threads {
+        lasts.push(try_vec(band_len, f32::NEG_INFINITY)?);
+    }
+    let strips = strips(fans);
+    let strips = &strips[..];
+    let mut bands: Vec<(usize, &mut [u16])> = passes.chunks_mut(band_len).enumerate().collect();
+    let nbands = bands.len();
+    let mut done = 0;
+    for round in bands.chunks_mut(threads) {
+        if threads == 1 {
+            for (bi, chunk) in round.iter_mut() {
+                fill_band(
+                    grid,
+                    valid,
+                    strips,
+                    *bi * band_rows,
+                    gap_m,
+                    chunk,
+                    &mut lasts[0],
+                );
+            }
+        } else {
+            std::thread::scope(|sc| {
+                for ((bi, chunk), last) in round.iter_mut().zip(lasts.iter_mut()) {
+                    let r0 = *bi * band_rows;
+                    sc.spawn(move || fill_band(grid, valid, strips, r0, gap_m, chunk, last));
+                }
+            });
+        }
+        done += round.len();
+        stage.at(done as f64 / nbands as f64)?;
+    }
+    drop(bands);
+    Ok(passes)
+}
+
+/// Worker threads for the swath fill: the machine's parallelism natively
+/// (at most 8), one in wasm.
+pub(super) fn fill_threads() -> usize {
+    if cfg!(target_arch = "wasm32") {
+        1
+    } else {
+        std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(8)
+    }
+}
+
+/// Fans per strip at most (a strip of `STRIP_FANS` fans has
+/// `STRIP_FANS − 1` quads and `2·STRIP_FANS` vertices).
+pub(super) const STRIP_FANS: usize = 8;
+
+/// The footprint of a run of consecutive fans as one polygon:
+/// `port_0 … port_k, stbd_k … stbd_0` (padded by repeating the last fan,
+/// which adds only zero-length edges). Filling one strip instead of its
+/// quads touches each row once instead of once per quad — the fill is
+/// dominated by per-row work on quads thinner than a cell.
+pub(super) struct Strip {
+    pub(super) ring: [[f64; 2]; 2 * STRIP_FANS],
+    pub(super) ymin: f64,
+    pub(super) ymax: f64,
+    /// Track distance of the first and last fan.
+    pub(super) s0: f64,
+    pub(super) s1: f64,
+}
+
+/// Groups consecutive fans into strips. A strip is only formed where it is
+/// exactly the union of its quads: both edge chains strictly advance along
+/// the strip's direction and stay on their own side (a monotone, simple
+/// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
+/// on rough seabed) strips hold a single quad, filled as before.
+pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
+    let mut out = Vec::with_capacity(fans.len() / (STRIP_FANS - 1) + 16);
+    let mut i = 0;
+    while i + 1 < fans.len() {
+        let (a, b) = (&fans[i], &fans[i + 1]);
+        if a.stretch != b.stretch || a.stretch == u32::MAX {
+            i += 1;
+            continue;
+        }
+        // Extend from fan i while the strip stays simple.
+        let mut j = i + 1;
+        while j + 1 < fans.len()
+            && j + 1 - i < STRIP_FANS
+            && fans[j + 1].stretch == a.stretch
+            && strip_ok(&fans[i..=j + 1])
+        {
+            j += 1;
+        }
+        if j > i + 1 && !strip_ok(&fans[i..=j]) {
+            j = i + 1;
+        }
+        let run = &fans[i..=j];
+        let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
+        for k in 0..STRIP_FANS {
+            let f = &run[k.min(run.len() - 1)];
+            ring[k] = f.port;
+            ring[2 * STRIP_FANS - 1 - k] = f.stbd;
+        }
+        let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in &ring {
+            ymin = ymin.min(p[1]);
+            ymax = ymax.max(p[1]);
+        }
+        out.push(Strip {
+            ring,
+            ymin,
+            ymax,
+            s0: run[0].s,
+            s1: run[run.len() - 1].s,
+        });
+        i = j;
+    }
+    out
+}
+
+/// Is the polygon over `run` (≥ 2 fans) monotone and simple?
+pub(super) fn strip_ok(run: &[Fan]) -> bool {
+    if run.len() == 2 {
+        return true; // a single quad: filled even-odd as always
+    }
+    let (f, l) = (&run[0], &run[run.len() - 1]);
+    let c0 = [(f.port[0] + f.stbd[0]) / 2.0, (f.port[1] + f.stbd[1]) / 2.0];
+    let c1 = [(l.port[0] + l.stbd[0]) / 2.0, (l.port[1] + l.stbd[1]) / 2.0];
+    let (dx, dy) = (c1[0] - c0[0], c1[1] - c0[1]);
+    let len = dx.hypot(dy);
+    if len <= 0.0 {
+        return false;
+    }
+    let h = [dx / len, dy / len];
+    let along = |p: [f64; 2]| p[0] * h[0] + p[1] * h[1];
+    // Port lies to the left of the direction of travel: cross > 0.
+    let left = |p: [f64; 2], q: [f64; 2]| h[0] * (p[1] - q[1]) - h[1] * (p[0] - q[0]);
+    let (w0, w1) = (
+        [f.port[0] - f.stbd[0], f.port[1] - f.stbd[1]],
+        [l.port[0] - l.stbd[0], l.port[1] - l.stbd[1]],
+    );
+    let cos_turn =
+        (w0[0] * w1[0] + w0[1] * w1[1]) / (w0[0].hypot(w0[1]) * w1[0].hypot(w1[1])).max(1e-300);
+    if cos_turn < 0.985 {
+        return false;
+    }
+    for w in run.windows(2) {
+        if along(w[1].port) <= along(w[0].port) || along(w[1].stbd) <= along(w[0].stbd) {
+            return false;
+        }
+    }
+    run.iter().all(|fan| left(fan.port, fan.stbd) > 0.0)
+}
+
+/// One band of rows starting at `r0`; `out` holds exactly its rows.
+pub(super) fn fill_band(
+    grid: &GridSpec,
+    valid: &Bitset,
+    strips: &[Strip],
+    r0: usize,
+    gap_m: f64,
+    out: &mut [u16],
+    last: &mut [f32],
+) {
+    let w = grid.width;
+    let r1 = r0 + out.len() / w;
+    // Band in y, with a cell of margin (the exact test is per row).
+    let y_top = grid.row_y(r0) + grid.cell_m;
+    let y_bot = grid.row_y(r1 - 1) - grid.cell_m;
+    // Track distance at which each cell of this band was last swept (the
+    // end of the strip that swept it). A strip starting within `gap_m` of
+    // that continues the same pass. With strips the effective gap lies
+    // between `gap_m` and `gap_m` + 2 strip lengths (≤ 3.5·r each), which
+    // changes overlap figures only where the track folds back on itself. Storing the distance itself keeps the
+    // inner loop free of random loads; f32 resolves centimetres up to
+    // ~100 km of track, far below the pass gap.
+    last.fill(f32::NEG_INFINITY);
+    let gap = gap_m as f32;
+    let base = r0 * w;
+    for st in strips {
+        if st.ymax < y_bot || st.ymin > y_top {
+            continue;
+        }
+        let (s0, s1) = (st.s0 as f32, st.s1 as f32);
+        for_each_span_ring(&st.ring, grid, r0..r1, |row, c0, c1| {
+            let off = row * w;
+            for i in off + c0..off + c1 {
+                if !valid.get(i) {
+                    continue;
+                }
+                let l = &mut last[i - base];
+                if s0 - *l > gap {
+                    out[i - base] = out[i - base].saturating_add(1);
+                }
+                *l = s1;
+            }
+        });
+    }
+}

@@ -1,0 +1,720 @@
+use super::grid::{grid_over, valid_cells};
+use super::soundings::fan_tans;
+use super::swath::{fill_band, strips, Strip, STRIP_FANS};
+use super::track::SplitMix64;
+use super::*;
+use crate::config::Planner;
+use crate::input::depth::ValueConvention;
+use crate::input::raster::{GeoTransform, Raster};
+use crate::seabed::{Cast, Seabed};
+use geo::{LineString, Polygon};
+
+/// A 1 m grid, 240 × 240 cells, depth `f(x, y)` in local coordinates
+/// (the local origin is the raster centre, so local x, y ∈ [−120, 120]).
+fn model(f: impl Fn(f64, f64) -> f64) -> DepthModel {
+    let (w, h) = (240, 240);
+    let t = GeoTransform {
+        x0: 500_000.0,
+        y0: 4_600_000.0,
+        dx: 1.0,
+        dy: 1.0,
+    };
+    let values = (0..w * h)
+        .map(|i| {
+            let (c, r) = (i % w, i / w);
+            let (x, y) = ((c as f64 + 0.5) - 120.0, 120.0 - (r as f64 + 0.5));
+            f(x, y) as f32
+        })
+        .collect();
+    let raster = Raster {
+        width: w,
+        height: h,
+        transform: t,
+        epsg: Some(32631),
+        values,
+    };
+    DepthModel::from_raster(&raster, ValueConvention::Depth).unwrap()
+}
+
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> MultiPolygon<f64> {
+    let ring = LineString::from(vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1)]);
+    MultiPolygon(vec![Polygon::new(ring, vec![])])
+}
+
+fn leg(depth: &DepthModel, id: u32, aperture_deg: f64, pts_local: &[[f64; 2]]) -> Leg {
+    Leg {
+        leg_id: id,
+        planner: Planner::Bf,
+        region: None,
+        aperture_deg,
+        swath_m: 0.0,
+        depth_min_m: 0.0,
+        depth_mean_m: 0.0,
+        depth_max_m: 0.0,
+        length_m: 0.0,
+        heading_deg: 0.0,
+        speed_ms: 2.0,
+        duration_s: 0.0,
+        logging: true,
+        points_proj: pts_local.iter().map(|&p| depth.to_projected(p)).collect(),
+    }
+}
+
+fn cfg(res: f64) -> CoverageConfig {
+    CoverageConfig {
+        resolution_m: res,
+        sounding: false,
+        ..Default::default()
+    }
+}
+
+fn run(
+    depth: &DepthModel,
+    roi: &MultiPolygon<f64>,
+    legs: &[Leg],
+    cfg: &CoverageConfig,
+) -> Coverage {
+    let cov = evaluate(depth, roi, legs, cfg, &mut |f| {
+        assert!((0.0..=1.0).contains(&f));
+        true
+    })
+    .unwrap();
+    sanity_check(&cov);
+    cov
+}
+
+/// Invariants of a result: passes only on valid cells, stats agree.
+fn sanity_check(cov: &Coverage) {
+    let n = cov.grid.cells().unwrap();
+    assert_eq!(cov.passes.len(), n);
+    assert_eq!(cov.valid.len(), n);
+    let mut covered = 0;
+    for (i, &p) in cov.passes.iter().enumerate() {
+        assert!(p == 0 || cov.valid.get(i), "passes on invalid cell {i}");
+        covered += (p > 0) as u64;
+        assert!(!cov.sounded.get(i) || cov.valid.get(i));
+    }
+    let st = cov.stats;
+    assert_eq!(st.valid_cells, cov.valid.count_ones());
+    assert!((st.coverage_pct - 100.0 * covered as f64 / st.valid_cells as f64).abs() < 1e-9);
+    assert!(st.overlap_pct <= st.coverage_pct && st.coverage_pct <= 100.0);
+}
+
+/// Columns covered in row `row`, as local x of the first and last centre.
+fn covered_x(cov: &Coverage, row: usize) -> (f64, f64, usize) {
+    let w = cov.grid.width;
+    let cols: Vec<usize> = (0..w).filter(|&c| cov.passes[row * w + c] > 0).collect();
+    (
+        cov.grid.col_x(cols[0]),
+        cov.grid.col_x(*cols.last().unwrap()),
+        cols.len(),
+    )
+}
+
+#[test]
+fn flat_straight_line_strip_width() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    for (ap, res) in [(90.0, 0.5), (120.0, 0.25), (60.0, 0.3)] {
+        let cov = run(
+            &d,
+            &roi,
+            &[leg(&d, 1, ap, &[[0.0, -90.0], [0.0, 90.0]])],
+            &cfg(res),
+        );
+        let want = 2.0 * 20.0 * (0.5f64 * ap).to_radians().tan();
+        let (_, _, n) = covered_x(&cov, cov.grid.height / 2);
+        assert!(
+            (n as f64 * res - want).abs() <= res,
+            "aperture {ap}: {} vs {want}",
+            n as f64 * res
+        );
+        assert_eq!(cov.stats.overlap_pct, 0.0);
+    }
+}
+
+#[test]
+fn draft_and_tide_change_the_range() {
+    let d = model(|_, _| 22.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let c = CoverageConfig {
+        draft_m: 3.0,
+        tide_m: 1.0,
+        ..cfg(0.25)
+    };
+    let cov = run(
+        &d,
+        &roi,
+        &[leg(&d, 1, 90.0, &[[0.0, -90.0], [0.0, 90.0]])],
+        &c,
+    );
+    let (_, _, n) = covered_x(&cov, cov.grid.height / 2);
+    assert!((n as f64 * 0.25 - 40.0).abs() <= 0.25);
+}
+
+#[test]
+fn lines_at_swath_spacing_leave_no_gap_and_no_overlap() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-40.0, -50.0, 40.0, 50.0);
+    let legs = [
+        leg(&d, 1, 90.0, &[[-20.0, -90.0], [-20.0, 90.0]]),
+        leg(&d, 2, 90.0, &[[20.0, 90.0], [20.0, -90.0]]),
+    ];
+    let res = 0.5;
+    let cov = run(&d, &roi, &legs, &cfg(res));
+    let one_col = 100.0 * res / 80.0;
+    assert!(cov.stats.coverage_pct >= 100.0 - one_col, "{:?}", cov.stats);
+    assert!(cov.stats.overlap_pct <= one_col, "{:?}", cov.stats);
+}
+
+#[test]
+fn narrow_aperture_leaves_the_predicted_gap() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-40.0, -50.0, 40.0, 50.0);
+    let legs = [
+        leg(&d, 1, 60.0, &[[-20.0, -90.0], [-20.0, 90.0]]),
+        leg(&d, 2, 60.0, &[[20.0, 90.0], [20.0, -90.0]]),
+    ];
+    let res = 0.25;
+    let cov = run(&d, &roi, &legs, &cfg(res));
+    let swath = 40.0 * 30f64.to_radians().tan();
+    let gap_m2 = (80.0 - 2.0 * swath) * 100.0;
+    // Four strip edges, each within one cell column.
+    assert!(
+        (cov.stats.gap_area_m2 - gap_m2).abs() <= 4.0 * res * 100.0,
+        "{} vs {gap_m2}",
+        cov.stats.gap_area_m2
+    );
+    // The gap between the lines is where geometry puts it.
+    let row = cov.grid.height / 2;
+    let w = cov.grid.width;
+    for c in 0..w {
+        let x = cov.grid.col_x(c);
+        let inside = (x + 20.0).abs() < swath / 2.0 - res || (x - 20.0).abs() < swath / 2.0 - res;
+        let outside = (x + 20.0).abs() > swath / 2.0 + res && (x - 20.0).abs() > swath / 2.0 + res;
+        if inside {
+            assert_eq!(cov.passes[row * w + c], 1, "x = {x}");
+        }
+        if outside {
+            assert_eq!(cov.passes[row * w + c], 0, "x = {x}");
+        }
+    }
+}
+
+#[test]
+fn a_u_turn_within_one_leg_counts_two_passes() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-30.0, -50.0, 30.0, 50.0);
+    // North at x = −10, a U-turn outside the ROI, south at x = +10.
+    let pts = [
+        [-10.0, -90.0],
+        [-10.0, 80.0],
+        [-5.0, 88.0],
+        [5.0, 88.0],
+        [10.0, 80.0],
+        [10.0, -90.0],
+    ];
+    let cov = run(&d, &roi, &[leg(&d, 1, 90.0, &pts)], &cfg(0.5));
+    // Strips [−30, 10] and [−10, 30] overlap on [−10, 10]: a third.
+    assert!(
+        (cov.stats.overlap_pct - 100.0 / 3.0).abs() < 1.0,
+        "{:?}",
+        cov.stats
+    );
+    assert!(cov.stats.coverage_pct > 99.0);
+    assert!(cov.passes.iter().all(|&p| p <= 2));
+}
+
+#[test]
+fn a_zigzag_vertex_does_not_spin_the_fan() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-40.0, -50.0, 40.0, 50.0);
+    // A straight line drawn with a tiny zig-zag every 10 m.
+    let pts: Vec<[f64; 2]> = (0..19)
+        .map(|i| [if i % 2 == 0 { 0.0 } else { 0.3 }, -90.0 + 10.0 * i as f64])
+        .collect();
+    let cov = run(&d, &roi, &[leg(&d, 1, 90.0, &pts)], &cfg(0.5));
+    assert!(
+        (cov.stats.coverage_pct - 50.0).abs() < 2.0,
+        "{:?}",
+        cov.stats
+    );
+    assert!(cov.stats.overlap_pct == 0.0);
+}
+
+#[test]
+fn up_slope_edge_is_nearer_than_flat_bottom() {
+    // Deeper to the east: 30 m under the line, slope 0.2.
+    let d = model(|x, _| 30.0 + 0.2 * x);
+    let roi = rect(-80.0, -50.0, 80.0, 50.0);
+    let res = 0.25;
+    let cov = run(
+        &d,
+        &roi,
+        &[leg(&d, 1, 90.0, &[[0.0, -90.0], [0.0, 90.0]])],
+        &cfg(res),
+    );
+    let (west, east, _) = covered_x(&cov, cov.grid.height / 2);
+    // At 45°: up slope t = 30 − 0.2 t → 25 m; down slope t = 30 + 0.2 t → 37.5 m
+    // (flat-bottom would say 30 m both sides).
+    assert!((west + 25.0).abs() <= res, "west edge {west}");
+    assert!((east - 37.5).abs() <= res, "east edge {east}");
+}
+
+#[test]
+fn edge_beyond_the_depth_grid_falls_back_to_flat_bottom() {
+    let d = model(|_, _| 20.0);
+    // The line runs 10 m inside the grid's west edge (x = −120).
+    let roi = rect(-119.0, -50.0, -80.0, 50.0);
+    let cov = run(
+        &d,
+        &roi,
+        &[leg(&d, 1, 90.0, &[[-110.0, -90.0], [-110.0, 90.0]])],
+        &cfg(0.5),
+    );
+    let (west, east, _) = covered_x(&cov, cov.grid.height / 2);
+    assert!(west < -118.5 && (east + 90.0).abs() <= 0.5, "{west} {east}");
+}
+
+#[test]
+fn fast_sampler_matches_depth_model_sample() {
+    // Nodata patches exercise the nearest-cell fallback.
+    let d = model(|x, y| {
+        if (x - 30.0).hypot(y + 10.0) < 9.0 || x > 100.0 {
+            f64::NAN
+        } else {
+            20.0 + 0.1 * x - 0.05 * y
+        }
+    });
+    let fast = Seabed::new(&d);
+    let mut rng = SplitMix64(3);
+    for i in 0..200_000 {
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let (x, y) = if i % 10 == 0 {
+            // Cell centres and edges exactly.
+            (
+                (u() * 260.0).round() / 2.0 - 130.0,
+                (u() * 260.0).round() / 2.0 - 130.0,
+            )
+        } else {
+            (u() * 260.0 - 130.0, u() * 260.0 - 130.0)
+        };
+        assert_eq!(fast.sample(x, y), d.sample(x, y), "({x}, {y})");
+    }
+}
+
+#[test]
+fn sounding_spacing_matches_geometry() {
+    let d = model(|_, _| 20.0);
+    let c = Caster::new(&d, 0.0, 0.0, 0.25);
+    let (p, u) = ([3.3, -7.1], [0.6, -0.8]);
+    for mode in [BeamMode::Equiangular, BeamMode::Equidistant] {
+        let (tans, nadir) = fan_tans(11, 120.0, mode);
+        assert!(nadir && tans.len() == 5);
+        let mut ts = Vec::new();
+        let outer = c.fan_side(p, u, &tans, 20.0, |t, z| {
+            assert!((z - 20.0).abs() < 1e-9);
+            ts.push(t)
+        });
+        assert_eq!(ts.len(), 5);
+        let half = 60f64.to_radians();
+        for (i, t) in ts.iter().enumerate() {
+            let f = (i + 1) as f64 / 5.0;
+            let want = match mode {
+                BeamMode::Equiangular => 20.0 * (f * half).tan(),
+                BeamMode::Equidistant => 20.0 * f * half.tan(),
+            };
+            assert!((t - want).abs() < 1e-6, "{mode:?} beam {i}: {t} vs {want}");
+        }
+        assert!((outer.unwrap().0 - 20.0 * half.tan()).abs() < 1e-6);
+    }
+    // Equidistant spacing is uniform, equiangular widens outward.
+    let (ea, _) = fan_tans(64, 120.0, BeamMode::Equiangular);
+    let (ed, _) = fan_tans(64, 120.0, BeamMode::Equidistant);
+    assert!(ea[31] - ea[30] > 3.0 * (ea[1] - ea[0]));
+    assert!(((ed[31] - ed[30]) - (ed[1] - ed[0])).abs() < 1e-12);
+}
+
+#[test]
+fn sounding_fan_on_a_slope_matches_the_ray_cast() {
+    let d = model(|x, _| 30.0 + 0.2 * x);
+    let c = Caster::new(&d, 0.0, 0.0, 0.25);
+    let (tans, _) = fan_tans(2, 90.0, BeamMode::Equiangular);
+    let west = c
+        .fan_side([0.0, 0.0], [-1.0, 0.0], &tans, 30.0, |_, _| ())
+        .unwrap();
+    assert!((west.0 - 25.0).abs() < 1e-6);
+    let Cast::Hit { t, .. } = c.cast([0.0, 0.0], [1.0, 0.0], 1.0, 30.0) else {
+        panic!()
+    };
+    assert!((t - 37.5).abs() < 0.01);
+}
+
+#[test]
+fn ping_rate_follows_two_way_travel_time() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let c = CoverageConfig {
+        resolution_m: 0.5,
+        beams: 101,
+        ..Default::default()
+    };
+    let cov = run(
+        &d,
+        &roi,
+        &[leg(&d, 1, 120.0, &[[0.0, -90.0], [0.0, 90.0]])],
+        &c,
+    );
+    // Outer slant range 20 / cos 60° = 40 m: 2·40/1500 s at 2 m/s.
+    let spacing: f64 = 2.0 * 2.0 * 40.0 / 1500.0;
+    let want = (180.0 / spacing).floor() + 1.0;
+    assert!(
+        (cov.stats.pings as f64 - want).abs() <= 1.0,
+        "{} vs {want}",
+        cov.stats.pings
+    );
+    assert_eq!(cov.stats.soundings, cov.stats.pings * 101);
+    // Beams 0.8 m apart at nadir, 1.6 m at 60°, on a 0.5 m grid: far
+    // from every cell, but a sounding per ~10 cm along track.
+    assert!(cov.stats.sounding_coverage_pct < cov.stats.coverage_pct);
+    assert!(cov.stats.sounding_coverage_pct > 10.0);
+    let dense = CoverageConfig { beams: 2000, ..c };
+    let cov2 = run(
+        &d,
+        &roi,
+        &[leg(&d, 1, 120.0, &[[0.0, -90.0], [0.0, 90.0]])],
+        &dense,
+    );
+    assert!(
+        (cov2.stats.sounding_coverage_pct - cov2.stats.coverage_pct).abs() < 1.0,
+        "{:?}",
+        cov2.stats
+    );
+    assert!(cov2.stats.soundings_per_cell > cov.stats.soundings_per_cell);
+}
+
+#[test]
+fn tracking_error_is_seeded() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let legs = [
+        leg(&d, 1, 90.0, &[[-20.0, -90.0], [-20.0, 90.0]]),
+        leg(&d, 2, 90.0, &[[20.0, 90.0], [20.0, -90.0]]),
+    ];
+    let c = |seed| CoverageConfig {
+        track_error_m: 1.0,
+        seed,
+        beams: 64,
+        sounding: true,
+        ..cfg(0.5)
+    };
+    let a = run(&d, &roi, &legs, &c(1));
+    let b = run(&d, &roi, &legs, &c(1));
+    let o = run(&d, &roi, &legs, &c(2));
+    let none = run(
+        &d,
+        &roi,
+        &legs,
+        &CoverageConfig {
+            track_error_m: 0.0,
+            ..c(1)
+        },
+    );
+    assert_eq!(a.passes, b.passes);
+    assert_eq!(a.sounded, b.sounded);
+    assert_eq!(a.stats, b.stats);
+    assert_ne!(a.passes, o.passes);
+    assert_ne!(a.passes, none.passes);
+}
+
+#[test]
+fn tracking_error_has_the_asked_spread() {
+    let track = Track {
+        runs: Vec::new(),
+        spans: Vec::new(),
+        logging_length_m: 0.0,
+        total_length_m: 200_000.0,
+    };
+    let e = TrackError::new(
+        &track,
+        &CoverageConfig {
+            track_error_m: 1.5,
+            seed: 9,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let n = e.vals.len() as f64;
+    let var = e.vals.iter().map(|v| v * v).sum::<f64>() / n;
+    assert!((var.sqrt() - 1.5).abs() < 0.1, "{}", var.sqrt());
+    // Correlated over ~20 m: neighbours 1 m apart nearly equal.
+    let lag1 = e.vals.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (n - 1.0) / var;
+    assert!((lag1 - (-1.0f64 / 20.0).exp()).abs() < 0.02, "{lag1}");
+}
+
+#[test]
+fn non_logging_legs_are_ignored() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let survey = leg(&d, 1, 90.0, &[[-20.0, -90.0], [-20.0, 90.0]]);
+    let mut transit = leg(&d, 2, 90.0, &[[-20.0, 90.0], [30.0, -90.0]]);
+    transit.logging = false;
+    let c = CoverageConfig {
+        sounding: true,
+        beams: 32,
+        ..cfg(0.5)
+    };
+    let a = run(&d, &roi, &[survey.clone()], &c);
+    let b = run(&d, &roi, &[survey, transit.clone()], &c);
+    assert_eq!(a.passes, b.passes);
+    assert_eq!(a.stats, b.stats);
+    let only = run(&d, &roi, &[transit], &c);
+    assert_eq!(only.stats.coverage_pct, 0.0);
+    assert_eq!(only.stats.pings, 0);
+}
+
+#[test]
+fn cancel_stops_with_cancelled() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let legs = [leg(&d, 1, 90.0, &[[0.0, -90.0], [0.0, 90.0]])];
+    let c = CoverageConfig {
+        resolution_m: 0.1,
+        ..Default::default()
+    };
+    let mut calls = 0;
+    let r = evaluate(&d, &roi, &legs, &c, &mut |_| {
+        calls += 1;
+        calls < 5
+    });
+    assert_eq!(r.unwrap_err(), CoverageError::Cancelled);
+    let mut seen = Vec::new();
+    evaluate(&d, &roi, &legs, &cfg(0.5), &mut |f| {
+        seen.push(f);
+        true
+    })
+    .unwrap();
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]) && seen.last() == Some(&1.0));
+}
+
+#[test]
+fn bad_inputs_give_one_line_errors() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let legs = [leg(&d, 1, 90.0, &[[0.0, -90.0], [0.0, 90.0]])];
+    let err = |c: CoverageConfig, roi: &MultiPolygon<f64>, legs: &[Leg]| {
+        let e = evaluate(&d, roi, legs, &c, &mut |_| true).unwrap_err();
+        assert!(!e.to_string().contains('\n'));
+        e
+    };
+    for r in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            err(cfg(r), &roi, &legs),
+            CoverageError::BadResolution { .. }
+        ));
+    }
+    for b in [0, 10_001] {
+        let e = err(
+            CoverageConfig {
+                beams: b,
+                ..cfg(1.0)
+            },
+            &roi,
+            &legs,
+        );
+        assert!(matches!(e, CoverageError::BadBeams { .. }) && e.to_string().contains("--beams"));
+    }
+    assert!(matches!(
+        err(
+            CoverageConfig {
+                sound_speed_ms: 0.0,
+                ..cfg(1.0)
+            },
+            &roi,
+            &legs
+        ),
+        CoverageError::BadSetting { .. }
+    ));
+    assert_eq!(
+        err(cfg(1.0), &MultiPolygon(vec![]), &legs),
+        CoverageError::EmptyRoi
+    );
+    assert_eq!(
+        err(cfg(1.0), &rect(500.0, 500.0, 600.0, 600.0), &legs),
+        CoverageError::NoValidCells
+    );
+    let e = err(
+        CoverageConfig {
+            max_memory_bytes: Some(1 << 20),
+            ..cfg(0.05)
+        },
+        &roi,
+        &legs,
+    );
+    let msg = e.to_string();
+    assert!(matches!(e, CoverageError::TooLarge { .. }));
+    assert!(
+        msg.contains("--resolution") && msg.contains("--max-memory") && msg.contains("MB"),
+        "{msg}"
+    );
+    let mut bad = legs[0].clone();
+    bad.aperture_deg = 180.0;
+    assert!(matches!(
+        err(cfg(1.0), &roi, &[bad.clone()]),
+        CoverageError::BadLeg { leg_id: 1, .. }
+    ));
+    bad.aperture_deg = 90.0;
+    bad.points_proj[1][0] = f64::NAN;
+    assert!(matches!(
+        err(cfg(1.0), &roi, &[bad]),
+        CoverageError::BadLeg { .. }
+    ));
+}
+
+#[test]
+fn banding_does_not_change_the_result() {
+    let d = model(|x, y| 25.0 + 0.1 * x + 3.0 * (y / 15.0).sin());
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let pts = [
+        [-15.0, -90.0],
+        [-15.0, 80.0],
+        [-5.0, 88.0],
+        [5.0, 88.0],
+        [15.0, 80.0],
+        [15.0, -90.0],
+    ];
+    let legs = [leg(&d, 1, 100.0, &pts)];
+    let c = cfg(0.25);
+    let grid = grid_over(&roi, 0.25).unwrap();
+    let mut noop = |_: f64| true;
+    let mut stage = Stage {
+        progress: &mut noop,
+        from: 0.0,
+        span: 1.0,
+        last: -1.0,
+    };
+    let valid = valid_cells(&d, &roi, &grid, &mut stage).unwrap();
+    let track = Track::build(&d, &legs).unwrap();
+    let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.25);
+    let terr = TrackError::new(&track, &c).unwrap();
+    let fans = swath_fans(&track, &legs, &caster, &terr, 0.125, &mut stage).unwrap();
+    let whole = fill_passes(&grid, &valid, &fans, grid.height, 1.0, &mut stage).unwrap();
+    for rows in [1, 3, 77] {
+        assert_eq!(
+            whole,
+            fill_passes(&grid, &valid, &fans, rows, 1.0, &mut stage).unwrap()
+        );
+    }
+    // And through `evaluate` with a memory limit that forces bands.
+    let full = run(&d, &roi, &legs, &c);
+    assert_eq!(full.passes, whole);
+    let tight = CoverageConfig {
+        max_memory_bytes: Some(2 * whole.len() as u64 + 600_000),
+        ..c
+    };
+    assert_eq!(run(&d, &roi, &legs, &tight).passes, whole);
+}
+
+/// Strips are exactly the union of their quads: filling strips and
+/// filling one quad at a time give the same passes on a curved track
+/// with a fold (a sharp zig-zag) in it.
+#[test]
+fn strips_fill_exactly_like_single_quads() {
+    let mut fans = Vec::new();
+    let mut s = 0.0;
+    for i in 0..3000 {
+        let t = i as f64 * 0.05;
+        // A gentle arc, then a sharp zig-zag that folds the footprint.
+        let (c, h) = if t < 100.0 {
+            let a = t / 200.0;
+            (
+                [200.0 * a.sin(), 200.0 * (1.0 - a.cos())],
+                [a.cos(), a.sin()],
+            )
+        } else {
+            let k = ((t - 100.0) / 3.0).floor() as i64;
+            let dir = if k % 2 == 0 {
+                [0.7071, 0.7071]
+            } else {
+                [0.7071, -0.7071]
+            };
+            (
+                [
+                    100.0 + (t - 100.0) * 0.7,
+                    25.0 + if k % 2 == 0 {
+                        (t - 100.0) % 3.0
+                    } else {
+                        3.0 - (t - 100.0) % 3.0
+                    },
+                ],
+                dir,
+            )
+        };
+        let n = [-h[1], h[0]];
+        fans.push(Fan {
+            port: [c[0] + 10.0 * n[0], c[1] + 10.0 * n[1]],
+            stbd: [c[0] - 10.0 * n[0], c[1] - 10.0 * n[1]],
+            s,
+            stretch: 1,
+        });
+        s += 0.05;
+    }
+    let grid = GridSpec {
+        x0: -20.0,
+        y0: 80.0,
+        cell_m: 0.1,
+        width: 1800,
+        height: 1100,
+    };
+    let mut valid = Bitset::try_new(grid.width * grid.height).unwrap();
+    valid.set_range(0, grid.width * grid.height);
+    let fill = |strips: &[Strip]| {
+        let mut out = vec![0u16; grid.width * grid.height];
+        let mut last = vec![f32::NEG_INFINITY; grid.width * grid.height];
+        fill_band(&grid, &valid, strips, 0, 0.4, &mut out, &mut last);
+        out
+    };
+    let grouped = strips(&fans);
+    assert!(
+        grouped.len() < fans.len() / 3,
+        "strips should group most fans: {}",
+        grouped.len()
+    );
+    let singles: Vec<Strip> = fans
+        .windows(2)
+        .map(|w| {
+            let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
+            for k in 0..STRIP_FANS {
+                let f = &w[k.min(1)];
+                ring[k] = f.port;
+                ring[2 * STRIP_FANS - 1 - k] = f.stbd;
+            }
+            let ys = ring.iter().map(|p| p[1]);
+            Strip {
+                ring,
+                ymin: ys.clone().fold(f64::MAX, f64::min),
+                ymax: ys.fold(f64::MIN, f64::max),
+                s0: w[0].s,
+                s1: w[1].s,
+            }
+        })
+        .collect();
+    let (a, b) = (fill(&grouped), fill(&singles));
+    let covered = |v: &[u16]| v.iter().filter(|&&p| p > 0).count();
+    assert!(covered(&a) > 100_000);
+    let differ = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| (**x > 0) != (**y > 0))
+        .count();
+    assert_eq!(differ, 0, "covered cells differ");
+    let pass_differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    // Pass counting differs only where the track folds back within a
+    // strip length (here a zig-zag of 3 m legs): the effective pass gap
+    // is gap … gap + 2·strip length. Measured: 2.1 % of covered cells.
+    assert!(
+        pass_differ * 100 < 3 * covered(&a),
+        "{pass_differ} of {} cells differ in pass count",
+        covered(&a)
+    );
+}
