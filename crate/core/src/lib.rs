@@ -26,6 +26,8 @@ pub mod render;
 pub mod report;
 pub mod route;
 pub mod seabed;
+#[cfg(test)]
+pub mod testutil;
 
 pub use error::Error;
 pub use input::Inputs;

@@ -207,8 +207,8 @@ pub fn qgc_plan(m: &Mission) -> Result<Vec<u8>, ExportError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     #[test]
     fn wpl_rows_and_speed_changes() {

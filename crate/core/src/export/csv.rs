@@ -59,8 +59,8 @@ pub fn legs_csv(legs: &[Leg], crs: &Crs) -> Result<Vec<u8>, ExportError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     #[test]
     fn one_row_per_leg_with_both_crs() {

@@ -293,8 +293,8 @@ pub fn plan_kml(
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     #[test]
     fn classes_and_colours() {

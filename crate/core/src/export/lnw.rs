@@ -33,8 +33,8 @@ pub fn legs_lnw(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     #[test]
     fn writes_lines_with_apertures() {

@@ -212,8 +212,8 @@ fn dbf(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     fn i32be(b: &[u8], i: usize) -> i32 {
         i32::from_be_bytes(b[i..i + 4].try_into().unwrap())

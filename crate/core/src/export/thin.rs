@@ -245,8 +245,8 @@ pub fn thin_for_autopilot(
 #[cfg(test)]
 mod tests {
     use super::super::autopilot::mission_len;
-    use super::super::testutil;
     use super::*;
+    use crate::testutil;
 
     /// A wiggly leg of 201 vertices.
     fn wiggly() -> Vec<Leg> {
@@ -290,7 +290,7 @@ mod tests {
     fn repair_keeps_segments_on_water() {
         // 100 m × 100 m of 10 m water with a pier (land) at 40 < x < 60,
         // y < 50; the leg goes round it.
-        let depth = crate::mesh::tests::model(100, 100, 1.0, |x, y| {
+        let depth = crate::testutil::model(100, 100, 1.0, |x, y| {
             if x > 40.0 && x < 60.0 && y < 50.0 {
                 f32::NAN
             } else {

@@ -167,7 +167,7 @@ mod tests {
     use crate::config::sensor::SensorConfig;
     use crate::config::Banding;
     use crate::mesh::regions::{partition, RegionConfig};
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     fn flat_tree(kind: TreeKind) -> (Mesh, FaceTree) {
         // 100 m × 60 m at 5 m squares: 20 × 12 squares.

@@ -203,7 +203,7 @@ mod tests {
     use crate::config::sensor::SensorConfig;
     use crate::config::Banding;
     use crate::mesh::regions::{partition, RegionConfig};
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     #[test]
     fn ring_of_regions_gets_a_tree_not_a_cycle() {

@@ -558,54 +558,10 @@ pub fn adjacency(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::input::depth::ValueConvention;
-    use crate::input::raster::{GeoTransform, Raster};
+    // merge shim: planners/ and route/ tests still import the fixtures from
+    // here; once they import crate::testutil this becomes a plain `use`.
+    pub use crate::testutil::{cfg, full_area, model};
     use geo::{polygon, MultiPolygon};
-
-    /// A depth model of `w`×`h` cells of `cell` metres from a depth function
-    /// of local-ish coordinates (cell centres, origin at the grid's corner).
-    pub fn model(w: usize, h: usize, cell: f64, f: impl Fn(f64, f64) -> f32) -> DepthModel {
-        let mut values = Vec::with_capacity(w * h);
-        for r in 0..h {
-            for c in 0..w {
-                values.push(f(
-                    (c as f64 + 0.5) * cell,
-                    (h as f64 - r as f64 - 0.5) * cell,
-                ));
-            }
-        }
-        let r = Raster {
-            width: w,
-            height: h,
-            transform: GeoTransform {
-                x0: 500_000.0,
-                y0: 4_600_000.0 + h as f64 * cell,
-                dx: cell,
-                dy: cell,
-            },
-            epsg: Some(32631),
-            values,
-        };
-        DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
-    }
-
-    pub fn full_area(d: &DepthModel) -> MultiPolygon<f64> {
-        let b = d.bounds();
-        MultiPolygon(vec![
-            polygon![(x: b[0], y: b[1]), (x: b[2], y: b[1]), (x: b[2], y: b[3]), (x: b[0], y: b[3])],
-        ])
-    }
-
-    pub fn cfg(a: f64, heading: f64) -> MeshConfig {
-        MeshConfig {
-            face_side_m: a,
-            heading_deg: heading,
-            min_depth_m: 0.0,
-            tide_m: 0.0,
-            max_faces: 10_000_000,
-            keep_partial: false,
-        }
-    }
 
     #[test]
     fn flat_square_mesh_is_regular() {

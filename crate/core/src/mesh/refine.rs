@@ -351,7 +351,7 @@ impl Bisection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     fn flat(n: usize, a: f64) -> (DepthModel, Mesh) {
         let d = model(n, n, 1.0, |_, _| 10.0);

@@ -281,7 +281,7 @@ fn merge_small(mesh: &Mesh, label: &mut [u32], count: usize, min_faces: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     fn rc(banding: Banding) -> RegionConfig {
         RegionConfig::new(banding)

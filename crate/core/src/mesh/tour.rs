@@ -192,7 +192,7 @@ mod tests {
     use crate::config::Banding;
     use crate::mesh::gates;
     use crate::mesh::regions::{partition, RegionConfig};
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     #[test]
     fn tour_on_a_flat_square_satisfies_invariants() {

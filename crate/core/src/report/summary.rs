@@ -287,7 +287,7 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::export::testutil;
+    use crate::testutil;
 
     fn leg(points: Vec<[f64; 2]>) -> Leg {
         let mut l = testutil::legs()[0].clone();
