@@ -1,8 +1,12 @@
 //! Coverage: how much of the ROI a plan's legs actually survey.
 //!
 //! Owns: the coverage grid, the swath (footprint) and sounding (beam
-//! density) metrics of `ALGORITHM.md` §5, and their statistics. One entry,
-//! [`evaluate`].
+//! density) metrics of `docs/algorithm.md` §5, and their statistics. One
+//! entry, [`evaluate`]. The stages are the submodules: `grid` (the grid
+//! over the ROI and its valid cells), `track` (legs joined into runs, the
+//! tracking error), `swath` (edge-beam fans, strips, the passes fill) and
+//! `soundings` (the real beams of every ping); the beam ray cast itself is
+//! [`crate::seabed`].
 //!
 //! # Method
 //!

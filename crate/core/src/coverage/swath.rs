@@ -172,7 +172,7 @@ pub(super) struct Strip {
 /// exactly the union of its quads: both edge chains strictly advance along
 /// the strip's direction and stay on their own side (a monotone, simple
 /// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
-/// on rough seabed) strips hold a single quad, filled as before.
+/// on rough seabed) a strip holds a single quad, filled even-odd.
 pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
     let mut out = Vec::with_capacity(fans.len() / (STRIP_FANS - 1) + 16);
     let mut i = 0;
@@ -271,9 +271,10 @@ pub(super) fn fill_band(
     // end of the strip that swept it). A strip starting within `gap_m` of
     // that continues the same pass. With strips the effective gap lies
     // between `gap_m` and `gap_m` + 2 strip lengths (≤ 3.5·r each), which
-    // changes overlap figures only where the track folds back on itself. Storing the distance itself keeps the
-    // inner loop free of random loads; f32 resolves centimetres up to
-    // ~100 km of track, far below the pass gap.
+    // changes overlap figures only where the track folds back on itself.
+    // Storing the distance itself keeps the inner loop free of random
+    // loads; f32 resolves centimetres up to ~100 km of track, far below the
+    // pass gap.
     last.fill(f32::NEG_INFINITY);
     let gap = gap_m as f32;
     let base = r0 * w;

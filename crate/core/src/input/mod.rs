@@ -1,6 +1,6 @@
 //! Inputs: the depth raster and the ROI turned into the typed values the
 //! planner works on — a `DepthModel` in a projected CRS and the ROI in local
-//! coordinates (ALGORITHM.md §2).
+//! coordinates (docs/algorithm.md §2).
 //!
 //! A raster in a geographic CRS is resampled (bilinear) into the UTM zone of
 //! its centre. Without an ROI the valid-data footprint is the ROI.

@@ -62,8 +62,8 @@ pub enum RoiError {
         "the ROI has a non-finite coordinate ({x}, {y}) in {place}; fix or remove that vertex"
     )]
     NonFinite { x: f64, y: f64, place: String },
-    /// A vertex is finite but far off the Earth in a projected CRS (found
-    /// by fuzzing: the polygon repair panics or stalls on such spans).
+    /// A vertex is finite but far off the Earth in a projected CRS (the
+    /// polygon repair panics or stalls on such spans).
     #[error("the ROI has a vertex at ({x:e}, {y:e}) in {place}, beyond ±{MAX_COORD:e} m of any projected CRS; fix that vertex or give the ROI's CRS")]
     OutOfRange { x: f64, y: f64, place: String },
     /// A position has fewer than two numbers.
@@ -130,7 +130,7 @@ struct RawPolygon {
 /// Largest coordinate magnitude accepted in a projected CRS, metres. The
 /// Earth fits within ±2·10⁷ m in any projected CRS (false origins
 /// included); this leaves room. Beyond it the polygon repair (i_overlay's
-/// integer snapping) panics or stalls, as fuzzing found.
+/// integer snapping) panics or stalls.
 pub const MAX_COORD: f64 = 1e8;
 
 /// Reads an ROI from `text` and returns it in `target` (a projected CRS).

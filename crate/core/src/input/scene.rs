@@ -1,4 +1,4 @@
-//! Synthetic scenes (ALGORITHM.md §6): deterministic depth grids with known
+//! Synthetic scenes (docs/algorithm.md §6): deterministic depth grids with known
 //! answers, for tests, the built-in demo and the comparison table.
 //!
 //! Owns: the three scene generators and their survey areas. Each scene is

@@ -1,4 +1,4 @@
-//! Face tree (ALGORITHM.md §3.5): a spanning tree of the faces over the
+//! Face tree (docs/algorithm.md §3.5): a spanning tree of the faces over the
 //! allowed edges (inside a region, plus the gates), breadth-first from each
 //! part's root face.
 //!
@@ -67,7 +67,7 @@ pub fn build(mesh: &Mesh, regions: &Regions, rtree: &RegionTree, roots: &[u32]) 
     }
 }
 
-/// A comb-shaped spanning tree (ALGORITHM.md §3.5): a minimum spanning tree
+/// A comb-shaped spanning tree (docs/algorithm.md §3.5): a minimum spanning tree
 /// (Kruskal) of the allowed edges where crossing a mesh edge that runs
 /// across the sweep (at least 45° from the u axis — crossing it moves along
 /// u) costs nothing, so every straight row of faces becomes one tooth, and

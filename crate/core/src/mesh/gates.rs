@@ -1,4 +1,4 @@
-//! Region tree and gates (ALGORITHM.md §3.4).
+//! Region tree and gates (docs/algorithm.md §3.4).
 //!
 //! Every mesh edge between two regions is a gate candidate, costed by the
 //! slope across it (|depth difference of the two faces| / centroid

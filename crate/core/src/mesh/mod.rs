@@ -1,5 +1,5 @@
 //! Mesh: uniform right-isosceles triangles over the survey domain
-//! (ALGORITHM.md §3.2).
+//! (docs/algorithm.md §3.2).
 //!
 //! A square grid of side `a`, rotated to the survey heading, each square
 //! split on its (u, v)-diagonal into two right-isosceles triangles

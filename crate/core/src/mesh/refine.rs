@@ -1,4 +1,4 @@
-//! Depth-limit-aware face sizes for `mdnuc+` (issue 8): each region's faces
+//! Depth-limit-aware face sizes for `mdnuc+`: each region's faces
 //! are as small as the swath it can really achieve, with conforming
 //! transitions between regions of different face size.
 //!
@@ -19,7 +19,7 @@
 //! hypotenuse, and before that its neighbour across the hypotenuse is split
 //! too — first recursively until that neighbour's own hypotenuse is the
 //! same edge. The result has no hanging vertex: every interior edge is
-//! shared by exactly two faces, so the mesh invariants of ALGORITHM.md §3.2
+//! shared by exactly two faces, so the mesh invariants of docs/algorithm.md §3.2
 //! hold, and region tree, gates, face tree and the tour (§3.4–3.6) run on
 //! it unchanged — gates are shared edges, every face is visited once and
 //! `tour::check` holds. The grid's diagonal split is a compatible initial

@@ -1,5 +1,5 @@
 //! Regions: depth bands and their edge-connected components
-//! (ALGORITHM.md §3.3), with one aperture per region.
+//! (docs/algorithm.md §3.3), with one aperture per region.
 //!
 //! Owns: banding (explicit breaks, equal bands, quantiles), connected
 //! components, merging of tiny regions, region statistics and apertures.

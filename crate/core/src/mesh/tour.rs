@@ -1,4 +1,4 @@
-//! Tour (ALGORITHM.md §3.6): the non-revisiting quad sequence around the
+//! Tour (docs/algorithm.md §3.6): the non-revisiting quad sequence around the
 //! face tree.
 //!
 //! Each face splits into three quads through its centroid and edge

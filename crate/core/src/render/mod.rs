@@ -36,7 +36,7 @@ use std::io::Cursor;
 use text::{draw_text, text_height, text_width};
 use thiserror::Error;
 
-/// A coverage raster (ALGORITHM.md §5) to overlay: pass counts on a north-up
+/// A coverage raster (docs/algorithm.md §5) to overlay: pass counts on a north-up
 /// grid in local coordinates.
 pub struct CoverageLayer<'a> {
     /// Local x of the centre of column 0.

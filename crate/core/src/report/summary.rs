@@ -156,7 +156,7 @@ pub struct ApertureStep {
     pub at_lat: f64,
 }
 
-/// Coverage keys of `summary.json` (ALGORITHM.md §5).
+/// Coverage keys of `summary.json` (docs/algorithm.md §5).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct CoverageSummary {
     pub coverage_pct: f64,

@@ -465,8 +465,8 @@ fn footprint_2000_square_is_fast() {
     }
 }
 
-/// Regression (fuzz target `roi`, fuzz/regressions/roi-huge-hole-coordinate.wkt):
-/// a hole vertex at 2·10²¹⁵ m made the polygon repair panic inside
+/// A hole vertex at 2·10²¹⁵ m (fuzz/regressions/roi-huge-hole-coordinate.wkt)
+/// is refused before the polygon repair, which panics on it inside
 /// i_overlay ("CoordinatesOutOfRange").
 #[test]
 fn fuzz_regression_huge_coordinate_is_an_error() {
@@ -478,8 +478,9 @@ fn fuzz_regression_huge_coordinate_is_an_error() {
     assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
 }
 
-/// Regression (fuzz target `roi`, a timeout): a 1.6·10¹⁰ m northing in
-/// another projected CRS stalled the polygon repair for over 45 s.
+/// A 1.6·10¹⁰ m northing in another projected CRS
+/// (fuzz/regressions/roi-huge-northing-stalls-repair.geojson) is refused
+/// before the polygon repair, which stalls on it for over 45 s.
 #[test]
 fn fuzz_regression_huge_northing_is_an_error() {
     let text =
