@@ -131,6 +131,12 @@ pub struct KmlExtras<'a> {
 }
 
 /// The plan as a KML document named `name`.
+///
+/// About 160 lines on purpose: it writes the document top to bottom in the
+/// order a KML reader shows it (styles, schema, legend folder, survey and
+/// transit legs, ROI, gates), each part a few lines of markup around one
+/// loop; split into functions each would take the same writer, legs and
+/// classes and the document order would no longer be visible in one place.
 pub fn plan_kml(
     legs: &[Leg],
     crs: &Crs,

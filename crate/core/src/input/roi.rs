@@ -716,39 +716,7 @@ fn trace_mask(
         nw == se && ne == sw && nw != ne
     };
 
-    // 4-connected component labels (u32::MAX = no data).
-    let mut label = vec![u32::MAX; w * h];
-    let mut ncomp = 0u32;
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if !mask[start] || label[start] != u32::MAX {
-            continue;
-        }
-        label[start] = ncomp;
-        stack.push(start);
-        while let Some(k) = stack.pop() {
-            let (c, r) = (k % w, k / w);
-            let mut visit = |n: usize| {
-                if mask[n] && label[n] == u32::MAX {
-                    label[n] = ncomp;
-                    stack.push(n);
-                }
-            };
-            if c > 0 {
-                visit(k - 1);
-            }
-            if c + 1 < w {
-                visit(k + 1);
-            }
-            if r > 0 {
-                visit(k - w);
-            }
-            if r + 1 < h {
-                visit(k + w);
-            }
-        }
-        ncomp += 1;
-    }
+    let (label, ncomp) = component_labels(mask, w, h);
 
     // Walk rings. Every ring has a westward edge, so starting only from
     // untraced westward edges (the top edge of a valid cell whose north
@@ -795,24 +763,7 @@ fn trace_mask(
                 }
                 d = nd;
             }
-            // Split at repeated saddle vertices into simple rings.
-            let mut rings: Vec<Vec<(i64, i64)>> = Vec::new();
-            let mut st: Vec<(i64, i64)> = Vec::with_capacity(corners.len());
-            seen.clear();
-            for &v in &corners {
-                if saddle(v.0, v.1) {
-                    if let Some(&pos) = seen.get(&v) {
-                        if pos < st.len() && st[pos] == v {
-                            rings.push(st.split_off(pos));
-                            st.push(v);
-                            continue;
-                        }
-                    }
-                    seen.insert(v, st.len());
-                }
-                st.push(v);
-            }
-            rings.push(st);
+            let rings = split_at_saddles(&corners, &saddle, &mut seen);
             for ring in rings {
                 if ring.len() < 4 {
                     debug_assert!(false, "degenerate traced ring {ring:?}");
@@ -850,6 +801,71 @@ fn trace_mask(
     }
     polys.extend(extra);
     MultiPolygon::new(polys)
+}
+
+/// 4-connected component labels of the true cells of `mask` (`u32::MAX`
+/// on false cells) and the number of components.
+fn component_labels(mask: &[bool], w: usize, h: usize) -> (Vec<u32>, u32) {
+    let mut label = vec![u32::MAX; w * h];
+    let mut ncomp = 0u32;
+    let mut stack = Vec::new();
+    for start in 0..w * h {
+        if !mask[start] || label[start] != u32::MAX {
+            continue;
+        }
+        label[start] = ncomp;
+        stack.push(start);
+        while let Some(k) = stack.pop() {
+            let (c, r) = (k % w, k / w);
+            let mut visit = |n: usize| {
+                if mask[n] && label[n] == u32::MAX {
+                    label[n] = ncomp;
+                    stack.push(n);
+                }
+            };
+            if c > 0 {
+                visit(k - 1);
+            }
+            if c + 1 < w {
+                visit(k + 1);
+            }
+            if r > 0 {
+                visit(k - w);
+            }
+            if r + 1 < h {
+                visit(k + w);
+            }
+        }
+        ncomp += 1;
+    }
+    (label, ncomp)
+}
+
+/// Splits a traced boundary (its corner vertices in order) at repeated
+/// saddle vertices into simple rings; `seen` is scratch space.
+fn split_at_saddles(
+    corners: &[(i64, i64)],
+    saddle: &impl Fn(i64, i64) -> bool,
+    seen: &mut HashMap<(i64, i64), usize>,
+) -> Vec<Vec<(i64, i64)>> {
+    let mut rings: Vec<Vec<(i64, i64)>> = Vec::new();
+    let mut st: Vec<(i64, i64)> = Vec::with_capacity(corners.len());
+    seen.clear();
+    for &v in corners {
+        if saddle(v.0, v.1) {
+            if let Some(&pos) = seen.get(&v) {
+                if pos < st.len() && st[pos] == v {
+                    rings.push(st.split_off(pos));
+                    st.push(v);
+                    continue;
+                }
+            }
+            seen.insert(v, st.len());
+        }
+        st.push(v);
+    }
+    rings.push(st);
+    rings
 }
 
 #[cfg(test)]

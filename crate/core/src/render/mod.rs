@@ -277,6 +277,15 @@ struct LegendInfo<'a> {
     has_land: bool,
 }
 
+/// Draws the plan picture: checks the options, gathers the legend facts,
+/// paints the raster layers per map pixel (depth tint, hillshade, land,
+/// coverage), then the vector layers (mesh and regions, ROI, path, gates,
+/// scale bar, north arrow) and assembles the page (frame, title, legend).
+///
+/// About 270 lines on purpose: the sections (marked `// ---`) run in
+/// painting order, each over the previous one, on one layout and one map
+/// canvas; the heavier drawing steps are already their own functions
+/// (`draw_gates`, `legend`, `title_bar`, …).
 pub(crate) fn render_canvas(
     depth: &DepthModel,
     roi: &MultiPolygon<f64>,
