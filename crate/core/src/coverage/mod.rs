@@ -240,6 +240,7 @@ pub struct CoverageStats {
 ///
 /// ```
 /// use geo::{polygon, MultiPolygon};
+/// use swathplan_core::config::Planner;
 /// use swathplan_core::coverage::{evaluate, CoverageConfig};
 /// use swathplan_core::input::depth::{DepthModel, ValueConvention};
 /// use swathplan_core::route::legs::Leg;
