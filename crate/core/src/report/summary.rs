@@ -4,8 +4,11 @@
 //! Keys are a contract: add, never rename. Coverage keys are filled by the
 //! coverage stage when it runs.
 
+use crate::config::sensor::SensorConfig;
+use crate::coverage::CoverageStats;
 use crate::input::crs::{to_wgs84, Crs, CrsError};
 use crate::planners::Plan;
+use crate::report::s44::Compliance;
 use crate::route::legs::Leg;
 use serde::Serialize;
 
@@ -53,7 +56,7 @@ pub struct Summary {
     pub value_convention: Option<String>,
     pub warnings: Vec<String>,
     /// Where to set the aperture: the first leg and every leg where it
-    /// changes (filled by [`crate::pipeline::plan`], which knows the CRS).
+    /// changes (filled by `pipeline::plan`, which knows the CRS).
     pub aperture_schedule: Vec<ApertureStep>,
     /// Mission items in the autopilot files (home, waypoints, speed
     /// changes); `null` when none were written.
@@ -73,7 +76,7 @@ pub struct Summary {
     pub turns: usize,
     /// S-44 compliance (`--order`), when an order was given and the plan
     /// was evaluated.
-    pub compliance: Option<crate::report::s44::Compliance>,
+    pub compliance: Option<Compliance>,
     /// Infill figures (`swathplan infill`).
     pub infill: Option<InfillSummary>,
 }
@@ -169,7 +172,7 @@ pub struct CoverageSummary {
 }
 
 impl CoverageSummary {
-    pub fn new(s: &crate::coverage::CoverageStats, evaluate_ms: f64) -> Self {
+    pub fn new(s: &CoverageStats, evaluate_ms: f64) -> Self {
         CoverageSummary {
             coverage_pct: r3(s.coverage_pct),
             sounding_coverage_pct: r3(s.sounding_coverage_pct),
@@ -366,7 +369,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
 /// the wasm `evaluate`: what was scored and its coverage figures.
 pub fn evaluation_report(
     plan_name: &str,
-    sensor: &crate::config::sensor::SensorConfig,
+    sensor: &SensorConfig,
     legs: &[Leg],
     coverage: &CoverageSummary,
 ) -> serde_json::Value {

@@ -1,10 +1,10 @@
 //! The seabed as the beams see it: a fast bilinear sampler of the depth
 //! model and the ray cast of one beam against it.
 //!
-//! Shared by the coverage evaluator ([`crate::coverage`]), the S-44
-//! outer-beam check ([`crate::report::s44`]) and the planner that places
-//! lines from the predicted swath edge ([`crate::planners::adaptive`]), so
-//! all three see the same edge. The method is `docs/algorithm.md` §5
+//! Shared by the coverage evaluator (`coverage`), the S-44 outer-beam check
+//! (`report::s44`) and the planner that places lines from the predicted
+//! swath edge (`planners::adaptive`), so all three see the same edge; this
+//! module depends on none of them. The method is `docs/algorithm.md` §5
 //! (*geometry of a beam*).
 
 use crate::input::depth::DepthModel;
@@ -14,7 +14,7 @@ use crate::input::depth::DepthModel;
 const SKIP_STEPS: f64 = 8.0;
 
 /// [`DepthModel::sample`] with the same semantics (checked against it in
-/// the tests), specialised for the hot loops: reciprocal cell sizes, and
+/// the coverage tests), specialised for the hot loops: reciprocal cell sizes, and
 /// truncation instead of `floor`/`round`, which on the baseline x86-64
 /// target are library calls.
 pub(crate) struct Seabed<'a> {
@@ -234,10 +234,10 @@ impl<'a> Caster<'a> {
     }
 }
 
-/// The swath-edge prediction of [`crate::coverage::evaluate`], one beam at a time, for the
-/// planners that place lines from the predicted seabed edge
-/// ([`crate::planners::adaptive`]) and for the S-44 outer-beam check
-/// ([`crate::report::s44`]): the same ray cast on the same bilinear seabed, with the
+/// The swath-edge prediction of the coverage evaluator, one beam at a time,
+/// for the planners that place lines from the predicted seabed edge
+/// (`planners::adaptive`) and for the S-44 outer-beam check
+/// (`report::s44`): the same ray cast on the same bilinear seabed, with the
 /// same flat-bottom fallback when the beam leaves the grid.
 pub struct EdgeCaster<'a> {
     caster: Caster<'a>,
