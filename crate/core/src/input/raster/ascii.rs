@@ -28,17 +28,12 @@ struct Header {
     nodata: Option<f64>,
 }
 
-pub(super) fn read_ascii_grid(bytes: &[u8], prj: Option<&str>) -> Result<Raster, RasterError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        RasterError::AsciiHeader(format!(
-            "not plain text (invalid byte at offset {})",
-            e.valid_up_to()
-        ))
-    })?;
-    let mut lines = text.lines().enumerate().peekable();
+/// The header: `key value` lines until the first line starting with a
+/// number, which is left in `lines`.
+fn read_header(
+    lines: &mut std::iter::Peekable<std::iter::Enumerate<std::str::Lines<'_>>>,
+) -> Result<Header, RasterError> {
     let mut h = Header::default();
-
-    // Header: `key value` lines until the first line starting with a number.
     while let Some(&(i, line)) = lines.peek() {
         let mut tokens = line.split_whitespace();
         let Some(key) = tokens.next() else {
@@ -85,6 +80,18 @@ pub(super) fn read_ascii_grid(bytes: &[u8], prj: Option<&str>) -> Result<Raster,
         }
         lines.next();
     }
+    Ok(h)
+}
+
+pub(super) fn read_ascii_grid(bytes: &[u8], prj: Option<&str>) -> Result<Raster, RasterError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        RasterError::AsciiHeader(format!(
+            "not plain text (invalid byte at offset {})",
+            e.valid_up_to()
+        ))
+    })?;
+    let mut lines = text.lines().enumerate().peekable();
+    let h = read_header(&mut lines)?;
 
     let missing = |k: &str| RasterError::AsciiHeader(format!("missing {k}"));
     let ncols = h.ncols.ok_or_else(|| missing("ncols"))?;
