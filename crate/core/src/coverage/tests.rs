@@ -8,6 +8,7 @@ use crate::input::depth::ValueConvention;
 use crate::input::raster::{GeoTransform, Raster};
 use crate::seabed::{Cast, Seabed};
 use geo::{LineString, Polygon};
+use std::f64::consts::FRAC_1_SQRT_2;
 
 /// A 1 m grid, 240 × 240 cells, depth `f(x, y)` in local coordinates
 /// (the local origin is the raster centre, so local x, y ∈ [−120, 120]).
@@ -464,7 +465,7 @@ fn non_logging_legs_are_ignored() {
         beams: 32,
         ..cfg(0.5)
     };
-    let a = run(&d, &roi, &[survey.clone()], &c);
+    let a = run(&d, &roi, std::slice::from_ref(&survey), &c);
     let b = run(&d, &roi, &[survey, transit.clone()], &c);
     assert_eq!(a.passes, b.passes);
     assert_eq!(a.stats, b.stats);
@@ -634,9 +635,9 @@ fn strips_fill_exactly_like_single_quads() {
         } else {
             let k = ((t - 100.0) / 3.0).floor() as i64;
             let dir = if k % 2 == 0 {
-                [0.7071, 0.7071]
+                [FRAC_1_SQRT_2, FRAC_1_SQRT_2]
             } else {
-                [0.7071, -0.7071]
+                [FRAC_1_SQRT_2, -FRAC_1_SQRT_2]
             };
             (
                 [

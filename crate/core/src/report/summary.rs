@@ -287,6 +287,49 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
     Ok(steps)
 }
 
+/// The comparison table of `swathplan compare` and the web page's compare
+/// mode (Markdown), one row per planner.
+pub fn compare_table(rows: &[Summary]) -> String {
+    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for s in rows {
+        let c = s.coverage.as_ref();
+        let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
+        t += &format!(
+            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
+            s.planner,
+            f(c.map(|c| c.coverage_pct)),
+            f(c.map(|c| c.sounding_coverage_pct)),
+            f(c.map(|c| c.overlap_pct)),
+            s.path_length_m,
+            s.survey_time_s / 60.0,
+            s.legs,
+            s.aperture_changes,
+            s.turns,
+            s.plan_ms,
+            c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
+        );
+    }
+    t
+}
+
+/// The report of `swathplan evaluate` (`evaluation.json`, `--json`) and of
+/// the wasm `evaluate`: what was scored and its coverage figures.
+pub fn evaluation_report(
+    plan_name: &str,
+    sensor: &SensorConfig,
+    legs: &[Leg],
+    coverage: &CoverageSummary,
+) -> serde_json::Value {
+    serde_json::json!({
+        "plan": plan_name,
+        "resolution_m": sensor.resolution_m,
+        "beams": sensor.beams,
+        "legs": legs.len(),
+        "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
+        "coverage": coverage,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -338,47 +381,4 @@ mod tests {
         assert!((s[0].at_lon + 0.9).abs() < 0.5 && (s[0].at_lat - 37.5).abs() < 0.5);
         assert!(aperture_schedule(&[], &testutil::crs()).unwrap().is_empty());
     }
-}
-
-/// The comparison table of `swathplan compare` and the web page's compare
-/// mode (Markdown), one row per planner.
-pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for s in rows {
-        let c = s.coverage.as_ref();
-        let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
-        t += &format!(
-            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
-            s.planner,
-            f(c.map(|c| c.coverage_pct)),
-            f(c.map(|c| c.sounding_coverage_pct)),
-            f(c.map(|c| c.overlap_pct)),
-            s.path_length_m,
-            s.survey_time_s / 60.0,
-            s.legs,
-            s.aperture_changes,
-            s.turns,
-            s.plan_ms,
-            c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
-        );
-    }
-    t
-}
-
-/// The report of `swathplan evaluate` (`evaluation.json`, `--json`) and of
-/// the wasm `evaluate`: what was scored and its coverage figures.
-pub fn evaluation_report(
-    plan_name: &str,
-    sensor: &SensorConfig,
-    legs: &[Leg],
-    coverage: &CoverageSummary,
-) -> serde_json::Value {
-    serde_json::json!({
-        "plan": plan_name,
-        "resolution_m": sensor.resolution_m,
-        "beams": sensor.beams,
-        "legs": legs.len(),
-        "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
-        "coverage": coverage,
-    })
 }

@@ -188,7 +188,8 @@ fn multipolygon_and_several_features_are_unioned() {
 #[test]
 fn error_cases_have_one_line_messages() {
     let utm = utm31();
-    let cases: Vec<(&str, fn(&RoiError) -> bool)> = vec![
+    type Case = (&'static str, fn(&RoiError) -> bool);
+    let cases: Vec<Case> = vec![
         (r#"{"type":"Point","coordinates":[3,42]}"#, |e| {
             matches!(e, RoiError::NoPolygon("GeoJSON"))
         }),
