@@ -1,5 +1,5 @@
 //! Regions: depth bands and their edge-connected components
-//! (ALGORITHM.md §3.3), with one aperture per region.
+//! (docs/algorithm.md §3.3), with one aperture per region.
 //!
 //! Owns: banding (explicit breaks, equal bands, quantiles), connected
 //! components, merging of tiny regions, region statistics and apertures.
@@ -281,7 +281,7 @@ fn merge_small(mesh: &Mesh, label: &mut [u32], count: usize, min_faces: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     fn rc(banding: Banding) -> RegionConfig {
         RegionConfig::new(banding)

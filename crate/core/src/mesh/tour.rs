@@ -1,4 +1,4 @@
-//! Tour (ALGORITHM.md §3.6): the non-revisiting quad sequence around the
+//! Tour (docs/algorithm.md §3.6): the non-revisiting quad sequence around the
 //! face tree.
 //!
 //! Each face splits into three quads through its centroid and edge
@@ -192,7 +192,7 @@ mod tests {
     use crate::config::Banding;
     use crate::mesh::gates;
     use crate::mesh::regions::{partition, RegionConfig};
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     #[test]
     fn tour_on_a_flat_square_satisfies_invariants() {

@@ -4,8 +4,11 @@
 //! Keys are a contract: add, never rename. Coverage keys are filled by the
 //! coverage stage when it runs.
 
+use crate::config::sensor::SensorConfig;
+use crate::coverage::CoverageStats;
 use crate::input::crs::{to_wgs84, Crs, CrsError};
 use crate::planners::Plan;
+use crate::report::s44::Compliance;
 use crate::route::legs::Leg;
 use serde::Serialize;
 
@@ -53,7 +56,7 @@ pub struct Summary {
     pub value_convention: Option<String>,
     pub warnings: Vec<String>,
     /// Where to set the aperture: the first leg and every leg where it
-    /// changes (filled by [`crate::pipeline::plan`], which knows the CRS).
+    /// changes (filled by `pipeline::plan`, which knows the CRS).
     pub aperture_schedule: Vec<ApertureStep>,
     /// Mission items in the autopilot files (home, waypoints, speed
     /// changes); `null` when none were written.
@@ -73,7 +76,7 @@ pub struct Summary {
     pub turns: usize,
     /// S-44 compliance (`--order`), when an order was given and the plan
     /// was evaluated.
-    pub compliance: Option<crate::report::s44::Compliance>,
+    pub compliance: Option<Compliance>,
     /// Infill figures (`swathplan infill`).
     pub infill: Option<InfillSummary>,
 }
@@ -156,7 +159,7 @@ pub struct ApertureStep {
     pub at_lat: f64,
 }
 
-/// Coverage keys of `summary.json` (ALGORITHM.md §5).
+/// Coverage keys of `summary.json` (docs/algorithm.md §5).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct CoverageSummary {
     pub coverage_pct: f64,
@@ -169,7 +172,7 @@ pub struct CoverageSummary {
 }
 
 impl CoverageSummary {
-    pub fn new(s: &crate::coverage::CoverageStats, evaluate_ms: f64) -> Self {
+    pub fn new(s: &CoverageStats, evaluate_ms: f64) -> Self {
         CoverageSummary {
             coverage_pct: r3(s.coverage_pct),
             sounding_coverage_pct: r3(s.sounding_coverage_pct),
@@ -284,10 +287,53 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
     Ok(steps)
 }
 
+/// The comparison table of `swathplan compare` and the web page's compare
+/// mode (Markdown), one row per planner.
+pub fn compare_table(rows: &[Summary]) -> String {
+    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for s in rows {
+        let c = s.coverage.as_ref();
+        let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
+        t += &format!(
+            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
+            s.planner,
+            f(c.map(|c| c.coverage_pct)),
+            f(c.map(|c| c.sounding_coverage_pct)),
+            f(c.map(|c| c.overlap_pct)),
+            s.path_length_m,
+            s.survey_time_s / 60.0,
+            s.legs,
+            s.aperture_changes,
+            s.turns,
+            s.plan_ms,
+            c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
+        );
+    }
+    t
+}
+
+/// The report of `swathplan evaluate` (`evaluation.json`, `--json`) and of
+/// the wasm `evaluate`: what was scored and its coverage figures.
+pub fn evaluation_report(
+    plan_name: &str,
+    sensor: &SensorConfig,
+    legs: &[Leg],
+    coverage: &CoverageSummary,
+) -> serde_json::Value {
+    serde_json::json!({
+        "plan": plan_name,
+        "resolution_m": sensor.resolution_m,
+        "beams": sensor.beams,
+        "legs": legs.len(),
+        "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
+        "coverage": coverage,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::export::testutil;
+    use crate::testutil;
 
     fn leg(points: Vec<[f64; 2]>) -> Leg {
         let mut l = testutil::legs()[0].clone();
@@ -335,47 +381,4 @@ mod tests {
         assert!((s[0].at_lon + 0.9).abs() < 0.5 && (s[0].at_lat - 37.5).abs() < 0.5);
         assert!(aperture_schedule(&[], &testutil::crs()).unwrap().is_empty());
     }
-}
-
-/// The comparison table of `swathplan compare` and the web page's compare
-/// mode (Markdown), one row per planner.
-pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for s in rows {
-        let c = s.coverage.as_ref();
-        let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
-        t += &format!(
-            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
-            s.planner,
-            f(c.map(|c| c.coverage_pct)),
-            f(c.map(|c| c.sounding_coverage_pct)),
-            f(c.map(|c| c.overlap_pct)),
-            s.path_length_m,
-            s.survey_time_s / 60.0,
-            s.legs,
-            s.aperture_changes,
-            s.turns,
-            s.plan_ms,
-            c.map_or("–".to_string(), |c| format!("{:.0}", c.evaluate_ms)),
-        );
-    }
-    t
-}
-
-/// The report of `swathplan evaluate` (`evaluation.json`, `--json`) and of
-/// the wasm `evaluate`: what was scored and its coverage figures.
-pub fn evaluation_report(
-    plan_name: &str,
-    sensor: &crate::config::sensor::SensorConfig,
-    legs: &[Leg],
-    coverage: &CoverageSummary,
-) -> serde_json::Value {
-    serde_json::json!({
-        "plan": plan_name,
-        "resolution_m": sensor.resolution_m,
-        "beams": sensor.beams,
-        "legs": legs.len(),
-        "path_length_m": legs.iter().map(|l| l.length_m).sum::<f64>(),
-        "coverage": coverage,
-    })
 }
