@@ -1,4 +1,4 @@
-//! Property tests of the planning stages' invariants (ALGORITHM.md §3) on
+//! Property tests of the planning stages' invariants (docs/algorithm.md §3) on
 //! generated depth fields and ROIs: the tour is checked inside `plan_area`
 //! (`check_invariants`), the rest here.
 

@@ -1,4 +1,4 @@
-//! Sensor physics (ALGORITHM.md §1): footprint width, aperture per depth,
+//! Sensor physics (docs/algorithm.md §1): footprint width, aperture per depth,
 //! flat-bottom swath width and the shallow-water limit.
 
 use serde::Serialize;

@@ -78,8 +78,6 @@ use track::{Track, TrackError};
 
 pub use grid::Bitset;
 
-pub use crate::seabed::EdgeCaster; // merge shim
-
 /// Half-length of the path window whose chord gives a fan's heading, metres.
 pub const HEADING_HALF_WINDOW_M: f64 = 2.5;
 /// Correlation length of the cross-track tracking error, metres of track.

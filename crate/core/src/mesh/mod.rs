@@ -556,11 +556,9 @@ pub fn adjacency(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-    // merge shim: planners/ and route/ tests still import the fixtures from
-    // here; once they import crate::testutil this becomes a plain `use`.
-    pub use crate::testutil::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
     use geo::{polygon, MultiPolygon};
 
     #[test]

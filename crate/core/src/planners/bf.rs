@@ -184,7 +184,7 @@ pub fn append_lanes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::{cfg, full_area, model};
+    use crate::testutil::{cfg, full_area, model};
 
     #[test]
     fn lanes_are_split_by_an_island_and_spaced() {

@@ -184,7 +184,7 @@ fn swath_depth_quantile(p: &[[f64; 2]], depth: &DepthModel, w: f64, q: f64) -> O
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::model;
+    use crate::testutil::model;
 
     fn piece(len: f64, ap: f64) -> Piece {
         Piece {

@@ -197,7 +197,7 @@ impl<'a> Router<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::tests::model;
+    use crate::testutil::model;
 
     #[test]
     fn routes_around_an_island() {

@@ -76,12 +76,12 @@ pub use target::Target;
 use super::{stage, PlanError, Planned, PlannerSpec, Setup};
 use crate::config::sensor::SensorConfig;
 use crate::config::PlanConfig;
-use crate::coverage::EdgeCaster;
 use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
 use crate::progress::{Progress, Stage};
 use crate::route::path::Path;
 use crate::route::transit::Router;
+use crate::seabed::EdgeCaster;
 use geo::MultiPolygon;
 
 /// Largest angle between a survey line and its sweep axis, degrees.

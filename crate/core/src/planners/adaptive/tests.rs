@@ -6,8 +6,8 @@ use crate::config::sensor::SensorConfig;
 use crate::geom::dubins::smallest_turn_radius as turn_radius_of;
 use crate::geom::mask::GridSpec;
 use crate::input::gaps::GapRaster;
-use crate::mesh::tests::{full_area, model};
 use crate::route::path::Run;
+use crate::testutil::{full_area, model};
 use geo::polygon;
 
 fn cfg(r: f64) -> AdaptiveConfig {
