@@ -134,7 +134,7 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
         ))
     })?;
     let legs =
-        swathplan_core::input::lines::parse_lines(&text, &inputs.crs, a.aperture, a.sensor.speed)
+        swathplan_core::route::lines::parse_lines(&text, &inputs.crs, a.aperture, a.sensor.speed)
             .map_err(|e| Failure::input(format!("{}: {e}", a.plan.display())))?;
     let (cov, s) = score(&inputs, &legs, &coverage_config(&cfg, &eval), &mut rep)
         .map_err(|e| core_failure(e, &a.input.dem, a.input.roi.as_deref()))?;

@@ -12,8 +12,8 @@ use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
 use swathplan_core::export::kml::KmlExtras;
 use swathplan_core::export::thin::{fit_tolerance, Water};
 use swathplan_core::input::crs::{parse_crs, utm_epsg_for, Crs};
-use swathplan_core::input::lines::parse_lines;
 use swathplan_core::route::legs::Leg;
+use swathplan_core::route::lines::parse_lines;
 
 pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
     if let Some(ap) = a.aperture {

@@ -34,7 +34,7 @@ pub enum Error {
     #[error("{0}")]
     Coverage(#[from] crate::coverage::CoverageError),
     #[error("{0}")]
-    Lines(#[from] crate::input::lines::LinesError),
+    Lines(#[from] crate::route::lines::LinesError),
     #[error("start point: {0}")]
     Start(String),
     #[error("{0}")]

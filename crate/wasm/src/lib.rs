@@ -493,7 +493,7 @@ pub fn evaluate(
     let s = settings(options)?;
     let inputs = load(dem, roi.as_deref(), &s)?;
     let cfg = &s.plan.config;
-    let legs = swathplan_core::input::lines::parse_lines(
+    let legs = swathplan_core::route::lines::parse_lines(
         lines_geojson,
         &inputs.crs,
         s.aperture_deg,

@@ -10,7 +10,6 @@
 pub mod crs;
 pub mod depth;
 pub mod gaps;
-pub mod lines;
 pub mod raster;
 pub mod roi;
 pub mod scene;

@@ -3,5 +3,6 @@
 
 pub mod aperture;
 pub mod legs;
+pub mod lines;
 pub mod path;
 pub mod transit;
