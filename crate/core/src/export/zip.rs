@@ -1,18 +1,10 @@
-//! A minimal zip writer (PKWARE APPNOTE 6.3): deflated members, no
-//! directories, no zip64, a fixed timestamp so identical inputs give
-//! identical archives.
-//!
-//! Written by hand over `flate2` (its pure-Rust miniz_oxide backend) and
-//! `crc32fast`, both already in the dependency tree through `tiff`: the `zip`
-//! crate would add a dozen crates for what is ~100 lines here, and it builds
-//! for wasm32 because those two do.
+//! The zip container for the browser's shapefile download, written with the
+//! `zip` crate: deflated members (level 9), no directories, and every field
+//! that could vary pinned (timestamp, "made by" system, permissions) so
+//! identical inputs give identical archives on every target.
 
 use super::ExportError;
-use std::io::Write;
-
-/// DOS date/time of 1 January 2024, 00:00 (the files have no real mtime).
-const DOS_TIME: u16 = 0;
-const DOS_DATE: u16 = ((2024 - 1980) << 9) | (1 << 5) | 1;
+use std::io::{Cursor, Write};
 
 /// Zips `files` (name, bytes), deflating each.
 ///
@@ -21,71 +13,24 @@ const DOS_DATE: u16 = ((2024 - 1980) << 9) | (1 << 5) | 1;
 /// assert_eq!(&z[..4], b"PK\x03\x04");
 /// ```
 pub fn zip(files: &[(String, Vec<u8>)]) -> Result<Vec<u8>, ExportError> {
-    let too_big = || ExportError::Encode {
+    let fail = |e: &dyn std::fmt::Display| ExportError::Encode {
         format: "zip",
-        reason: "a member or the archive exceeds 4 GB (zip64 is not supported)".into(),
+        reason: e.to_string(),
     };
-    let mut out = Vec::new();
-    let mut central = Vec::new();
+    // 1 January 2024, 00:00: the members have no real mtime.
+    let when = ::zip::DateTime::from_date_and_time(2024, 1, 1, 0, 0, 0).map_err(|e| fail(&e))?;
+    let options = ::zip::write::SimpleFileOptions::default()
+        .compression_method(::zip::CompressionMethod::Deflated)
+        .compression_level(Some(9))
+        .last_modified_time(when)
+        .system(::zip::System::Unix)
+        .unix_permissions(0o644);
+    let mut w = ::zip::ZipWriter::new(Cursor::new(Vec::new()));
     for (name, data) in files {
-        let mut enc = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::best());
-        enc.write_all(data).map_err(|e| ExportError::Encode {
-            format: "zip",
-            reason: e.to_string(),
-        })?;
-        let packed = enc.finish().map_err(|e| ExportError::Encode {
-            format: "zip",
-            reason: e.to_string(),
-        })?;
-        let (method, body): (u16, &[u8]) = if packed.len() < data.len() {
-            (8, &packed)
-        } else {
-            (0, data)
-        };
-        let crc = crc32fast::hash(data);
-        let offset = u32::try_from(out.len()).map_err(|_| too_big())?;
-        let csize = u32::try_from(body.len()).map_err(|_| too_big())?;
-        let usize_ = u32::try_from(data.len()).map_err(|_| too_big())?;
-        let nlen = u16::try_from(name.len()).map_err(|_| too_big())?;
-        // Local file header.
-        out.extend_from_slice(&0x0403_4b50u32.to_le_bytes());
-        for v in [20u16, 0x0800, method, DOS_TIME, DOS_DATE] {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        for v in [crc, csize, usize_] {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        out.extend_from_slice(&nlen.to_le_bytes());
-        out.extend_from_slice(&0u16.to_le_bytes());
-        out.extend_from_slice(name.as_bytes());
-        out.extend_from_slice(body);
-        // Central directory entry (flag 0x0800: names are UTF-8).
-        central.extend_from_slice(&0x0201_4b50u32.to_le_bytes());
-        for v in [20u16, 20, 0x0800, method, DOS_TIME, DOS_DATE] {
-            central.extend_from_slice(&v.to_le_bytes());
-        }
-        for v in [crc, csize, usize_] {
-            central.extend_from_slice(&v.to_le_bytes());
-        }
-        for v in [nlen, 0, 0, 0, 0] {
-            central.extend_from_slice(&v.to_le_bytes());
-        }
-        central.extend_from_slice(&0u32.to_le_bytes());
-        central.extend_from_slice(&offset.to_le_bytes());
-        central.extend_from_slice(name.as_bytes());
+        w.start_file(name.as_str(), options).map_err(|e| fail(&e))?;
+        w.write_all(data).map_err(|e| fail(&e))?;
     }
-    let cd_offset = u32::try_from(out.len()).map_err(|_| too_big())?;
-    let cd_size = u32::try_from(central.len()).map_err(|_| too_big())?;
-    let n = u16::try_from(files.len()).map_err(|_| too_big())?;
-    out.extend_from_slice(&central);
-    out.extend_from_slice(&0x0605_4b50u32.to_le_bytes());
-    for v in [0u16, 0, n, n] {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out.extend_from_slice(&cd_size.to_le_bytes());
-    out.extend_from_slice(&cd_offset.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    Ok(out)
+    Ok(w.finish().map_err(|e| fail(&e))?.into_inner())
 }
 
 #[cfg(test)]
@@ -122,7 +67,7 @@ mod tests {
             assert_eq!(data.len(), usize_);
             assert_eq!(crc32fast::hash(&data) as usize, crc);
             out.push((name, data));
-            p += 46 + nlen;
+            p += 46 + nlen + u16_at(p + 30) + u16_at(p + 32);
         }
         out
     }
