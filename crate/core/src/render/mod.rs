@@ -3,8 +3,9 @@
 //! Owns: the page layout (title bar, north-up map at equal x/y scale, legend
 //! panel), the map layers (hillshaded bathymetry, regions, mesh, coverage,
 //! ROI, gates, path) and tiling pictures side by side. The rasteriser is in
-//! [`canvas`], text in [`text`], colours in [`colour`]; all pure Rust, so it
-//! runs in the browser too. Output is 8-bit RGB PNG.
+//! [`canvas`], text in [`text`] (DejaVu Sans through `ab_glyph`), colours in
+//! [`colour`]; all pure Rust, so it runs in the browser too. Output is
+//! 8-bit RGB PNG.
 //!
 //! Raster layers (depth, regions, coverage) are evaluated once per output
 //! pixel — never per input cell — so the cost follows the picture size, not
@@ -1216,16 +1217,16 @@ mod tests {
     #[test]
     fn text_puts_dark_pixels_where_the_glyph_is() {
         for scale in 1..=3usize {
-            let mut c = Canvas::new(40, 40, WHITE);
+            let mut c = Canvas::new(60, 60, WHITE);
             draw_text(&mut c, 5, 6, "H", scale, INK, Some(WHITE));
-            let g = text::glyph('H');
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..8 {
-                    let (x, y) = (5 + col * scale + scale / 2, 6 + row * scale + scale / 2);
-                    let on = bits & (1 << col) != 0;
-                    assert_eq!(c.get(x, y) == INK, on, "scale {scale} row {row} col {col}");
-                }
-            }
+            // Halfway down the line box a row crosses the H's two stems
+            // (dark) and the gap between them (light).
+            let dark = |x: usize, y: usize| c.get(x, y)[0] < 128;
+            let (w, y) = (text_width("H", scale), 6 + text_height(scale) / 2);
+            let row: Vec<bool> = (4..6 + w).map(|x| dark(x, y)).collect();
+            let stems = row.windows(2).filter(|p| p[0] && !p[1]).count();
+            assert_eq!(stems, 2, "scale {scale}: two stems in {row:?}");
+            assert!(!dark(5 + w / 2, 7), "scale {scale}: no ink above the H");
         }
         // The halo is there on a dark background.
         let mut c = Canvas::new(40, 40, INK);

@@ -1,48 +1,56 @@
-//! Bitmap text from the public-domain 8×8 font (`font8x8`), at integer
-//! scales, with an optional halo (a dilated copy of the glyph mask drawn
-//! underneath) so labels read on any background.
+//! Anti-aliased text in DejaVu Sans (an embedded subset, `fonts/`),
+//! rasterised by `ab_glyph`, at integer size steps, with an optional halo
+//! (the glyph coverage dilated underneath) so labels read on any background.
 //!
-//! Owns: glyph lookup, text measuring and drawing. No system fonts.
+//! Owns: the font, text measuring and drawing. No system fonts. The
+//! rasteriser is plain `f32` arithmetic (no transcendental functions, no
+//! fused multiply-add), so the same text gives the same pixels natively and
+//! in wasm.
 
 use super::canvas::{Canvas, Rgba};
-use font8x8::{UnicodeFonts, BASIC_FONTS, GREEK_FONTS, LATIN_FONTS};
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+use std::sync::OnceLock;
 
-/// Glyph advance in font pixels (the font's cell width).
-pub(crate) const ADVANCE: usize = 8;
+static FONT_TTF: &[u8] = include_bytes!("fonts/DejaVuSans-subset.ttf");
 
-/// Bitmap rows of `ch` (bit `i` of a row byte is column `i` from the left);
-/// characters the font lacks draw as `?`.
-pub(crate) fn glyph(ch: char) -> [u8; 8] {
-    // Common typography the font lacks.
-    let ch = match ch {
-        '\u{2012}'..='\u{2015}' | '\u{2212}' => '-',
-        '\u{2018}' | '\u{2019}' => '\'',
-        '\u{201C}' | '\u{201D}' => '"',
-        '\u{2026}' => '~',
-        '\u{2248}' => '~',
-        '\u{2009}' | '\u{202F}' | '\u{00A0}' => ' ',
-        c => c,
-    };
-    BASIC_FONTS
-        .get(ch)
-        .or_else(|| LATIN_FONTS.get(ch))
-        .or_else(|| GREEK_FONTS.get(ch))
-        .or_else(|| BASIC_FONTS.get('?'))
-        .unwrap_or([0; 8])
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(FONT_TTF).expect("the embedded font parses"))
 }
 
-/// Width of `s` in pixels at `scale`.
+/// Pixel height (ascent − descent) of the font at size step `scale`:
+/// 13, 19, 25 … px (capitals about 8, 12, 16 px tall).
+fn px(scale: usize) -> f32 {
+    (7 + 6 * scale.max(1)) as f32
+}
+
+/// Characters the font lacks, mapped to ones it has; the rest draw as `?`.
+fn substitute(ch: char) -> char {
+    match ch {
+        '\u{2009}' | '\u{202F}' | '\u{00A0}' => ' ',
+        c if font().glyph_id(c).0 != 0 => c,
+        _ => '?',
+    }
+}
+
+/// Width of `s` in pixels at `scale` (advances, rounded up).
 pub(crate) fn text_width(s: &str, scale: usize) -> usize {
-    s.chars().count() * ADVANCE * scale
+    let f = font().as_scaled(PxScale::from(px(scale)));
+    let w: f32 = s
+        .chars()
+        .map(|ch| f.h_advance(f.glyph_id(substitute(ch))))
+        .sum();
+    w.ceil() as usize
 }
 
 /// Height of one line at `scale`.
 pub(crate) fn text_height(scale: usize) -> usize {
-    8 * scale
+    px(scale).ceil() as usize
 }
 
-/// Draws `s` with its top-left corner at (x, y). With `halo`, a ring of
-/// `scale` pixels around each glyph is painted first in that colour.
+/// Draws `s` with the top-left corner of its line box at (x, y). With
+/// `halo`, the glyph coverage dilated by `scale` pixels is painted first in
+/// that colour.
 pub(crate) fn draw_text(
     c: &mut Canvas,
     x: i64,
@@ -53,56 +61,64 @@ pub(crate) fn draw_text(
     halo: Option<Rgba>,
 ) {
     let scale = scale.max(1);
-    let n = s.chars().count();
-    if n == 0 {
+    if s.is_empty() {
         return;
     }
-    let r = if halo.is_some() { scale.max(1) } else { 0 };
-    let (mw, mh) = (n * ADVANCE * scale + 2 * r, 8 * scale + 2 * r);
-    let mut mask = vec![false; mw * mh];
-    for (k, ch) in s.chars().enumerate() {
-        let g = glyph(ch);
-        for (row, bits) in g.iter().enumerate() {
-            for col in 0..8 {
-                if bits & (1 << col) != 0 {
-                    for dy in 0..scale {
-                        for dx in 0..scale {
-                            let mx = r + (k * ADVANCE + col) * scale + dx;
-                            let my = r + row * scale + dy;
-                            mask[my * mw + mx] = true;
-                        }
-                    }
+    let f = font().as_scaled(PxScale::from(px(scale)));
+    let r = if halo.is_some() { scale } else { 0 };
+    let (mw, mh) = (text_width(s, scale) + 2 * r + 2, text_height(scale) + 2 * r);
+    // Coverage of the whole string in a window with an r-pixel margin;
+    // glyphs start on whole pixels so every occurrence of a character looks
+    // the same.
+    let mut mask = vec![0.0f32; mw * mh];
+    let mut pen = 0.0f32;
+    for ch in s.chars() {
+        let id = f.glyph_id(substitute(ch));
+        let g = id.with_scale_and_position(
+            f.scale(),
+            ab_glyph::point(r as f32 + pen.round(), r as f32 + f.ascent()),
+        );
+        pen += f.h_advance(id);
+        if let Some(o) = font().outline_glyph(g) {
+            let b = o.px_bounds();
+            o.draw(|gx, gy, v| {
+                let (mx, my) = (b.min.x as i64 + gx as i64, b.min.y as i64 + gy as i64);
+                if mx >= 0 && my >= 0 && (mx as usize) < mw && (my as usize) < mh {
+                    let m = &mut mask[my as usize * mw + mx as usize];
+                    *m = (*m + v).min(1.0);
                 }
-            }
+            });
         }
     }
     let (ox, oy) = (x - r as i64, y - r as i64);
     if let Some(hc) = halo {
-        // Dilate by a (2r+1)² square with rounded corners, separably: rows
-        // then columns, via running counts.
-        let mut horiz = vec![false; mw * mh];
+        // Dilate by a (2r+1)² square, separably: rows, then columns; the
+        // halo is opaque wherever the glyph is at least half covered.
+        let mut horiz = vec![0.0f32; mw * mh];
         for j in 0..mh {
             for i in 0..mw {
-                if mask[j * mw + i] {
-                    for ii in i.saturating_sub(r)..(i + r + 1).min(mw) {
-                        horiz[j * mw + ii] = true;
-                    }
-                }
+                let row = &mask[j * mw..(j + 1) * mw];
+                horiz[j * mw + i] = row[i.saturating_sub(r)..(i + r + 1).min(mw)]
+                    .iter()
+                    .fold(0.0, |a, &b| a.max(b));
             }
         }
         for i in 0..mw {
             for j in 0..mh {
-                let hit = (j.saturating_sub(r)..(j + r + 1).min(mh)).any(|jj| horiz[jj * mw + i]);
-                if hit && !mask[j * mw + i] {
-                    c.blend(ox + i as i64, oy + j as i64, hc, 1.0);
+                let v = (j.saturating_sub(r)..(j + r + 1).min(mh))
+                    .map(|jj| horiz[jj * mw + i])
+                    .fold(0.0, f32::max);
+                if v > 0.0 {
+                    c.blend(ox + i as i64, oy + j as i64, hc, (2.0 * v).min(1.0));
                 }
             }
         }
     }
     for j in 0..mh {
         for i in 0..mw {
-            if mask[j * mw + i] {
-                c.blend(ox + i as i64, oy + j as i64, colour, 1.0);
+            let v = mask[j * mw + i];
+            if v > 0.0 {
+                c.blend(ox + i as i64, oy + j as i64, colour, v);
             }
         }
     }
