@@ -3,8 +3,9 @@
 //! Owns: the page layout (title bar, north-up map at equal x/y scale, legend
 //! panel), the map layers (hillshaded bathymetry, regions, mesh, coverage,
 //! ROI, gates, path) and tiling pictures side by side. The rasteriser is in
-//! [`canvas`], text in [`text`], colours in [`colour`]; all pure Rust, so it
-//! runs in the browser too. Output is 8-bit RGB PNG.
+//! [`canvas`], text in [`text`] (DejaVu Sans through `ab_glyph`), colours in
+//! [`colour`]; all pure Rust, so it runs in the browser too. Output is
+//! 8-bit RGB PNG.
 //!
 //! Raster layers (depth, regions, coverage) are evaluated once per output
 //! pixel — never per input cell — so the cost follows the picture size, not

@@ -243,16 +243,16 @@ fn gate_colour_appears_iff_there_are_gates() {
 #[test]
 fn text_puts_dark_pixels_where_the_glyph_is() {
     for scale in 1..=3usize {
-        let mut c = Canvas::new(40, 40, WHITE);
+        let mut c = Canvas::new(60, 60, WHITE);
         draw_text(&mut c, 5, 6, "H", scale, INK, Some(WHITE));
-        let g = text::glyph('H');
-        for (row, bits) in g.iter().enumerate() {
-            for col in 0..8 {
-                let (x, y) = (5 + col * scale + scale / 2, 6 + row * scale + scale / 2);
-                let on = bits & (1 << col) != 0;
-                assert_eq!(c.get(x, y) == INK, on, "scale {scale} row {row} col {col}");
-            }
-        }
+        // Halfway down the line box a row crosses the H's two stems
+        // (dark) and the gap between them (light).
+        let dark = |x: usize, y: usize| c.get(x, y)[0] < 128;
+        let (w, y) = (text_width("H", scale), 6 + text_height(scale) / 2);
+        let row: Vec<bool> = (4..6 + w).map(|x| dark(x, y)).collect();
+        let stems = row.windows(2).filter(|p| p[0] && !p[1]).count();
+        assert_eq!(stems, 2, "scale {scale}: two stems in {row:?}");
+        assert!(!dark(5 + w / 2, 7), "scale {scale}: no ink above the H");
     }
     // The halo is there on a dark background.
     let mut c = Canvas::new(40, 40, INK);
