@@ -6,8 +6,7 @@
 
 mod args;
 mod commands;
-mod export;
-mod output;
+mod io;
 mod progress;
 
 use args::{Cli, Command};
@@ -62,13 +61,13 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Plan(a) => output::run_plan(&a),
-        Command::Demo(a) => output::run_demo(&a),
-        Command::Compare(a) => commands::run_compare(&a),
-        Command::Evaluate(a) => commands::run_evaluate(&a),
-        Command::Infill(a) => output::run_infill(&a),
-        Command::Scene(a) => commands::run_scene(&a),
-        Command::Export(a) => export::run_export(&a),
+        Command::Plan(a) => commands::plan::run_plan(&a),
+        Command::Demo(a) => commands::plan::run_demo(&a),
+        Command::Compare(a) => commands::compare::run_compare(&a),
+        Command::Evaluate(a) => commands::evaluate::run_evaluate(&a),
+        Command::Infill(a) => commands::plan::run_infill(&a),
+        Command::Scene(a) => commands::scene::run_scene(&a),
+        Command::Export(a) => commands::export::run_export(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,7 +4,7 @@
 
 use crate::args::{ExportArgs, Format, InputArgs, ValuesArg};
 use crate::commands::load_inputs;
-use crate::output::{read_file, write_atomic};
+use crate::io::{read_file, write_atomic};
 use crate::progress::Reporter;
 use crate::Failure;
 use swathplan_core::export::autopilot::mission_len;
