@@ -1029,3 +1029,53 @@ fn infill_plans_only_the_gaps_of_a_coverage_raster() {
         stderr(&o)
     );
 }
+
+/// `capabilities --json`: what the QGIS plugin reads instead of `--help`.
+#[test]
+fn capabilities_list_planners_formats_stages_defaults_and_flags() {
+    let o = run(&["capabilities", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let names = |k: &str| -> Vec<String> {
+        c[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let planners = names("planners");
+    assert_eq!(
+        planners,
+        ["bf", "mdbf", "nuc", "mdnuc", "mdnuc+", "adaptive"]
+    );
+    assert!(c["planners"][0]["label"].as_str().unwrap().len() > 3);
+    assert!(c["planners"][0]["description"]
+        .as_str()
+        .unwrap()
+        .ends_with('.'));
+    assert_eq!(
+        names("formats"),
+        ["shp", "kml", "geojson", "lnw", "waypoints", "plan", "csv"]
+    );
+    assert_eq!(c["stages"][0], "mesh");
+    assert!(c["stages"].as_array().unwrap().contains(&"coverage".into()));
+    let d = &c["defaults"];
+    assert_eq!(d["planner"], "mdnuc");
+    assert_eq!(d["resolution_m"], 0.25);
+    assert_eq!(d["beams"], 256);
+    assert_eq!(c["flags"]["resolution_m"], "--resolution");
+    assert_eq!(c["flags"]["min_depth_m"], "--min-depth");
+    // The defaults are the ones `plan --help` shows.
+    let help = String::from_utf8(run(&["plan", "--help"]).stdout).unwrap();
+    for (flag, key) in [
+        ("--resolution", "resolution_m"),
+        ("--face-factor", "face_factor"),
+    ] {
+        let at = help.find(&format!("{flag} <")).unwrap();
+        let shown = format!("[default: {}]", d[key]);
+        assert!(help[at..].contains(&shown), "{flag}: {shown}");
+    }
+    // The readable form names the same planners.
+    let text = String::from_utf8(run(&["capabilities"]).stdout).unwrap();
+    assert!(planners.iter().all(|p| text.contains(p.as_str())));
+}

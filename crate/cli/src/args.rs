@@ -9,8 +9,11 @@ use swathplan_core::config::Banding;
 use swathplan_core::config::PlanConfig;
 use swathplan_core::config::Planner;
 use swathplan_core::config::TreeKind;
+use swathplan_core::config::{ConfigError, Setting};
+use swathplan_core::coverage::BeamMode;
 use swathplan_core::export::bundle::BundleOptions;
 use swathplan_core::input::depth::ValueConvention;
+use swathplan_core::input::raster::RasterOptions;
 use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::report::s44::{Order, TvuModel};
 
@@ -61,6 +64,17 @@ pub enum Command {
         after_help = "Example:\n  swathplan export --plan lines.geojson --format lnw,waypoints,plan --out nav/"
     )]
     Export(ExportArgs),
+    /// What this swathplan offers: planners, formats, progress stages, defaults
+    /// (for plugins and scripts: --json).
+    #[command(after_help = "Example:\n  swathplan capabilities --json")]
+    Capabilities(CapabilitiesArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct CapabilitiesArgs {
+    /// Print them as JSON on stdout (the form the QGIS plugin reads).
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Copy, Clone, Debug, ValueEnum, PartialEq, Eq)]
@@ -88,6 +102,79 @@ pub enum TreeArg {
 pub enum AperturePerArg {
     Region,
     Leg,
+}
+
+/// `Display` as clap names the value, so `default_value_t` can take a core
+/// default and `--help` shows it as before.
+macro_rules! display_as_value {
+    ($($t:ty),*) => {$(
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                let v = self.to_possible_value().expect("no skipped values");
+                f.write_str(v.get_name())
+            }
+        }
+    )*};
+}
+display_as_value!(PlannerArg, TreeArg, AperturePerArg, ValuesArg, BeamModeArg);
+
+impl From<Planner> for PlannerArg {
+    fn from(p: Planner) -> PlannerArg {
+        match p {
+            Planner::Mdnuc => PlannerArg::Mdnuc,
+            Planner::Nuc => PlannerArg::Nuc,
+            Planner::Bf => PlannerArg::Bf,
+            Planner::Mdbf => PlannerArg::Mdbf,
+            Planner::MdnucPlus => PlannerArg::MdnucPlus,
+            Planner::Adaptive => PlannerArg::Adaptive,
+        }
+    }
+}
+
+impl From<TreeKind> for TreeArg {
+    fn from(t: TreeKind) -> TreeArg {
+        match t {
+            TreeKind::Bfs => TreeArg::Bfs,
+            TreeKind::Comb => TreeArg::Comb,
+        }
+    }
+}
+
+impl From<TreeArg> for TreeKind {
+    fn from(t: TreeArg) -> TreeKind {
+        match t {
+            TreeArg::Bfs => TreeKind::Bfs,
+            TreeArg::Comb => TreeKind::Comb,
+        }
+    }
+}
+
+impl From<AperturePer> for AperturePerArg {
+    fn from(a: AperturePer) -> AperturePerArg {
+        match a {
+            AperturePer::Region => AperturePerArg::Region,
+            AperturePer::Leg => AperturePerArg::Leg,
+        }
+    }
+}
+
+impl From<AperturePerArg> for AperturePer {
+    fn from(a: AperturePerArg) -> AperturePer {
+        match a {
+            AperturePerArg::Region => AperturePer::Region,
+            AperturePerArg::Leg => AperturePer::Leg,
+        }
+    }
+}
+
+impl From<ValueConvention> for ValuesArg {
+    fn from(v: ValueConvention) -> ValuesArg {
+        match v {
+            ValueConvention::Auto => ValuesArg::Auto,
+            ValueConvention::Depth => ValuesArg::Depth,
+            ValueConvention::Elevation => ValuesArg::Elevation,
+        }
+    }
 }
 
 impl From<PlannerArg> for Planner {
@@ -153,7 +240,7 @@ pub struct SurveyArgs {
     /// Planner: mdnuc (multi-depth NUC), nuc, bf (back-and-forth), mdbf (multi-depth B&F),
     /// mdnuc+ (MDNUC with face sizes for the swath each region really achieves),
     /// adaptive (swath-edge lines from the predicted seabed swath).
-    #[arg(long, value_enum, default_value = "mdnuc")]
+    #[arg(long, value_enum, default_value_t = PlanConfig::default().planner.into())]
     pub planner: PlannerArg,
     #[command(flatten)]
     pub sensor: SensorArgs,
@@ -188,37 +275,77 @@ pub struct SurveyArgs {
     #[arg(long, default_value_t = PlanConfig::default().min_region_faces)]
     pub min_region_faces: usize,
     /// Face tree of the NUC planners: bfs (breadth-first) or comb (long rows along the heading).
-    #[arg(long, value_enum, default_value = "bfs")]
+    #[arg(long, value_enum, default_value_t = PlanConfig::default().tree.into())]
     pub tree: TreeArg,
     /// Aperture per depth region, or per leg from the depth under the leg's swath.
-    #[arg(long, value_enum, default_value = "region")]
+    #[arg(long, value_enum, default_value_t = PlanConfig::default().aperture_per.into())]
     pub aperture_per: AperturePerArg,
     /// With --aperture-per leg: shortest stretch with its own aperture, metres.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = PlanConfig::default().min_leg_m)]
     pub min_leg_m: f64,
     /// Low depth quantile (0–1) that mdnuc+ sizes faces for, and per-leg apertures use.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = PlanConfig::default().depth_quantile)]
     pub depth_quantile: f64,
     /// Adaptive planner: overlap of neighbouring predicted swath edges, as a
     /// fraction of the swath (0.1 = 10 %).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = PlanConfig::default().overlap)]
     pub overlap: f64,
     /// Adaptive planner: smallest turning radius of the vessel, metres.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = PlanConfig::default().turn_radius_m)]
     pub turn_radius: f64,
     /// IHO S-44 order: exclusive (200 %: a second, crossing set of lines),
     /// special, 1a (100 %), 1b, 2 (5 %); the summary reports compliance.
     #[arg(long, value_parser = parse_order)]
     pub order: Option<Order>,
     /// TVU model, fixed part σ₀ (heave, draft, tide), metres (1σ).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = TvuModel::default().fixed_m)]
     pub tvu_fixed: f64,
     /// TVU model, range part: σ per metre of vertical range (1σ; 0.002 = 0.2 %).
-    #[arg(long, default_value_t = 0.002)]
+    #[arg(long, default_value_t = TvuModel::default().range_fraction)]
     pub tvu_range: f64,
     /// TVU model, pointing error (roll, beam steering), degrees (1σ).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = TvuModel::default().angle_deg)]
     pub tvu_angle: f64,
+}
+
+/// The flag that sets a core setting: what the CLI's messages name.
+pub fn flag(s: Setting) -> &'static str {
+    match s {
+        Setting::Planner => "--planner",
+        Setting::Resolution => "--resolution",
+        Setting::Beams => "--beams",
+        Setting::ApertureMin => "--aperture-min",
+        Setting::ApertureMax => "--aperture-max",
+        Setting::Draft => "--draft",
+        Setting::Tide => "--tide",
+        Setting::Speed => "--speed",
+        Setting::TransitSpeed => "--transit-speed",
+        Setting::MinDepth => "--min-depth",
+        Setting::FaceFactor => "--face-factor",
+        Setting::DepthBreaks => "--depth-breaks",
+        Setting::Heading => "--heading",
+        Setting::DepthQuantile => "--depth-quantile",
+        Setting::MinLeg => "--min-leg-m",
+        Setting::Overlap => "--overlap",
+        Setting::TurnRadius => "--turn-radius",
+        Setting::TrackError => "--track-error-m",
+        Setting::TvuFixed => "--tvu-fixed",
+        Setting::TvuRange => "--tvu-range",
+        Setting::TvuAngle => "--tvu-angle",
+    }
+}
+
+/// A refused setting as the CLI says it: the core's message naming the flag.
+pub fn config_message(e: &ConfigError) -> String {
+    let m = e.message(&|s| flag(s).to_string());
+    match e {
+        ConfigError::Tvu { .. } => m + "; see 'swathplan plan --help' for the uncertainty model",
+        _ => m,
+    }
+}
+
+pub fn config_failure(e: &ConfigError) -> Failure {
+    Failure::input(config_message(e))
 }
 
 fn parse_order(s: &str) -> Result<Order, String> {
@@ -233,7 +360,7 @@ impl SurveyArgs {
             range_fraction: self.tvu_range,
             angle_deg: self.tvu_angle,
         };
-        m.validate().map_err(Failure::input)?;
+        m.validate().map_err(|e| config_failure(&e))?;
         Ok(m)
     }
 }
@@ -265,7 +392,7 @@ pub struct EvalArgs {
     #[arg(long)]
     pub no_evaluate: bool,
     /// Beam spacing of the simulated sonar.
-    #[arg(long, value_enum, default_value = "equiangular")]
+    #[arg(long, value_enum, default_value_t = EvaluateOptions::default().beam_mode.into())]
     pub beam_mode: BeamModeArg,
     /// σ of a seeded cross-track tracking error in the simulation, metres.
     #[arg(long, default_value_t = EvaluateOptions::default().track_error_m)]
@@ -282,9 +409,17 @@ pub struct EvalArgs {
     pub no_soundings: bool,
 }
 
+impl From<BeamMode> for BeamModeArg {
+    fn from(m: BeamMode) -> BeamModeArg {
+        match m {
+            BeamMode::Equiangular => BeamModeArg::Equiangular,
+            BeamMode::Equidistant => BeamModeArg::Equidistant,
+        }
+    }
+}
+
 impl EvalArgs {
     pub fn to_options(&self) -> Result<Option<EvaluateOptions>, Failure> {
-        use swathplan_core::coverage::BeamMode;
         if self.no_evaluate {
             return Ok(None);
         }
@@ -301,7 +436,7 @@ impl EvalArgs {
                 .or_else(default_memory_limit),
             sounding: !self.no_soundings,
         };
-        opts.validate().map_err(Failure::input)?;
+        opts.validate().map_err(|e| config_failure(&e))?;
         Ok(Some(opts))
     }
 }
@@ -437,21 +572,15 @@ impl SurveyArgs {
             min_region_faces: self.min_region_faces,
             start_local: None,
             max_leg_m: self.max_leg,
-            tree: match self.tree {
-                TreeArg::Bfs => TreeKind::Bfs,
-                TreeArg::Comb => TreeKind::Comb,
-            },
-            aperture_per: match self.aperture_per {
-                AperturePerArg::Region => AperturePer::Region,
-                AperturePerArg::Leg => AperturePer::Leg,
-            },
+            tree: self.tree.into(),
+            aperture_per: self.aperture_per.into(),
             min_leg_m: self.min_leg_m,
             depth_quantile: self.depth_quantile,
             overlap: self.overlap,
             turn_radius_m: self.turn_radius,
             ..PlanConfig::default()
         };
-        cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
+        cfg.validate().map_err(|e| config_failure(&e))?;
         Ok(cfg)
     }
 }
@@ -466,10 +595,10 @@ pub struct InputArgs {
     #[arg(long)]
     pub roi: Option<PathBuf>,
     /// Raster band (1-based).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = RasterOptions::default().band)]
     pub band: usize,
     /// Raster values: auto-detected, depth (positive down) or elevation (positive up).
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(long, value_enum, default_value_t = ValueConvention::default().into())]
     pub values: ValuesArg,
     /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
     #[arg(long)]
@@ -536,7 +665,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub aperture: Option<f64>,
     /// Speed for features without a speed_ms property, m/s.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = PlanConfig::default().speed_ms)]
     pub speed: f64,
     /// Projected CRS of the HYPACK and shapefile output, e.g. EPSG:25830
     /// (default: the --dem's CRS, else the UTM zone of the plan's first point).
@@ -546,7 +675,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub dem: Option<PathBuf>,
     /// Most mission items (home included) in the autopilot files.
-    #[arg(long, default_value_t = 700, value_parser = clap::value_parser!(u64).range(3..))]
+    #[arg(long, default_value_t = BundleOptions::default().max_waypoints as u64, value_parser = clap::value_parser!(u64).range(3..))]
     pub max_waypoints: u64,
     /// Print what was written as JSON on stdout.
     #[arg(long)]
@@ -557,4 +686,22 @@ pub struct ExportArgs {
     /// Progress style on stderr.
     #[arg(long, value_enum, default_value = "bar")]
     pub progress: ProgressArg,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every flag a message names is one `plan` takes.
+    #[test]
+    fn every_setting_names_a_flag_of_plan() {
+        let cmd = Cli::command();
+        let plan = cmd.find_subcommand("plan").unwrap();
+        let longs: Vec<&str> = plan.get_arguments().filter_map(|a| a.get_long()).collect();
+        for s in Setting::ALL {
+            let f = flag(s).trim_start_matches("--");
+            assert!(longs.contains(&f), "{s:?}: --{f} is not a flag of plan");
+        }
+    }
 }

@@ -1,8 +1,8 @@
 //! Files in and out, shared by every subcommand: reading an input file,
 //! mapping a core error to a [`Failure`] naming the file it concerns, and
 //! writing outputs atomically (a staging folder inside the target folder,
-//! each file renamed into place at the end). Depends on nothing else in the
-//! CLI but [`Failure`].
+//! each file renamed into place at the end). Depends on `args` (the flag
+//! names of settings) and [`Failure`] only.
 
 use crate::Failure;
 use std::fs;
@@ -20,7 +20,10 @@ pub(crate) fn read_file(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
 /// Maps a core error to a failure naming the file it concerns.
 pub(crate) fn core_failure(e: swathplan_core::Error, dem: &Path, roi: Option<&Path>) -> Failure {
     let roi = roi.map(|r| r.display().to_string());
-    let msg = e.located(&dem.display().to_string(), roi.as_deref());
+    let msg = match e.config_error() {
+        Some(c) => crate::args::config_message(c),
+        None => e.located(&dem.display().to_string(), roi.as_deref()),
+    };
     if e.is_cancelled() {
         Failure {
             code: 130,

@@ -68,6 +68,7 @@ fn main() -> ExitCode {
         Command::Infill(a) => commands::plan::run_infill(&a),
         Command::Scene(a) => commands::scene::run_scene(&a),
         Command::Export(a) => commands::export::run_export(&a),
+        Command::Capabilities(a) => commands::capabilities::run_capabilities(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,7 @@
 //! The top-level error: every stage's error folded into one enum, each
 //! tagged with the input it concerns so adapters can name the file.
 
+use crate::config::ConfigError;
 use crate::input::crs::CrsError;
 use crate::input::depth::DepthError;
 use crate::input::raster::RasterError;
@@ -76,6 +77,15 @@ impl Error {
                 None => format!("{dem} (data footprint): {self}"),
             },
             _ => self.to_string(),
+        }
+    }
+
+    /// The setting at fault, when the error is a setting's: adapters
+    /// render it with [`ConfigError::message`] in their own names.
+    pub fn config_error(&self) -> Option<&ConfigError> {
+        match self {
+            Error::Plan(PlanError::Config(c)) => Some(c),
+            _ => None,
         }
     }
 

@@ -12,6 +12,7 @@
 //! println!("{} legs, {:.0} m", out.summary.legs, out.summary.path_length_m);
 //! ```
 
+pub mod capabilities;
 pub mod config;
 pub mod coverage;
 pub mod error;

@@ -42,13 +42,10 @@ impl Default for EvaluateOptions {
 }
 
 impl EvaluateOptions {
-    /// Settings that cannot be simulated (one line, naming the CLI flag).
-    pub fn validate(&self) -> Result<(), String> {
+    /// Settings that cannot be simulated.
+    pub fn validate(&self) -> Result<(), crate::config::ConfigError> {
         if !(self.track_error_m.is_finite() && self.track_error_m >= 0.0) {
-            return Err(format!(
-                "--track-error-m {} must be a finite number of metres ≥ 0",
-                self.track_error_m
-            ));
+            return Err(crate::config::ConfigError::TrackError(self.track_error_m));
         }
         Ok(())
     }

@@ -12,7 +12,7 @@ pub mod options;
 use js_sys::{Float32Array, Float64Array, Function, Object, Reflect, Uint32Array, Uint8Array};
 use options::{JsOptions, Settings};
 use std::cell::RefCell;
-use swathplan_core::config::Planner;
+use swathplan_core::config::{Planner, Setting};
 use swathplan_core::export::bundle::{plan_files, Format};
 use swathplan_core::pipeline::{coverage_config, score, PlanOutput};
 use swathplan_core::progress::Stage;
@@ -47,32 +47,70 @@ thread_local! {
     static LAST: RefCell<Option<LastPlan>> = const { RefCell::new(None) };
 }
 
-#[wasm_bindgen(typescript_custom_section)]
-const TS_TYPES: &str = r#"
+/// The TypeScript types of the API. Option keys, summary keys and planner
+/// names are checked against the Rust types by the tests below.
+pub const TS_TYPES: &str = r#"
+export type PlannerName = 'bf' | 'mdbf' | 'nuc' | 'mdnuc' | 'mdnuc+' | 'adaptive';
 /** The CLI's flags in camelCase; unset ones take the CLI defaults (see `defaults()`). */
 export interface SwathPlanOptions {
   band?: number; values?: 'auto' | 'depth' | 'elevation'; crs?: string; prj?: string;
   demName?: string; roiName?: string;
   resolutionM?: number; beams?: number; apertureMinDeg?: number; apertureMaxDeg?: number;
   draftM?: number; tideM?: number; speedMs?: number;
-  planner?: string; transitSpeedMs?: number; depthBreaks?: number[]; bands?: number; quantileBands?: number;
+  planner?: PlannerName; transitSpeedMs?: number; depthBreaks?: number[]; bands?: number; quantileBands?: number;
   faceFactor?: number; headingDeg?: number; start?: [number, number]; minDepthM?: number; maxLegM?: number;
-  minRegionFaces?: number;
+  minRegionFaces?: number; tree?: 'bfs' | 'comb'; aperturePer?: 'region' | 'leg'; minLegM?: number;
+  depthQuantile?: number; overlap?: number; turnRadiusM?: number;
+  order?: 'exclusive' | 'special' | '1a' | '1b' | '2';
   noEvaluate?: boolean; beamMode?: 'equiangular' | 'equidistant'; trackErrorM?: number; seed?: number;
   maxMemoryMb?: number; noSoundings?: boolean;
   formats?: string[]; maxWaypoints?: number;
   apertureDeg?: number; planName?: string;
 }
-/** Called at each stage step; returning `false` cancels the run. */
+/** Called at each stage step (a name of `capabilities().stages`); returning `false` cancels the run. */
 export type ProgressCallback = (stage: string, fraction: number) => boolean | void;
-/** `summary.json` of the CLI (keys as written there). */
-export type Summary = Record<string, any> & { planner: string; legs: number; regions: any[] };
+export interface RegionSummary {
+  id: number; depth_min_m: number; depth_mean_m: number; depth_max_m: number; aperture_deg: number;
+  faces: number; clamped: boolean; swath_mean_m: number; face_side_m: number;
+}
+export interface ApertureStep { leg_id: number; aperture_deg: number; at_lon: number; at_lat: number }
+export interface TvuModel { fixed_m: number; range_fraction: number; angle_deg: number }
+export interface Compliance {
+  order: string; coverage_target_pct: number; passes_required: number; coverage_achieved_pct: number;
+  cells_meeting_pct: number; meets_coverage: boolean; gap_area_m2: number; gaps: number; largest_gap_m2: number;
+  tvu_ok_pct: number | null; tvu_samples: number; tvu_worst_ratio: number | null; tvu_model: TvuModel;
+  compliant: boolean;
+}
+export interface InfillSummary { gap_area_before_m2: number; combined_coverage_pct: number | null; combined_gap_area_m2: number | null }
+/** `summary.json` of the CLI (keys as written there); the coverage keys only when evaluated. */
+export interface Summary {
+  planner: PlannerName; resolution_m: number; beams: number; footprint_width_m: number; regions: RegionSummary[];
+  gates: number; aperture_changes: number; legs: number; survey_legs: number; path_length_m: number;
+  survey_length_m: number; survey_time_s: number; plan_ms: number; face_side_m: number; mesh_faces: number;
+  heading_deg: number; parts: number; aperture_min_deg: number; aperture_max_deg: number; speed_ms: number;
+  draft_m: number; tide_m: number; min_depth_m: number; epsg: number | null; value_convention: string | null;
+  warnings: string[]; aperture_schedule: ApertureStep[]; waypoints: number | null; waypoints_dropped: number | null;
+  thinning_tolerance_m: number | null; thinning_coverage_cost_pp: number | null;
+  coverage_pct?: number; sounding_coverage_pct?: number; overlap_pct?: number; soundings_per_cell?: number;
+  valid_cells?: number; gap_area_m2?: number; evaluate_ms?: number;
+  turns: number; compliance: Compliance | null; infill: InfillSummary | null;
+}
+/** A GeoJSON FeatureCollection (RFC 7946, WGS 84). */
+export interface FeatureCollection<P = Record<string, unknown>> {
+  type: 'FeatureCollection'; bbox?: number[];
+  features: { type: 'Feature'; geometry: { type: string; coordinates: any }; properties: P }[];
+}
+/** Properties of a leg of plan.geojson. */
+export interface LegProperties {
+  leg_id: number; logging: boolean; region: number | null; aperture_deg: number; depth_min_m: number;
+  depth_max_m: number; length_m: number; heading_deg: number; speed_ms: number; [key: string]: unknown;
+}
 export interface CoverageGrid { width: number; height: number; cellM: number; x0: number; y0: number; cells: Uint8Array }
 export interface PlanResult {
   summary: Summary;
-  /** plan.geojson: RFC 7946 FeatureCollection of the legs. */
-  legs: any;
-  roi: any;
+  /** plan.geojson: the legs. */
+  legs: FeatureCollection<LegProperties>;
+  roi: FeatureCollection;
   /** 0 outside, 1 gap, 2 one pass, 3 overlap; null with noEvaluate. */
   coverage: CoverageGrid | null;
   regions: { triangles: Float64Array; faceRegion: Uint32Array; gates: Float64Array };
@@ -85,7 +123,22 @@ export interface RasterInfo {
   minM: number; maxM: number; notes: string[]; resampledFrom: number | null; footprint: string;
 }
 export interface SceneResult { tif: Uint8Array; roi: string; depthBreaks: number[]; bands: number | null }
+/** What the core offers (`swathplan capabilities --json`, with `keys` for its `flags`). */
+export interface Capabilities {
+  version: string;
+  planners: { name: PlannerName; label: string; description: string }[];
+  formats: { name: string; file: string }[];
+  orders: string[]; stages: string[];
+  settings: { id: string; noun: string }[];
+  /** Defaults under the core's setting ids (`resolution_m`), not the option keys. */
+  defaults: Record<string, number | string | boolean | string[]>;
+  /** The option key of each setting id (`resolution_m` → `resolutionM`). */
+  keys: Record<string, string>;
+}
 "#;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_SECTION: &str = TS_TYPES;
 
 #[wasm_bindgen(start)]
 pub fn start() {
@@ -147,7 +200,7 @@ fn settings(options: JsValue) -> Result<Settings, Failure> {
             .into();
         serde_json::from_str(&text).map_err(|e| Failure(format!("options: {e}")))?
     };
-    Settings::try_from(o).map_err(Failure)
+    Settings::try_from(o).map_err(|e| Failure(e.to_string()))
 }
 
 /// JSON has no NaN or infinity: `JSON.stringify` would turn
@@ -177,10 +230,17 @@ fn non_finite_check(options: &JsValue) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A core error as this API says it: a setting named by its option key,
+/// anything else prefixed with the name of the input it concerns.
+fn core_failure(e: swathplan_core::Error, s: &Settings, roi: bool) -> Failure {
+    match e.config_error() {
+        Some(c) => Failure(c.message(&options::option_key)),
+        None => Failure(e.located(&s.dem_name, roi.then_some(s.roi_name.as_str()))),
+    }
+}
+
 fn load(dem: &[u8], roi: Option<&str>, s: &Settings) -> Result<Inputs, Failure> {
-    let roi_name = roi.map(|_| s.roi_name.as_str());
-    Inputs::load(dem, &s.raster, s.convention, roi)
-        .map_err(|e| Failure(e.located(&s.dem_name, roi_name)))
+    Inputs::load(dem, &s.raster, s.convention, roi).map_err(|e| core_failure(e, s, roi.is_some()))
 }
 
 fn run_plan(
@@ -190,8 +250,7 @@ fn run_plan(
     roi: bool,
     p: &mut JsProgress,
 ) -> Result<PlanOutput, Failure> {
-    swathplan_core::plan(inputs, opts, p)
-        .map_err(|e| Failure(e.located(&s.dem_name, roi.then_some(s.roi_name.as_str()))))
+    swathplan_core::plan(inputs, opts, p).map_err(|e| core_failure(e, s, roi))
 }
 
 fn set(obj: &Object, key: &str, v: impl Into<JsValue>) -> Result<(), Failure> {
@@ -211,12 +270,35 @@ fn strings(v: &[String]) -> js_sys::Array {
     v.iter().map(|s| JsValue::from_str(s)).collect()
 }
 
+/// The core's capabilities (planners with labels and descriptions, export
+/// formats, S-44 orders, progress stages, defaults under the core's setting
+/// ids) plus `keys`: the option key of each setting id. The same value
+/// `swathplan capabilities --json` prints, with `keys` for its `flags`.
+#[wasm_bindgen(unchecked_return_type = "Capabilities")]
+pub fn capabilities() -> Result<JsValue, JsError> {
+    #[derive(serde::Serialize)]
+    struct WithKeys {
+        #[serde(flatten)]
+        core: swathplan_core::capabilities::Capabilities,
+        keys: std::collections::BTreeMap<&'static str, String>,
+    }
+    let c = WithKeys {
+        core: swathplan_core::capabilities::capabilities(),
+        keys: Setting::ALL
+            .iter()
+            .map(|&s| (s.id(), options::option_key(s)))
+            .collect(),
+    };
+    Ok(json_value(&c)?)
+}
+
 /// The planners, in the order `swathplan compare` runs them.
 #[wasm_bindgen]
 pub fn planners() -> Vec<String> {
-    Planner::ALL
+    swathplan_core::capabilities::capabilities()
+        .planners
         .iter()
-        .map(|p| p.as_str().to_string())
+        .map(|p| p.name.to_string())
         .collect()
 }
 
@@ -224,9 +306,10 @@ pub fn planners() -> Vec<String> {
 /// `summary`, `roi`, `coverage` (GeoTIFF) and `png`.
 #[wasm_bindgen]
 pub fn formats() -> Vec<String> {
-    Format::ALL
+    swathplan_core::capabilities::capabilities()
+        .formats
         .iter()
-        .map(|f| f.name().to_string())
+        .map(|f| f.name.to_string())
         .chain(["summary", "roi", "coverage", "png"].map(String::from))
         .collect()
 }
@@ -502,9 +585,8 @@ pub fn evaluate(
     .map_err(|e| Failure(format!("{}: {e}", s.plan_name)))?;
     let mut p = JsProgress::new(progress);
     let eval = s.plan.evaluate.clone().unwrap_or_default();
-    let (_, cs) = score(&inputs, &legs, &coverage_config(cfg, &eval), &mut p).map_err(|e| {
-        Failure(e.located(&s.dem_name, roi.is_some().then_some(s.roi_name.as_str())))
-    })?;
+    let (_, cs) = score(&inputs, &legs, &coverage_config(cfg, &eval), &mut p)
+        .map_err(|e| core_failure(e, &s, roi.is_some()))?;
     let report =
         swathplan_core::report::summary::evaluation_report(&s.plan_name, &cfg.sensor, &legs, &cs);
     Ok(json_value(&report)?)
@@ -539,4 +621,136 @@ pub fn scene(kind: &str, scale: Option<f64>, cell_m: Option<f64>) -> Result<JsVa
         sc.bands.map_or(JsValue::NULL, |b| JsValue::from(b as u32)),
     )?;
     Ok(o.into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::TS_TYPES;
+    use std::collections::BTreeSet;
+
+    /// The keys of `export interface NAME { … }` (top level only), with
+    /// whether each is optional.
+    fn ts_keys(name: &str) -> Vec<(String, bool)> {
+        let start = TS_TYPES
+            .find(&format!("export interface {name} {{"))
+            .unwrap_or_else(|| panic!("no interface {name}"));
+        let body = &TS_TYPES[start..];
+        let body = &body[body.find('{').unwrap() + 1..];
+        let (mut depth, mut keys, mut word) = (0i32, Vec::new(), String::new());
+        let mut chars = body.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '{' | '(' | '[' | '<' => depth += 1,
+                '}' | ')' | ']' | '>' if depth == 0 => break,
+                '}' | ')' | ']' | '>' => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 && (c.is_alphanumeric() || c == '_') {
+                word.push(c);
+                continue;
+            }
+            if depth == 0 && !word.is_empty() {
+                let optional = c == '?';
+                if c == ':' || (optional && chars.peek() == Some(&':')) {
+                    keys.push((word.clone(), optional));
+                }
+            }
+            word.clear();
+        }
+        keys
+    }
+
+    fn object_keys(v: &serde_json::Value) -> BTreeSet<String> {
+        v.as_object().unwrap().keys().cloned().collect()
+    }
+
+    #[test]
+    fn the_options_type_has_every_option_key() {
+        let rust =
+            object_keys(&serde_json::to_value(crate::options::JsOptions::default()).unwrap());
+        let ts: BTreeSet<String> = ts_keys("SwathPlanOptions")
+            .into_iter()
+            .map(|k| k.0)
+            .collect();
+        assert_eq!(ts, rust, "SwathPlanOptions in TS_TYPES against JsOptions");
+    }
+
+    #[test]
+    fn the_planner_type_names_every_planner() {
+        let line = TS_TYPES
+            .lines()
+            .find(|l| l.contains("type PlannerName"))
+            .unwrap();
+        let names: Vec<&str> = line.split('\'').skip(1).step_by(2).collect();
+        let core: Vec<&str> = swathplan_core::config::Planner::ALL
+            .iter()
+            .map(|p| p.as_str())
+            .collect();
+        assert_eq!(names, core);
+    }
+
+    /// Every key a summary (with coverage, an S-44 order and a region) has
+    /// is in the TS types, and every required TS key is in the summary.
+    #[test]
+    fn the_summary_types_match_a_real_summary() {
+        use swathplan_core::input::scene::{scene, SceneKind};
+        let s = scene(SceneKind::Harbour, 0.4, None).unwrap();
+        let crs = swathplan_core::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
+        let roi = swathplan_core::export::geojson::polygons_geojson(
+            &geo::MultiPolygon(vec![s.roi.clone()]),
+            &crs,
+        )
+        .unwrap()
+        .to_string();
+        let inputs =
+            swathplan_core::Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap();
+        let mut opts = swathplan_core::PlanOptions {
+            evaluate: Some(swathplan_core::pipeline::EvaluateOptions {
+                sounding: false,
+                ..Default::default()
+            }),
+            order: Some(swathplan_core::report::s44::Order::Order1a),
+            ..Default::default()
+        };
+        opts.config.sensor.resolution_m = 0.5;
+        let out = swathplan_core::plan(&inputs, &opts, &mut swathplan_core::NoProgress).unwrap();
+        let v = serde_json::to_value(&out.summary).unwrap();
+        let check = |name: &str, v: &serde_json::Value| {
+            let ts = ts_keys(name);
+            let all: BTreeSet<String> = ts.iter().map(|k| k.0.clone()).collect();
+            let required: BTreeSet<String> =
+                ts.iter().filter(|k| !k.1).map(|k| k.0.clone()).collect();
+            let rust = object_keys(v);
+            assert!(
+                rust.is_subset(&all),
+                "{name}: {:?} not in TS",
+                rust.difference(&all).collect::<Vec<_>>()
+            );
+            assert!(
+                required.is_subset(&rust),
+                "{name}: {:?} not in Rust",
+                required.difference(&rust).collect::<Vec<_>>()
+            );
+        };
+        check("Summary", &v);
+        check("RegionSummary", &v["regions"][0]);
+        check("ApertureStep", &v["aperture_schedule"][0]);
+        check("Compliance", &v["compliance"]);
+        check("TvuModel", &v["compliance"]["tvu_model"]);
+        let legs =
+            swathplan_core::export::geojson::legs_geojson(&out.plan.legs, &inputs.crs).unwrap();
+        let props = serde_json::to_value(&legs).unwrap()["features"][0]["properties"].clone();
+        let rust = object_keys(&props);
+        for (k, _) in ts_keys("LegProperties") {
+            assert!(
+                rust.contains(&k),
+                "LegProperties.{k} not in plan.geojson: {rust:?}"
+            );
+        }
+        let caps = serde_json::to_value(swathplan_core::capabilities::capabilities()).unwrap();
+        let mut rust = object_keys(&caps);
+        rust.insert("keys".into());
+        let ts: BTreeSet<String> = ts_keys("Capabilities").into_iter().map(|k| k.0).collect();
+        assert_eq!(ts, rust, "Capabilities");
+    }
 }

@@ -10,6 +10,7 @@ use swathplan_core::config::Banding;
 use swathplan_core::config::PlanConfig;
 use swathplan_core::config::Planner;
 use swathplan_core::config::TreeKind;
+use swathplan_core::config::{ConfigError, Setting};
 use swathplan_core::export::bundle::{BundleOptions, Format};
 use swathplan_core::input::depth::ValueConvention;
 use swathplan_core::input::raster::RasterOptions;
@@ -87,17 +88,71 @@ pub struct Settings {
     pub plan_name: String,
 }
 
-fn both_set(a: bool, b: bool, what: &str) -> Result<(), String> {
+/// The option key of a core setting: its id in camelCase
+/// (`resolution_m` → `resolutionM`).
+pub fn option_key(s: Setting) -> String {
+    let mut key = String::new();
+    let mut upper = false;
+    for c in s.id().chars() {
+        if c == '_' {
+            upper = true;
+        } else if upper {
+            key.push(c.to_ascii_uppercase());
+            upper = false;
+        } else {
+            key.push(c);
+        }
+    }
+    key
+}
+
+/// Options that cannot be used: a core setting out of range (named by its
+/// option key), or an option of this API itself (a value not in its list,
+/// two exclusive options).
+#[derive(Debug, PartialEq)]
+pub enum OptionsError {
+    Setting(ConfigError),
+    Invalid(String),
+}
+
+impl std::fmt::Display for OptionsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OptionsError::Setting(e) => f.write_str(&e.message(&option_key)),
+            OptionsError::Invalid(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<ConfigError> for OptionsError {
+    fn from(e: ConfigError) -> Self {
+        OptionsError::Setting(e)
+    }
+}
+
+impl From<String> for OptionsError {
+    fn from(m: String) -> Self {
+        OptionsError::Invalid(m)
+    }
+}
+
+impl From<&str> for OptionsError {
+    fn from(m: &str) -> Self {
+        OptionsError::Invalid(m.to_string())
+    }
+}
+
+fn both_set(a: bool, b: bool, what: &str) -> Result<(), OptionsError> {
     if a && b {
-        return Err(format!("give only one of {what}"));
+        return Err(format!("give only one of {what}").into());
     }
     Ok(())
 }
 
 impl TryFrom<JsOptions> for Settings {
-    type Error = String;
+    type Error = OptionsError;
 
-    fn try_from(o: JsOptions) -> Result<Settings, String> {
+    fn try_from(o: JsOptions) -> Result<Settings, OptionsError> {
         if o.band == Some(0) {
             return Err("band is 1-based; use band 1 for the first band".into());
         }
@@ -111,7 +166,7 @@ impl TryFrom<JsOptions> for Settings {
             "auto" => ValueConvention::Auto,
             "depth" => ValueConvention::Depth,
             "elevation" => ValueConvention::Elevation,
-            v => return Err(format!("values '{v}' is not one of auto, depth, elevation")),
+            v => return Err(format!("values '{v}' is not one of auto, depth, elevation").into()),
         };
         let d = PlanConfig::default();
         let ds = SensorConfig::default();
@@ -151,13 +206,15 @@ impl TryFrom<JsOptions> for Settings {
                 None => d.tree,
                 Some("bfs") => TreeKind::Bfs,
                 Some("comb") => TreeKind::Comb,
-                Some(t) => return Err(format!("tree '{t}' is not one of bfs, comb")),
+                Some(t) => return Err(format!("tree '{t}' is not one of bfs, comb").into()),
             },
             aperture_per: match o.aperture_per.as_deref() {
                 None => d.aperture_per,
                 Some("region") => AperturePer::Region,
                 Some("leg") => AperturePer::Leg,
-                Some(a) => return Err(format!("aperturePer '{a}' is not one of region, leg")),
+                Some(a) => {
+                    return Err(format!("aperturePer '{a}' is not one of region, leg").into())
+                }
             },
             min_leg_m: o.min_leg_m.unwrap_or(d.min_leg_m),
             depth_quantile: o.depth_quantile.unwrap_or(d.depth_quantile),
@@ -166,12 +223,13 @@ impl TryFrom<JsOptions> for Settings {
             ..d
         };
         let order: Option<Order> = o.order.as_deref().map(str::parse).transpose()?;
-        config.validate().map_err(|e| e.to_string())?;
+        config.validate()?;
         if let Some([lon, lat]) = o.start {
             if !(lon.abs() <= 180.0 && lat.abs() <= 90.0) {
                 return Err(format!(
                     "start [{lon}, {lat}] is not [lon, lat] in degrees, e.g. [3.2215, 42.0467]"
-                ));
+                )
+                .into());
             }
         }
         let de = EvaluateOptions::default();
@@ -181,9 +239,9 @@ impl TryFrom<JsOptions> for Settings {
                 Some("equiangular") => swathplan_core::coverage::BeamMode::Equiangular,
                 Some("equidistant") => swathplan_core::coverage::BeamMode::Equidistant,
                 Some(m) => {
-                    return Err(format!(
-                        "beamMode '{m}' is not one of equiangular, equidistant"
-                    ))
+                    return Err(
+                        format!("beamMode '{m}' is not one of equiangular, equidistant").into(),
+                    )
                 }
             },
             track_error_m: o.track_error_m.unwrap_or(de.track_error_m),
@@ -212,7 +270,8 @@ impl TryFrom<JsOptions> for Settings {
         if max_waypoints < 3 {
             return Err(format!(
                 "maxWaypoints {max_waypoints} is too small; the autopilot files need at least 3 items"
-            ));
+            )
+            .into());
         }
         Ok(Settings {
             raster: RasterOptions {
@@ -240,37 +299,49 @@ impl TryFrom<JsOptions> for Settings {
     }
 }
 
-/// The defaults the UI shows, in the options' own names and units.
+/// The defaults the UI shows, in the options' own names and units: the
+/// core's [`capabilities`](swathplan_core::capabilities::capabilities)
+/// defaults under their option keys.
 pub fn defaults() -> JsOptions {
-    let d = PlanConfig::default();
-    let e = EvaluateOptions::default();
-    let b = BundleOptions::default();
+    let d = swathplan_core::capabilities::capabilities().defaults;
     JsOptions {
-        band: Some(1),
-        values: Some("auto".into()),
-        resolution_m: Some(d.sensor.resolution_m),
-        beams: Some(d.sensor.beams),
-        aperture_min_deg: Some(d.sensor.aperture_min_deg),
-        aperture_max_deg: Some(d.sensor.aperture_max_deg),
+        band: Some(d.band),
+        values: Some(name(&d.values)),
+        resolution_m: Some(d.resolution_m),
+        beams: Some(d.beams),
+        aperture_min_deg: Some(d.aperture_min_deg),
+        aperture_max_deg: Some(d.aperture_max_deg),
         draft_m: Some(d.draft_m),
         tide_m: Some(d.tide_m),
         speed_ms: Some(d.speed_ms),
-        planner: Some(d.planner.as_str().into()),
-        bands: match d.banding {
-            Banding::Equal(k) => Some(k),
-            _ => None,
-        },
+        planner: Some(d.planner.into()),
+        bands: Some(d.bands),
         face_factor: Some(d.face_factor),
         min_depth_m: Some(d.min_depth_m),
         min_region_faces: Some(d.min_region_faces),
+        tree: Some(name(&d.tree)),
+        aperture_per: Some(name(&d.aperture_per)),
+        min_leg_m: Some(d.min_leg_m),
+        depth_quantile: Some(d.depth_quantile),
+        overlap: Some(d.overlap),
+        turn_radius_m: Some(d.turn_radius_m),
         no_evaluate: Some(false),
-        beam_mode: Some(format!("{:?}", e.beam_mode).to_lowercase()),
-        track_error_m: Some(e.track_error_m),
-        seed: Some(e.seed),
-        no_soundings: Some(!e.sounding),
-        formats: Some(b.formats.iter().map(|f| f.name().to_string()).collect()),
-        max_waypoints: Some(b.max_waypoints),
+        beam_mode: Some(name(&d.beam_mode)),
+        track_error_m: Some(d.track_error_m),
+        seed: Some(d.seed),
+        max_memory_mb: Some(DEFAULT_MAX_MEMORY_MB),
+        no_soundings: Some(!d.sounding),
+        formats: Some(d.formats.iter().map(|f| f.to_string()).collect()),
+        max_waypoints: Some(d.max_waypoints),
         ..JsOptions::default()
+    }
+}
+
+/// The serde name of a unit-variant option enum (`"bfs"`, `"equiangular"`).
+fn name<T: Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        other => unreachable!("not a unit variant: {other:?}"),
     }
 }
 
@@ -318,20 +389,37 @@ mod tests {
     fn bad_options_give_the_cli_messages() {
         let bad = |json: &str| {
             let o: JsOptions = serde_json::from_str(json).unwrap();
-            Settings::try_from(o).unwrap_err()
+            Settings::try_from(o).unwrap_err().to_string()
         };
-        // The same text as `swathplan plan --resolution -1`.
+        // The core's message, naming the option key instead of a flag.
         assert_eq!(
             bad(r#"{"resolutionM":-1}"#),
-            swathplan_core::config::ConfigError::Resolution(-1.0).to_string()
+            "resolution -1 m is not a positive number; set resolutionM to the target sounding spacing, e.g. 0.25"
         );
         assert!(bad(r#"{"planner":"zigzag"}"#).contains("unknown planner 'zigzag'"));
         assert!(bad(r#"{"formats":["gpx"]}"#).contains("valid formats: shp"));
-        assert!(bad(r#"{"trackErrorM":-2}"#).contains("--track-error-m -2"));
+        assert!(bad(r#"{"trackErrorM":-2}"#).contains("trackErrorM -2"));
         assert!(bad(r#"{"bands":2,"depthBreaks":[15]}"#).contains("only one of"));
         assert!(serde_json::from_str::<JsOptions>(r#"{"resolution":0.1}"#)
             .unwrap_err()
             .to_string()
             .contains("unknown field `resolution`"));
+    }
+
+    /// Every setting a message can name (all but the TVU model, which the
+    /// JavaScript API does not take) is an option key.
+    #[test]
+    fn every_setting_names_an_option() {
+        let keys = serde_json::to_value(JsOptions::default()).unwrap();
+        for s in Setting::ALL {
+            if matches!(s, Setting::TvuFixed | Setting::TvuRange | Setting::TvuAngle) {
+                continue;
+            }
+            assert!(
+                keys.get(option_key(s)).is_some(),
+                "{s:?}: no option {}",
+                option_key(s)
+            );
+        }
     }
 }

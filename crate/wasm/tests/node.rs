@@ -108,7 +108,10 @@ fn bad_input_gives_the_cli_message() {
     let e = api::plan(&harbour().0, None, options(r#"{"resolutionM":-1}"#), None)
         .map_err(JsValue::from)
         .unwrap_err();
-    assert!(message(e).contains("set --resolution"));
+    assert!(
+        message(e).contains("set resolutionM"),
+        "the option key, not a CLI flag"
+    );
     let e = api::plan(&harbour().0, None, options(r#"{"resolution":0.1}"#), None)
         .map_err(JsValue::from)
         .unwrap_err();

@@ -1,6 +1,6 @@
 //! `evaluate`: scores a line plan on the seabed.
 
-use crate::args::EvaluateArgs;
+use crate::args::{config_failure, EvaluateArgs};
 use crate::commands::{json, load_inputs};
 use crate::io::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
@@ -17,7 +17,7 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
         speed_ms: a.sensor.speed,
         ..Default::default()
     };
-    cfg.validate().map_err(|e| Failure::input(e.to_string()))?;
+    cfg.validate().map_err(|e| config_failure(&e))?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
     let inputs = load_inputs(&a.input, &mut rep)?;
     let text = String::from_utf8(read_file(&a.plan, "line plan")?).map_err(|_| {

@@ -2,6 +2,7 @@
 //! inputs, JSON on stdout) lives here. Each module depends on `args`, `io`,
 //! `progress` and this one, never on a sibling.
 
+pub mod capabilities;
 pub mod compare;
 pub mod evaluate;
 pub mod export;

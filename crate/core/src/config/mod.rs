@@ -9,7 +9,6 @@ pub mod sensor;
 
 use sensor::SensorConfig;
 use serde::Serialize;
-use thiserror::Error;
 
 /// Which planner produced a plan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Default)]
@@ -233,37 +232,253 @@ impl Default for PlanConfig {
     }
 }
 
-/// A setting that cannot be planned with.
-#[derive(Debug, Error, PartialEq)]
+/// A setting adapters expose, by a stable id: errors carry it so each
+/// adapter can name its own flag or field (the CLI `--resolution`, the
+/// JavaScript options `resolutionM`, QGIS its parameter).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Setting {
+    Planner,
+    Resolution,
+    Beams,
+    ApertureMin,
+    ApertureMax,
+    Draft,
+    Tide,
+    Speed,
+    TransitSpeed,
+    MinDepth,
+    FaceFactor,
+    DepthBreaks,
+    Heading,
+    DepthQuantile,
+    MinLeg,
+    Overlap,
+    TurnRadius,
+    TrackError,
+    TvuFixed,
+    TvuRange,
+    TvuAngle,
+}
+
+impl Setting {
+    pub const ALL: [Setting; 21] = [
+        Setting::Planner,
+        Setting::Resolution,
+        Setting::Beams,
+        Setting::ApertureMin,
+        Setting::ApertureMax,
+        Setting::Draft,
+        Setting::Tide,
+        Setting::Speed,
+        Setting::TransitSpeed,
+        Setting::MinDepth,
+        Setting::FaceFactor,
+        Setting::DepthBreaks,
+        Setting::Heading,
+        Setting::DepthQuantile,
+        Setting::MinLeg,
+        Setting::Overlap,
+        Setting::TurnRadius,
+        Setting::TrackError,
+        Setting::TvuFixed,
+        Setting::TvuRange,
+        Setting::TvuAngle,
+    ];
+
+    /// The stable id: the core's field name with its unit (`resolution_m`);
+    /// the JavaScript option is its camelCase form.
+    pub fn id(self) -> &'static str {
+        match self {
+            Setting::Planner => "planner",
+            Setting::Resolution => "resolution_m",
+            Setting::Beams => "beams",
+            Setting::ApertureMin => "aperture_min_deg",
+            Setting::ApertureMax => "aperture_max_deg",
+            Setting::Draft => "draft_m",
+            Setting::Tide => "tide_m",
+            Setting::Speed => "speed_ms",
+            Setting::TransitSpeed => "transit_speed_ms",
+            Setting::MinDepth => "min_depth_m",
+            Setting::FaceFactor => "face_factor",
+            Setting::DepthBreaks => "depth_breaks",
+            Setting::Heading => "heading_deg",
+            Setting::DepthQuantile => "depth_quantile",
+            Setting::MinLeg => "min_leg_m",
+            Setting::Overlap => "overlap",
+            Setting::TurnRadius => "turn_radius_m",
+            Setting::TrackError => "track_error_m",
+            Setting::TvuFixed => "tvu_fixed_m",
+            Setting::TvuRange => "tvu_range_fraction",
+            Setting::TvuAngle => "tvu_angle_deg",
+        }
+    }
+
+    /// What the setting is, in words, for messages.
+    pub fn noun(self) -> &'static str {
+        match self {
+            Setting::Planner => "planner",
+            Setting::Resolution => "resolution",
+            Setting::Beams => "beam count",
+            Setting::ApertureMin => "smallest aperture",
+            Setting::ApertureMax => "largest aperture",
+            Setting::Draft => "draft",
+            Setting::Tide => "tide",
+            Setting::Speed => "speed",
+            Setting::TransitSpeed => "transit speed",
+            Setting::MinDepth => "minimum depth",
+            Setting::FaceFactor => "face factor",
+            Setting::DepthBreaks => "depth breaks",
+            Setting::Heading => "heading",
+            Setting::DepthQuantile => "depth quantile",
+            Setting::MinLeg => "minimum leg length",
+            Setting::Overlap => "overlap",
+            Setting::TurnRadius => "turn radius",
+            Setting::TrackError => "tracking error",
+            Setting::TvuFixed => "TVU fixed part",
+            Setting::TvuRange => "TVU range part",
+            Setting::TvuAngle => "TVU pointing error",
+        }
+    }
+}
+
+/// A setting that cannot be planned with. [`ConfigError::setting`] says
+/// which; the message ([`ConfigError::message`]) names it the way the
+/// adapter asks, `Display` by its [`Setting::id`].
+#[derive(Debug, PartialEq)]
 pub enum ConfigError {
-    #[error("resolution {0} m is not a positive number; set --resolution to the target sounding spacing, e.g. 0.25")]
     Resolution(f64),
-    #[error(
-        "beam count {0} is out of range; set --beams between 1 and 10000 (typical: 256 or 512)"
-    )]
     Beams(u32),
-    #[error("aperture limits {min}°..{max}° are invalid; need 0 < --aperture-min < --aperture-max < 180")]
-    Aperture { min: f64, max: f64 },
-    #[error("speed {0} m/s is not a positive number; set --speed, e.g. 2")]
-    Speed(f64),
-    #[error("{name} {value} is not a finite number of metres")]
-    NotFinite { name: &'static str, value: f64 },
-    #[error("face factor {0} is not a positive number; --face-factor is the mesh square side over the footprint width (paper: 1.39)")]
+    Aperture {
+        min: f64,
+        max: f64,
+    },
+    /// Survey or transit speed.
+    Speed {
+        setting: Setting,
+        value: f64,
+    },
+    /// Draft, tide or minimum depth.
+    NotFinite {
+        setting: Setting,
+        value: f64,
+    },
     FaceFactor(f64),
-    #[error("depth breaks {0:?} are not strictly increasing finite depths; give them shallow to deep, e.g. --depth-breaks 10,20")]
     Breaks(Vec<f64>),
-    #[error("heading {0}° is not a finite number; give --heading in degrees from grid north")]
     Heading(f64),
-    #[error("depth quantile {0} is not between 0 and 1; --depth-quantile is the share of a region's (or leg's) seabed shallower than the depth the swath is sized for, e.g. 0.1")]
     DepthQuantile(f64),
-    #[error("minimum leg length {0} m is not a finite number ≥ 0; set --min-leg-m, e.g. 20")]
     MinLeg(f64),
-    #[error("overlap {0} is out of range; give --overlap as a fraction from 0 to 0.9, e.g. 0.1 for 10 %")]
     Overlap(f64),
-    #[error("turn radius {0} m is not a finite number ≥ 0; give --turn-radius in metres, e.g. 10")]
     TurnRadius(f64),
-    #[error("planning only the gaps of a coverage raster needs --planner adaptive (got {0})")]
     InfillPlanner(&'static str),
+    /// The simulated cross-track error of the evaluation.
+    TrackError(f64),
+    /// A part of the TVU model.
+    Tvu {
+        setting: Setting,
+        value: f64,
+    },
+}
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message(&|s| s.id().to_string()))
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl ConfigError {
+    /// The setting to change.
+    pub fn setting(&self) -> Setting {
+        match self {
+            ConfigError::Resolution(_) => Setting::Resolution,
+            ConfigError::Beams(_) => Setting::Beams,
+            ConfigError::Aperture { .. } => Setting::ApertureMin,
+            ConfigError::Speed { setting, .. }
+            | ConfigError::NotFinite { setting, .. }
+            | ConfigError::Tvu { setting, .. } => *setting,
+            ConfigError::FaceFactor(_) => Setting::FaceFactor,
+            ConfigError::Breaks(_) => Setting::DepthBreaks,
+            ConfigError::Heading(_) => Setting::Heading,
+            ConfigError::DepthQuantile(_) => Setting::DepthQuantile,
+            ConfigError::MinLeg(_) => Setting::MinLeg,
+            ConfigError::Overlap(_) => Setting::Overlap,
+            ConfigError::TurnRadius(_) => Setting::TurnRadius,
+            ConfigError::InfillPlanner(_) => Setting::Planner,
+            ConfigError::TrackError(_) => Setting::TrackError,
+        }
+    }
+
+    /// The one-line message, with each setting called what `name` says
+    /// (an adapter's flag, option key or parameter).
+    pub fn message(&self, name: &dyn Fn(Setting) -> String) -> String {
+        use Setting as S;
+        match self {
+            ConfigError::Resolution(v) => format!(
+                "resolution {v} m is not a positive number; set {} to the target sounding spacing, e.g. 0.25",
+                name(S::Resolution)
+            ),
+            ConfigError::Beams(v) => format!(
+                "beam count {v} is out of range; set {} between 1 and 10000 (typical: 256 or 512)",
+                name(S::Beams)
+            ),
+            ConfigError::Aperture { min, max } => format!(
+                "aperture limits {min}°..{max}° are invalid; need 0 < {} < {} < 180",
+                name(S::ApertureMin),
+                name(S::ApertureMax)
+            ),
+            ConfigError::Speed { setting, value } => format!(
+                "speed {value} m/s is not a positive number; set {}, e.g. 2",
+                name(*setting)
+            ),
+            ConfigError::NotFinite { setting, value } => format!(
+                "{} ({}) {value} is not a finite number of metres",
+                setting.noun(),
+                name(*setting)
+            ),
+            ConfigError::FaceFactor(v) => format!(
+                "face factor {v} is not a positive number; {} is the mesh square side over the footprint width (paper: 1.39)",
+                name(S::FaceFactor)
+            ),
+            ConfigError::Breaks(b) => format!(
+                "depth breaks {b:?} are not strictly increasing finite depths; give them shallow to deep, e.g. {} 10,20",
+                name(S::DepthBreaks)
+            ),
+            ConfigError::Heading(v) => format!(
+                "heading {v}° is not a finite number; give {} in degrees from grid north",
+                name(S::Heading)
+            ),
+            ConfigError::DepthQuantile(v) => format!(
+                "depth quantile {v} is not between 0 and 1; {} is the share of a region's (or leg's) seabed shallower than the depth the swath is sized for, e.g. 0.1",
+                name(S::DepthQuantile)
+            ),
+            ConfigError::MinLeg(v) => format!(
+                "minimum leg length {v} m is not a finite number ≥ 0; set {}, e.g. 20",
+                name(S::MinLeg)
+            ),
+            ConfigError::Overlap(v) => format!(
+                "overlap {v} is out of range; give {} as a fraction from 0 to 0.9, e.g. 0.1 for 10 %",
+                name(S::Overlap)
+            ),
+            ConfigError::TurnRadius(v) => format!(
+                "turn radius {v} m is not a finite number ≥ 0; give {} in metres, e.g. 10",
+                name(S::TurnRadius)
+            ),
+            ConfigError::InfillPlanner(p) => format!(
+                "planning only the gaps of a coverage raster needs {} adaptive (got {p})",
+                name(S::Planner)
+            ),
+            ConfigError::TrackError(v) => format!(
+                "{} {v} must be a finite number of metres ≥ 0",
+                name(S::TrackError)
+            ),
+            ConfigError::Tvu { setting, value } => format!(
+                "{} {value} is not a finite number ≥ 0",
+                name(*setting)
+            ),
+        }
+    }
 }
 
 impl PlanConfig {
@@ -284,21 +499,21 @@ impl PlanConfig {
                 max: s.aperture_max_deg,
             });
         }
-        for (v, ok) in [
-            (self.speed_ms, true),
-            (self.transit_speed_ms.unwrap_or(1.0), true),
+        for (setting, value) in [
+            (Setting::Speed, self.speed_ms),
+            (Setting::TransitSpeed, self.transit_speed_ms.unwrap_or(1.0)),
         ] {
-            if ok && !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::Speed(v));
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ConfigError::Speed { setting, value });
             }
         }
-        for (name, value) in [
-            ("draft (--draft)", self.draft_m),
-            ("tide (--tide)", self.tide_m),
-            ("minimum depth (--min-depth)", self.min_depth_m),
+        for (setting, value) in [
+            (Setting::Draft, self.draft_m),
+            (Setting::Tide, self.tide_m),
+            (Setting::MinDepth, self.min_depth_m),
         ] {
             if !value.is_finite() {
-                return Err(ConfigError::NotFinite { name, value });
+                return Err(ConfigError::NotFinite { setting, value });
             }
         }
         if !(self.face_factor.is_finite() && self.face_factor > 0.0) {

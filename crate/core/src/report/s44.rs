@@ -149,16 +149,15 @@ impl TvuModel {
         1.96 * (s0 * s0 + sr * sr + sa * sa).sqrt()
     }
 
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, v) in [
-            ("--tvu-fixed", self.fixed_m),
-            ("--tvu-range", self.range_fraction),
-            ("--tvu-angle", self.angle_deg),
+    pub fn validate(&self) -> Result<(), crate::config::ConfigError> {
+        use crate::config::Setting;
+        for (setting, value) in [
+            (Setting::TvuFixed, self.fixed_m),
+            (Setting::TvuRange, self.range_fraction),
+            (Setting::TvuAngle, self.angle_deg),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
-                    "{name} {v} is not a finite number ≥ 0; see 'swathplan plan --help' for the uncertainty model"
-                ));
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(crate::config::ConfigError::Tvu { setting, value });
             }
         }
         Ok(())
