@@ -1,6 +1,7 @@
 """Running the ``swathplan`` command-line planner the way QGIS's own
 external-tool providers do (GDAL, qgis-processing-r): the binary path is a
-Processing setting, ``--version`` checks it, the process runs without a
+Processing setting, ``--version`` checks it, ``capabilities --json`` tells
+the planners, progress stages and defaults, the process runs without a
 shell, its ``--progress json`` lines (JSON Lines on stderr, see
 crate/cli/src/progress.rs) drive the feedback, cancelling kills it, and each
 kind of failure raises its own exception carrying the CLI's one-line
@@ -10,7 +11,6 @@ message.
 import json
 import os
 import queue
-import re
 import shutil
 import subprocess
 import sys
@@ -20,12 +20,14 @@ from qgis.core import QgsProcessingException
 
 SETTING_BINARY = "SWATHPLAN_BINARY"
 PLUGIN_DIR = os.path.dirname(__file__)
-#: The four planners every swathplan has; newer binaries may list more.
+#: The four planners every swathplan has; the binary lists all of its own
+#: (``capabilities``).
 DEFAULT_PLANNERS = ["mdnuc", "nuc", "bf", "mdbf"]
 
-# The stages of one plan, in order, and the share of the bar each gets; the
-# coverage simulation is most of the run time.
-_STAGES = ["mesh", "regions", "gates", "tour", "path", "legs"]
+# The stages of one plan when the binary cannot be asked (``capabilities``
+# lists them); the coverage simulation, most of the run time, gets the bar
+# after _PLAN_SHARE.
+_STAGES = ["mesh", "regions", "gates", "tour", "path", "legs", "coverage"]
 _PLAN_SHARE = 0.3
 
 #: Process id of the last run (tests check a cancelled run is gone).
@@ -140,55 +142,89 @@ def version(binary=None):
 
 
 def check():
-    """(ok, message) for ``canExecute()``."""
+    """(ok, message) for ``canExecute()``: the binary runs and says what it
+    offers."""
     try:
-        return True, version()
+        text = version()
+        capabilities()
+        return True, text
     except SwathPlanError as e:
         return False, str(e)
 
 
-_planner_cache = {}
+_capabilities_cache = {}
 
 
-def _possible_values(help_text, flag):
-    """The values clap lists for ``flag`` in ``--help``: the one-line
-    ``[possible values: a, b]`` form, or the ``Possible values:`` list of
-    ``- name: help`` lines it uses once a value has its own help."""
-    start = help_text.find(flag + " <")
-    if start < 0:
-        return None
-    nxt = re.search(r"\n\s+-(-\w|\w,)", help_text[start + len(flag):])
-    section = help_text[start:start + len(flag) + (nxt.start() if nxt else len(help_text))]
-    m = re.search(r"\[possible values: ([^\]]+)\]", section)
-    if m:
-        return [p.strip() for p in m.group(1).split(",") if p.strip()] or None
-    items = re.findall(r"^\s+- ([^\s:]+)", section, re.M)
-    return items or None
+class CapabilitiesMissing(SwathPlanError):
+    """The binary runs but cannot say what it offers (``capabilities --json``)."""
 
 
-def planners():
-    """The planners the installed CLI offers (clap's '[possible values: …]'
-    of ``plan --help``), else the four every version has."""
+def _binary_key(binary):
     try:
-        binary = find_binary()
-    except SwathPlanError:
-        return list(DEFAULT_PLANNERS)
-    if binary not in _planner_cache:
-        found = None
+        return binary, os.path.getmtime(binary)
+    except OSError:
+        return binary, None
+
+
+def capabilities(binary=None):
+    """``swathplan capabilities --json`` of the binary: planners (name,
+    label, description), formats, progress stages, defaults (by the core's
+    setting ids) and the flag of each setting. Cached per binary path (and
+    modification time). Raises a SwathPlanError when there is no working
+    binary; see ``capabilities_or_none`` for load time."""
+    binary = binary or find_binary()
+    key = _binary_key(binary)
+    if key not in _capabilities_cache:
         try:
             out = subprocess.run(
-                [binary, "plan", "--help"],
+                [binary, "capabilities", "--json"],
                 stdin=subprocess.DEVNULL,
                 capture_output=True,
                 text=True,
                 timeout=30,
                 **_no_window()
             )
-            found = _possible_values(out.stdout, "--planner")
-        except (OSError, subprocess.SubprocessError):
-            pass
-        _planner_cache[binary] = found or list(DEFAULT_PLANNERS)
-    return list(_planner_cache[binary])
+        except (OSError, subprocess.SubprocessError) as e:
+            raise BinaryBroken("{} does not run ({}); reinstall swathplan".format(binary, e))
+        try:
+            caps = json.loads(out.stdout) if out.returncode == 0 else None
+        except ValueError:
+            caps = None
+        if not isinstance(caps, dict) or not caps.get("planners") or not caps.get("defaults"):
+            raise CapabilitiesMissing(
+                "{} capabilities --json failed (exit {}: {}); this plugin needs a swathplan with the "
+                "'capabilities' command, install the version the plugin came with".format(
+                    binary, out.returncode, (out.stderr or out.stdout or "").strip()[:200]
+                )
+            )
+        _capabilities_cache[key] = caps
+    return _capabilities_cache[key]
+
+
+def capabilities_or_none():
+    """``capabilities()``, or None when the binary is missing or broken:
+    QGIS builds every algorithm when the provider loads, before the user
+    can fix the binary setting, so the dialogs must build without it
+    (``canExecute`` then says what is wrong)."""
+    try:
+        return capabilities()
+    except SwathPlanError:
+        return None
+
+
+def planners():
+    """The names of the planners the installed CLI offers, else the four
+    every version has."""
+    caps = capabilities_or_none()
+    if caps is None:
+        return list(DEFAULT_PLANNERS)
+    return [p["name"] for p in caps["planners"]]
+
+
+def stages():
+    """The progress stage names of one plan, in the order it runs them."""
+    caps = capabilities_or_none()
+    return list(caps["stages"]) if caps and caps.get("stages") else list(_STAGES)
 
 
 class _Progress:
@@ -197,23 +233,27 @@ class _Progress:
 
     def __init__(self, feedback, rounds):
         self.feedback = feedback
+        all_stages = stages()
+        self.coverage = "coverage"
+        self.stages = [st for st in all_stages if st != self.coverage]
         self.rounds = max(1, rounds)
         self.round = 0
         self.last_stage = None
         self.best = 0.0
 
     def update(self, stage, fraction):
-        if stage == _STAGES[0] and self.last_stage not in (None, _STAGES[0]):
+        first = self.stages[0] if self.stages else None
+        if stage == first and self.last_stage not in (None, first):
             self.round = min(self.round + 1, self.rounds - 1)
         if stage != self.last_stage:
             self.feedback.setProgressText("SwathPlan: {}".format(stage))
         self.last_stage = stage
         f = min(max(float(fraction), 0.0), 1.0)
-        if stage in _STAGES:
-            within = _PLAN_SHARE * (_STAGES.index(stage) + f) / len(_STAGES)
-        elif stage == "coverage":
+        if stage in self.stages:
+            within = _PLAN_SHARE * (self.stages.index(stage) + f) / len(self.stages)
+        elif stage == self.coverage:
             within = _PLAN_SHARE + (1.0 - _PLAN_SHARE) * f
-        else:  # a stage this plugin does not know yet: keep the bar where it is
+        else:  # not in the binary's own list: keep the bar where it is
             return
         overall = 100.0 * (self.round + within) / self.rounds
         # Monotone: the autopilot thinning re-scores coverage after the plan.

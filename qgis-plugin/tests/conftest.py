@@ -53,6 +53,11 @@ def set_binary(path):
     # Assigned directly: the setting's own validator refuses missing files,
     # and a stale path (binary removed since) is one of the cases tested.
     ProcessingConfig.settings[runner.SETTING_BINARY].value = path
+    # As Processing's options dialog does after a change: the algorithms
+    # are rebuilt, with the planners and defaults of the new binary.
+    provider = QgsApplication.processingRegistry().providerById("swathplan")
+    if provider is not None:
+        provider.refreshAlgorithms()
 
 
 @pytest.fixture(scope="session")

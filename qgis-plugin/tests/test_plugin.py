@@ -135,8 +135,15 @@ def test_provider_and_algorithms_are_registered():
         ok, msg = alg.canExecute()
         assert ok and msg.startswith("swathplan "), msg
         assert "<li>" in alg.shortHelpString()
-    assert runner.planners()[:4] == ["mdnuc", "nuc", "bf", "mdbf"]
+    assert set(runner.planners()) >= set(runner.DEFAULT_PLANNERS)
     plan = reg.algorithmById("swathplan:plan")
+    # Labels in the menu, the binary's default chosen, descriptions in the help.
+    caps = runner.capabilities()
+    p = plan.parameterDefinition("PLANNER")
+    assert p.options() == [x["label"] for x in caps["planners"]]
+    assert caps["planners"][p.defaultValue()]["name"] == caps["defaults"]["planner"] == "mdnuc"
+    assert caps["planners"][0]["description"] in p.help()
+    assert plan.parameterDefinition("RESOLUTION").defaultValue() == caps["defaults"]["resolution_m"]
     advanced = [p.name() for p in plan.parameterDefinitions() if p.flags() & p.FlagAdvanced]
     assert "FACE_FACTOR" in advanced and "DEM" not in advanced and "PLANNER" not in advanced
     assert all(p.help() for p in plan.parameterDefinitions()), "every parameter has help"
@@ -413,6 +420,8 @@ def test_broken_inputs_give_the_cli_message(harbour_utm, tmp_path):
     msg = failure(plan_params(tif, roi, APERTURE_MIN=120, APERTURE_MAX=60))
     assert msg.startswith("SwathPlan refused the input:") and "aperture" in msg.lower(), msg
     assert "\n" not in msg, "one line"
+    # The message names the plugin's parameters, not the CLI's flags.
+    assert "(APERTURE_MIN)" in msg and "(APERTURE_MAX)" in msg and "--aperture" not in msg, msg
     # A ROI far from the raster.
     far = str(tmp_path / "far.geojson")
     with open(far, "w") as fh:
@@ -575,22 +584,66 @@ def test_metadata_is_complete_for_the_plugin_repository():
         assert 'version = "{}"'.format(g["version"]) in fh.read()
 
 
-def test_planners_come_from_the_installed_cli(tmp_path):
-    """A newer swathplan with another planner: the plugin offers it."""
+def fake_binary(tmp_path, caps):
+    """A swathplan whose ``capabilities --json`` prints ``caps``."""
     fake = tmp_path / "swathplan"
+    (tmp_path / "caps.json").write_text(json.dumps(caps))
     fake.write_text(
         "#!/bin/sh\n"
         "if [ \"$1\" = --version ]; then echo 'swathplan 9.9.9'; exit 0; fi\n"
-        "printf '      --planner <PLANNER>\\n          Planner: ...\\n\\n          [default: mdnuc]\\n"
-        "          [possible values: mdnuc, nuc, bf, mdbf, mdnuc+, adaptive]\\n'\n"
+        "if [ \"$1\" = capabilities ]; then cat '{}'; exit 0; fi\n"
+        "exit 2\n".format(tmp_path / "caps.json")
     )
     fake.chmod(0o755)
+    return fake
+
+
+def test_planners_and_stages_come_from_the_installed_cli(tmp_path):
+    """A newer swathplan with another planner and another progress stage:
+    the plugin offers the planner and moves its bar through the stage."""
+    caps = runner.capabilities(cli_binary())
+    newer = dict(caps)
+    newer["planners"] = caps["planners"] + [{"name": "zigzag", "label": "Zigzag lines", "description": "Zig, zag."}]
+    newer["stages"] = ["mesh", "regions", "newstage", "legs", "coverage"]
+    newer["defaults"] = dict(caps["defaults"], resolution_m=0.5)
     try:
-        set_binary(str(fake))
-        assert runner.planners() == ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive"]
+        set_binary(str(fake_binary(tmp_path, newer)))
+        assert runner.planners() == [p["name"] for p in caps["planners"]] + ["zigzag"]
         alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
         options = alg.parameterDefinition("PLANNER").options()
-        assert len(options) == 6 and options[-1] == "adaptive" and options[-2].startswith("MDNUC+")
+        assert options[-1] == "Zigzag lines" and "Zig, zag." in alg.parameterDefinition("PLANNER").help()
+        assert alg.parameterDefinition("RESOLUTION").defaultValue() == 0.5
+        seen = []
+
+        class Bar:
+            def setProgressText(self, text):
+                pass
+
+            def setProgress(self, v):
+                seen.append(v)
+
+        progress = runner._Progress(Bar(), 1)
+        for stage in ("mesh", "regions", "newstage", "legs"):
+            progress.update(stage, 0.5)
+        assert len(seen) == 4 and seen == sorted(seen), seen
+    finally:
+        set_binary(cli_binary())
+
+
+def test_algorithms_load_without_a_working_binary(tmp_path):
+    """QGIS builds the algorithms when the provider loads: with a binary
+    that cannot say what it offers they still build, and canExecute says
+    why."""
+    broken = tmp_path / "swathplan"
+    broken.write_text("#!/bin/sh\nif [ \"$1\" = --version ]; then echo 'swathplan 0.0.1'; exit 0; fi\nexit 2\n")
+    broken.chmod(0o755)
+    try:
+        set_binary(str(broken))
+        alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+        assert alg is not None
+        assert alg.parameterDefinition("PLANNER").options() == runner.DEFAULT_PLANNERS
+        ok, msg = alg.canExecute()
+        assert not ok and "capabilities" in msg, msg
     finally:
         set_binary(cli_binary())
 

@@ -3,6 +3,7 @@ text, units and survey meaning), the CLI arguments they become, the
 temporary folder, and ``canExecute()``."""
 
 import os
+import re
 import shutil
 import tempfile
 
@@ -37,14 +38,50 @@ HOMEPAGE = "https://github.com/swathplan/swathplan"
 VALUES = ["auto", "depth", "elevation"]
 BEAM_MODES = ["equiangular", "equidistant"]
 _NUM = QgsProcessingParameterNumber
-#: Dialog labels of the planners this plugin knows; newer ones show their name.
-PLANNER_LABELS = {
-    "mdnuc": "MDNUC: multi-depth non-revisiting coverage (recommended)",
-    "nuc": "NUC: non-revisiting coverage at one depth",
-    "bf": "Back-and-forth lanes",
-    "mdbf": "Multi-depth back-and-forth",
-    "mdnuc+": "MDNUC+: MDNUC with face sizes for the swath each region achieves",
+#: Parameter → key of the binary's ``capabilities`` defaults (the core's
+#: setting id where there is one; ``flags`` maps those ids to CLI flags).
+PARAM_SETTINGS = {
+    "RESOLUTION": "resolution_m",
+    "BEAMS": "beams",
+    "APERTURE_MIN": "aperture_min_deg",
+    "APERTURE_MAX": "aperture_max_deg",
+    "DRAFT": "draft_m",
+    "TIDE": "tide_m",
+    "SPEED": "speed_ms",
+    "TRANSIT_SPEED": "transit_speed_ms",
+    "MIN_DEPTH": "min_depth_m",
+    "FACE_FACTOR": "face_factor",
+    "DEPTH_BREAKS": "depth_breaks",
+    "HEADING": "heading_deg",
+    "MIN_REGION_FACES": "min_region_faces",
+    "TRACK_ERROR_M": "track_error_m",
+    "SEED": "seed",
+    "PLANNER": "planner",
+    "MAX_WAYPOINTS": "max_waypoints",
 }
+_FLAG = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
+
+
+def default(key):
+    """The binary's default for a ``capabilities`` key; None when the binary
+    cannot be asked (the algorithm still loads, ``canExecute`` says why)."""
+    caps = runner.capabilities_or_none()
+    return caps["defaults"].get(key) if caps else None
+
+
+def planner_items():
+    """(names, labels, help) of the planners the binary offers."""
+    caps = runner.capabilities_or_none()
+    if caps is None:
+        names = runner.planners()
+        return names, names, (
+            "the planning method (the swathplan executable could not be asked for its planners; "
+            "running the algorithm says why)."
+        )
+    names = [p["name"] for p in caps["planners"]]
+    labels = [p["label"] for p in caps["planners"]]
+    text = " ".join("<i>{}</i>: {}".format(p["label"], p["description"]) for p in caps["planners"])
+    return names, labels, "the planning method. " + text
 
 
 class SwathPlanAlgorithm(QgsProcessingAlgorithm):
@@ -56,6 +93,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def __init__(self):
         super().__init__()
         self._tmpdirs = []
+        self._planner_names = []
 
     def createInstance(self):
         return type(self)()
@@ -68,6 +106,15 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
 
     def canExecute(self):
         return runner.check()
+
+    def checkParameterValues(self, parameters, context):
+        # Without a working binary the parameters have no defaults (they
+        # come from it); say what is wrong with the binary, not that a
+        # parameter is empty.
+        ok, msg = runner.check()
+        if not ok:
+            return False, msg
+        return super().checkParameterValues(parameters, context)
 
     def shortHelpString(self):
         items = []
@@ -123,44 +170,46 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
 
     def add_sensor_params(self):
         self.number(
-            "RESOLUTION", "Target sounding spacing (m)", _NUM.Double, 0.25,
+            "RESOLUTION", "Target sounding spacing (m)", _NUM.Double, default("resolution_m"),
             "spacing of soundings on the seabed, metres; with the beam count it fixes the footprint W = beams × spacing "
             "the planner keeps constant by changing the aperture with depth.", minimum=0.001,
         )
         self.number(
-            "BEAMS", "Beams", _NUM.Integer, 256,
+            "BEAMS", "Beams", _NUM.Integer, default("beams"),
             "number of beams across the multibeam fan.", minimum=2,
         )
         self.number(
-            "APERTURE_MIN", "Smallest aperture (°)", _NUM.Double, 10.0,
+            "APERTURE_MIN", "Smallest aperture (°)", _NUM.Double, default("aperture_min_deg"),
             "narrowest settable opening angle of the fan, degrees; deep water needs narrow fans.", minimum=0.1,
         )
         self.number(
-            "APERTURE_MAX", "Largest aperture (°)", _NUM.Double, 150.0,
+            "APERTURE_MAX", "Largest aperture (°)", _NUM.Double, default("aperture_max_deg"),
             "widest settable opening angle, degrees; shallow water where even this is narrower than W is "
             "flagged as clamped.", minimum=0.1,
         )
         self.number(
-            "DRAFT", "Transducer draft (m)", _NUM.Double, 0.0,
+            "DRAFT", "Transducer draft (m)", _NUM.Double, default("draft_m"),
             "depth of the transducer below the surface, metres (reduces the water under it).",
         )
         self.number(
-            "TIDE", "Tide (m)", _NUM.Double, 0.0,
+            "TIDE", "Tide (m)", _NUM.Double, default("tide_m"),
             "water level above the raster's datum during the survey, metres.",
         )
         self.number(
-            "SPEED", "Survey speed (m/s)", _NUM.Double, 2.0,
+            "SPEED", "Survey speed (m/s)", _NUM.Double, default("speed_ms"),
             "vessel speed while logging, metres per second (sets survey time).", minimum=0.01,
         )
 
     def add_survey_params(self, planner=True):
         if planner:
+            names, labels, help_text = planner_items()
+            self._planner_names = names
+            chosen = default("planner")
             self.add(
                 QgsProcessingParameterEnum(
-                    "PLANNER", "Planner", [PLANNER_LABELS.get(p, p) for p in runner.planners()], defaultValue=0
+                    "PLANNER", "Planner", labels, defaultValue=names.index(chosen) if chosen in names else 0
                 ),
-                "mdnuc: depth regions, one aperture each, one non-revisiting path (recommended); nuc: the same with "
-                "one depth; bf: back-and-forth lanes at one spacing; mdbf: back-and-forth per depth region.",
+                help_text,
             )
         self.add(
             QgsProcessingParameterString("DEPTH_BREAKS", "Depth breaks (m)", optional=True),
@@ -169,11 +218,13 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         )
         self.number(
             "BANDS", "Number of depth bands", _NUM.Integer, None,
-            "split the depth range into this many equal bands (default 2) when no depth breaks are given.",
+            "split the depth range into this many equal bands (default {}) when no depth breaks are given.".format(
+                default("bands")
+            ),
             minimum=1, optional=True,
         )
         self.number(
-            "MIN_DEPTH", "Minimum depth (m)", _NUM.Double, 0.0,
+            "MIN_DEPTH", "Minimum depth (m)", _NUM.Double, default("min_depth_m"),
             "water shallower than this (after tide and draft) is a no-go hole the boat stays out of, metres.",
         )
         self.add(
@@ -196,7 +247,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             advanced=True,
         )
         self.number(
-            "FACE_FACTOR", "Mesh face factor", _NUM.Double, 1.39,
+            "FACE_FACTOR", "Mesh face factor", _NUM.Double, default("face_factor"),
             "mesh square side over footprint width W (the paper's rule 1.39; smaller = more overlap).",
             minimum=0.1, advanced=True,
         )
@@ -205,7 +256,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "split legs longer than this, metres. Empty: no limit.", minimum=1.0, optional=True, advanced=True,
         )
         self.number(
-            "MIN_REGION_FACES", "Smallest region (faces)", _NUM.Integer, 3,
+            "MIN_REGION_FACES", "Smallest region (faces)", _NUM.Integer, default("min_region_faces"),
             "depth regions with fewer mesh faces are merged into a neighbour.", minimum=1, advanced=True,
         )
 
@@ -225,11 +276,11 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "equiangular or equidistant beams of the simulated sonar.", advanced=True,
         )
         self.number(
-            "TRACK_ERROR_M", "Cross-track error σ (m)", _NUM.Double, 0.0,
+            "TRACK_ERROR_M", "Cross-track error σ (m)", _NUM.Double, default("track_error_m"),
             "standard deviation of a simulated steering error, metres (0 = on the line).", minimum=0.0,
             advanced=True,
         )
-        self.number("SEED", "Random seed", _NUM.Integer, 1, "seed of the simulated steering error.", minimum=0,
+        self.number("SEED", "Random seed", _NUM.Integer, default("seed"), "seed of the simulated steering error.", minimum=0,
                     advanced=True)
 
     def add_lines_params(self):
@@ -309,9 +360,23 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             # sip passes only the QgsProcessingException class itself to
             # QGIS as a processing error (a Python subclass shows up as a
             # traceback), so the kind travels in the message.
-            raise QgsProcessingException(str(e)) from e
+            message = self.name_parameters(str(e)) if isinstance(e, runner.InputRejected) else str(e)
+            raise QgsProcessingException(message) from e
         finally:
             self.cleanup()
+
+    def name_parameters(self, message):
+        """The CLI's message with each flag it names replaced by the
+        parameter that sets it here (``--resolution`` → 'Target sounding
+        spacing (m)' (RESOLUTION)); flags of no parameter stay."""
+        caps = runner.capabilities_or_none() or {}
+        flags = caps.get("flags", {})
+        by_flag = {}
+        for param, key in PARAM_SETTINGS.items():
+            d = self.parameterDefinition(param)
+            if key in flags and d is not None:
+                by_flag[flags[key]] = "'{}' ({})".format(d.description(), param)
+        return _FLAG.sub(lambda m: by_flag.get(m.group(0), m.group(0)), message)
 
     def processAlgorithm(self, parameters, context, feedback):
         return self.execute_cli(parameters, context, feedback)
@@ -363,7 +428,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def survey_args(self, parameters, context, planner=True):
         a = []
         if planner:
-            a += ["--planner", runner.planners()[self.parameterAsEnum(parameters, "PLANNER", context)]]
+            a += ["--planner", self._planner_names[self.parameterAsEnum(parameters, "PLANNER", context)]]
         breaks = (self.parameterAsString(parameters, "DEPTH_BREAKS", context) or "").strip()
         bands = self.opt_number(parameters, "BANDS", context, integer=True)
         quantile = self.opt_number(parameters, "QUANTILE_BANDS", context, integer=True)

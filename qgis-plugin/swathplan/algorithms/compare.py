@@ -63,7 +63,7 @@ def report_html(rows, png_path):
 
 class CompareAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
-        "Runs the planners swathplan compares (MDNUC, NUC, back-and-forth, multi-depth back-and-forth) on the same "
+        "Runs every planner swathplan has (MDNUC, NUC, back-and-forth, multi-depth back-and-forth, …) on the same "
         "raster, area and sonar, and tabulates coverage, path length, survey time, legs and aperture changes; the "
         "HTML report adds the plans side by side."
     )
@@ -102,9 +102,8 @@ class CompareAlgorithm(SwathPlanAlgorithm):
         rows = runner.run_json(
             ["compare"] + args + ["--out", out, "--progress", "json", "--json", "--png-width", "700"],
             feedback,
-            # compare runs the four classic planners (Planner::ALL), even
-            # when plan offers more.
-            rounds=len(runner.DEFAULT_PLANNERS),
+            # compare runs every planner the binary has.
+            rounds=len(runner.planners()),
         )
         fields = QgsFields()
         for name, kind, _, _ in COLUMNS:

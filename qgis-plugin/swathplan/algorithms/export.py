@@ -15,7 +15,7 @@ from qgis.core import (
 )
 
 from .. import inputs, runner
-from .base import SwathPlanAlgorithm
+from .base import SwathPlanAlgorithm, default
 
 FORMATS = ["lnw", "waypoints", "plan", "shp", "kml", "geojson", "csv"]
 FORMAT_LABELS = [
@@ -45,7 +45,7 @@ class ExportAlgorithm(SwathPlanAlgorithm):
     def initAlgorithm(self, config=None):
         self.add_lines_params()
         self.number(
-            "SPEED", "Survey speed (m/s)", QgsProcessingParameterNumber.Double, 2.0,
+            "SPEED", "Survey speed (m/s)", QgsProcessingParameterNumber.Double, default("speed_ms"),
             "speed for lines without a speed_ms value, metres per second.", minimum=0.01,
         )
         self.add(
@@ -53,7 +53,7 @@ class ExportAlgorithm(SwathPlanAlgorithm):
             "the files to write.",
         )
         self.number(
-            "MAX_WAYPOINTS", "Most mission items", QgsProcessingParameterNumber.Integer, 700,
+            "MAX_WAYPOINTS", "Most mission items", QgsProcessingParameterNumber.Integer, default("max_waypoints"),
             "autopilot mission limit (home included; ArduPilot Rover stores 700 on many boards); longer paths "
             "are thinned (Douglas–Peucker, leg ends kept).", minimum=3,
         )
