@@ -24,13 +24,14 @@ import proj4 from 'proj4';
 import Worker from './worker.ts?worker&inline';
 import { depthCanvas, coverageCanvas, regionsCanvas, apertureColour, rampCss, REGION_COLOURS, type RasterInfo, type CoverageGrid } from './render';
 import { loadSession, saveSession } from './store';
+import type { Commands, Command, PlanResult, Summary, SwathPlanOptions } from './api';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 // ---------------------------------------------------------------- worker
 let worker: Worker;
 let nextId = 1;
-const pending = new globalThis.Map<number, { resolve: (v: any) => void; reject: (e: Error) => void; onProgress?: (s: string, f: number) => void }>();
+const pending = new globalThis.Map<number, { resolve: (v: never) => void; reject: (e: Error) => void; onProgress?: (s: string, f: number) => void }>();
 
 function startWorker() {
   worker = new Worker();
@@ -42,17 +43,17 @@ function startWorker() {
     if (m.type === 'progress') p.onProgress?.(m.stage, m.fraction);
     else {
       pending.delete(m.id);
-      if (m.type === 'result') p.resolve(m.result);
+      if (m.type === 'result') p.resolve(m.result as never);
       else p.reject(new Error(m.message));
     }
   };
 }
 startWorker();
 
-function call(cmd: string, args: any = {}, onProgress?: (s: string, f: number) => void): Promise<any> {
+function call<C extends Command>(cmd: C, args: Commands[C][0], onProgress?: (s: string, f: number) => void): Promise<Commands[C][1]> {
   const id = nextId++;
   return new Promise((resolve, reject) => {
-    pending.set(id, { resolve, reject, onProgress });
+    pending.set(id, { resolve: resolve as (v: never) => void, reject, onProgress });
     worker.postMessage({ id, cmd, args });
   });
 }
@@ -68,8 +69,8 @@ function cancelAll() {
 type State = {
   dem?: Uint8Array; demName?: string; prj?: string; raster?: RasterInfo;
   start: [number, number] | null; roiName?: string; lastRoiText?: string;
-  defaults: Record<string, any>; planners: string[]; formats: string[];
-  result?: any;
+  defaults: SwathPlanOptions; planners: string[]; formats: string[];
+  result?: PlanResult;
 };
 const state: State = { start: null, defaults: {}, planners: [], formats: [] };
 
@@ -122,10 +123,10 @@ function onProgress(stage: string, f: number) {
   $('stage').textContent = `${stage} ${(f * 100).toFixed(0)} %`;
 }
 
-const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands'];
+const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands'] as const;
 
-function readOptions(): Record<string, any> {
-  const o: Record<string, any> = { planner: ($('opt-planner') as HTMLSelectElement).value };
+function readOptions(): SwathPlanOptions {
+  const o: SwathPlanOptions = { planner: ($('opt-planner') as HTMLSelectElement).value as SwathPlanOptions['planner'] };
   for (const k of NUM_OPTS) {
     const v = ($(`opt-${k}`) as HTMLInputElement).value.trim();
     if (v !== '') o[k] = Number(v);
@@ -136,7 +137,7 @@ function readOptions(): Record<string, any> {
   return o;
 }
 
-function writeOptions(o: Record<string, any>) {
+function writeOptions(o: SwathPlanOptions) {
   if (o.planner) ($('opt-planner') as HTMLSelectElement).value = o.planner;
   for (const k of NUM_OPTS) if (o[k] !== undefined && o[k] !== null) ($(`opt-${k}`) as HTMLInputElement).value = String(o[k]);
   ($('opt-depthBreaks') as HTMLInputElement).value = o.depthBreaks ? o.depthBreaks.join(',') : '';
@@ -307,7 +308,7 @@ document.addEventListener('drop', (e) => { e.preventDefault(); document.body.cla
 // ---------------------------------------------------------------- planning
 function fmt(v: any, d = 2) { return typeof v === 'number' ? v.toFixed(d) : v == null ? '–' : String(v); }
 
-const STATS: [string, string, (v: any) => string][] = [
+const STATS: [keyof Summary, string, (v: any) => string][] = [
   ['planner', 'planner', String],
   ['coverage_pct', 'swath coverage', (v) => `${fmt(v)} %`],
   ['sounding_coverage_pct', 'sounding coverage', (v) => `${fmt(v)} %`],
@@ -323,27 +324,27 @@ const STATS: [string, string, (v: any) => string][] = [
   ['waypoints', 'autopilot items', (v) => fmt(v, 0)],
 ];
 
-function showResult(r: any, t0: number) {
+function showResult(r: PlanResult, t0: number) {
   state.result = r;
   const s = r.summary;
   $('stats').innerHTML = STATS.map(([k, label, f]) => `<tr><td>${label}</td><td data-key="${k}" data-value="${s[k] ?? ''}">${s[k] === undefined ? '–' : f(s[k])}</td></tr>`).join('') +
-    s.regions.map((g: any) => `<tr><td>region ${g.id}</td><td>${fmt(g.depth_min_m)}–${fmt(g.depth_max_m)} m, aperture ${fmt(g.aperture_deg)}°${g.clamped ? ' (clamped)' : ''}</td></tr>`).join('');
+    s.regions.map((g) => `<tr><td>region ${g.id}</td><td>${fmt(g.depth_min_m)}–${fmt(g.depth_max_m)} m, aperture ${fmt(g.aperture_deg)}°${g.clamped ? ' (clamped)' : ''}</td></tr>`).join('');
   $('summary-json').textContent = JSON.stringify(s, null, 2);
   const proj = viewProj();
   legsSource.clear();
   legsSource.addFeatures(new GeoJSON().readFeatures(r.legs, { dataProjection: 'EPSG:4326', featureProjection: proj }));
   gatesSource.clear();
-  const g = r.regions.gates as Float64Array;
+  const g = r.regions.gates;
   for (let i = 0; i + 3 < g.length; i += 4) gatesSource.addFeature(new Feature(new LineString([[g[i], g[i + 1]], [g[i + 2], g[i + 3]]])));
   const ext = legsSource.getExtent();
-  const tri = r.regions.triangles as Float64Array;
+  const tri = r.regions.triangles;
   const rext = [Infinity, Infinity, -Infinity, -Infinity];
   for (let i = 0; i < tri.length; i += 2) { rext[0] = Math.min(rext[0], tri[i]); rext[1] = Math.min(rext[1], tri[i + 1]); rext[2] = Math.max(rext[2], tri[i]); rext[3] = Math.max(rext[3], tri[i + 1]); }
   regionsLayer.setSource(tri.length ? new ImageStatic({ url: regionsCanvas(tri, r.regions.faceRegion, rext).toDataURL(), imageExtent: rext, projection: proj }) : null);
   const c: CoverageGrid | null = r.coverage;
   coverageLayer.setSource(c ? new ImageStatic({ url: coverageCanvas(c).toDataURL(), imageExtent: [c.x0, c.y0 - c.height * c.cellM, c.x0 + c.width * c.cellM, c.y0], projection: proj, interpolate: false }) : null);
   $('legs').innerHTML = '<tr><th>leg</th><th>kind</th><th>region</th><th>set aperture</th><th>depth (m)</th><th>length (m)</th><th>heading</th></tr>' +
-    r.legs.features.map((f: any) => { const p = f.properties; return `<tr><td>${p.leg_id}</td><td>${p.logging ? 'survey' : 'transit'}</td><td>${p.region ?? '–'}</td><td>${fmt(p.aperture_deg, 1)}°</td><td>${fmt(p.depth_min_m, 1)}–${fmt(p.depth_max_m, 1)}</td><td>${fmt(p.length_m, 0)}</td><td>${fmt(p.heading_deg, 1)}°</td></tr>`; }).join('');
+    r.legs.features.map((f) => { const p = f.properties; return `<tr><td>${p.leg_id}</td><td>${p.logging ? 'survey' : 'transit'}</td><td>${p.region ?? '–'}</td><td>${fmt(p.aperture_deg, 1)}°</td><td>${fmt(p.depth_min_m, 1)}–${fmt(p.depth_max_m, 1)}</td><td>${fmt(p.length_m, 0)}</td><td>${fmt(p.heading_deg, 1)}°</td></tr>`; }).join('');
   $('downloads').innerHTML = '';
   for (const f of state.formats) {
     const b = document.createElement('button');
@@ -408,7 +409,7 @@ async function runCompare() {
   try {
     const r = await call('compare', { dem: state.dem, roi: roiText(), options: wasmOptions() }, onProgress);
     onProgress('done', 1);
-    const lines = (r.table as string).trim().split('\n').filter((l, i) => i !== 1);
+    const lines = r.table.trim().split('\n').filter((l, i) => i !== 1);
     const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
     $('compare').innerHTML = lines.map((l, i) => `<tr>${cells(l).map((c) => (i === 0 ? `<th>${c}</th>` : `<td>${c}</td>`)).join('')}</tr>`).join('');
     $('compare').dataset.markdown = r.table;
@@ -427,10 +428,10 @@ for (const el of document.querySelectorAll('#side input, #side select')) el.addE
 
 // ---------------------------------------------------------------- start
 (async () => {
-  const info = await call('info');
+  const info = await call('info', {});
   state.planners = info.planners; state.formats = info.formats; state.defaults = info.defaults;
   const sel = $('opt-planner') as HTMLSelectElement;
-  for (const p of info.planners) sel.add(new Option(p, p));
+  for (const p of info.capabilities.planners) { const o = new Option(p.label, p.name); o.title = p.description; sel.add(o); }
   writeOptions(info.defaults);
   const s = await loadSession();
   if (s.options) writeOptions({ ...info.defaults, ...s.options });

@@ -3,11 +3,8 @@
 // (Per-pixel loops over typed arrays; OpenLayers shows them as static
 // images in the raster's own CRS.)
 
-export type RasterInfo = {
-  epsg: number; proj4: string; crsName: string; width: number; height: number;
-  x0: number; y0: number; dx: number; dy: number; depth: Float32Array;
-  minM: number; maxM: number; notes: string[]; footprint: string; resampledFrom: number | null;
-};
+import type { CoverageGrid, RasterInfo } from './api';
+export type { CoverageGrid, RasterInfo };
 
 // Shallow (light cyan) to deep (dark blue), a bathymetric ramp.
 const RAMP: [number, number, number][] = [
@@ -62,7 +59,6 @@ export function depthCanvas(r: RasterInfo, maxSide = 3000): HTMLCanvasElement {
   return c;
 }
 
-export type CoverageGrid = { width: number; height: number; cellM: number; x0: number; y0: number; cells: Uint8Array };
 
 /** Coverage: gaps magenta, one pass faint green, overlap faint blue. */
 export function coverageCanvas(g: CoverageGrid): HTMLCanvasElement {

@@ -1,11 +1,13 @@
 // The last session (raster bytes, ROI, settings, start point) in IndexedDB,
 // so a reload on the quay loses nothing.
+import type { SwathPlanOptions } from './api';
+
 const DB = 'swathplan', STORE = 'session', KEY = 'last';
 
 export type Session = {
   demName?: string; dem?: Uint8Array; prj?: string;
   roiGeoJson?: string; roiName?: string;
-  options?: Record<string, unknown>; start?: [number, number] | null;
+  options?: SwathPlanOptions; start?: [number, number] | null;
 };
 
 function open(): Promise<IDBDatabase> {

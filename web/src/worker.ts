@@ -4,7 +4,8 @@
 // this worker (a synchronous wasm call cannot read messages while it runs;
 // the core's progress-callback cancellation is what the Node tests use).
 import gzBase64 from 'virtual:swathplan-wasm';
-import { initSync, plan, compare, loadRaster, exportPlan, planners, formats, defaults, proj4Def } from '../../crate/wasm/pkg/swathplan_wasm.js';
+import { initSync, plan, compare, loadRaster, exportPlan, planners, formats, defaults, capabilities, proj4Def } from '../../crate/wasm/pkg/swathplan_wasm.js';
+import type { Commands, Request } from './api';
 
 async function wasmBytes(): Promise<ArrayBuffer> {
   const bin = Uint8Array.from(atob(gzBase64), (c) => c.charCodeAt(0));
@@ -14,8 +15,6 @@ async function wasmBytes(): Promise<ArrayBuffer> {
 
 const ready = wasmBytes().then((b) => initSync({ module: b }));
 
-type Msg = { id: number; cmd: string; args: any };
-
 function progress(id: number) {
   return (stage: string, fraction: number) => {
     (self as any).postMessage({ id, type: 'progress', stage, fraction });
@@ -23,33 +22,38 @@ function progress(id: number) {
   };
 }
 
-self.onmessage = async (ev: MessageEvent<Msg>) => {
-  const { id, cmd, args } = ev.data;
+self.onmessage = async (ev: MessageEvent<Request>) => {
+  const req = ev.data;
+  const id = req.id;
   try {
     await ready;
-    let result: any;
+    let result: Commands[typeof req.cmd][1];
     const transfer: Transferable[] = [];
-    switch (cmd) {
+    switch (req.cmd) {
       case 'info':
-        result = { planners: planners(), formats: formats(), defaults: defaults() };
+        result = { capabilities: capabilities(), planners: planners(), formats: formats(), defaults: defaults() };
         break;
-      case 'loadRaster':
-        result = loadRaster(args.dem, args.options);
-        result.proj4 = result.proj4 || proj4Def(result.epsg);
-        transfer.push(result.depth.buffer);
+      case 'loadRaster': {
+        const r = loadRaster(req.args.dem, req.args.options);
+        r.proj4 = r.proj4 || proj4Def(r.epsg);
+        transfer.push(r.depth.buffer);
+        result = r;
         break;
+      }
       case 'plan':
-        result = plan(args.dem, args.roi ?? undefined, args.options, progress(id));
+        result = plan(req.args.dem, req.args.roi ?? undefined, req.args.options, progress(id));
         break;
       case 'compare':
-        result = compare(args.dem, args.roi ?? undefined, args.options, progress(id));
+        result = compare(req.args.dem, req.args.roi ?? undefined, req.args.options, progress(id));
         break;
-      case 'export':
-        result = exportPlan(args.format);
-        transfer.push(result.buffer);
+      case 'export': {
+        const bytes = exportPlan(req.args.format);
+        transfer.push(bytes.buffer);
+        result = bytes;
         break;
+      }
       default:
-        throw new Error(`unknown command ${cmd}`);
+        throw new Error(`unknown command ${(req as { cmd: string }).cmd}`);
     }
     (self as any).postMessage({ id, type: 'result', result }, transfer);
   } catch (e: any) {
