@@ -294,7 +294,7 @@ fn bad_inputs_get_one_line_errors_and_no_output() {
     );
 }
 
-/// Issue 7's hostile-input catalogue (crate/testkit; the wasm and QGIS
+/// The hostile-input catalogue (crate/testkit; the wasm and QGIS
 /// suites run the same manifest): every case gets its one-line error and
 /// leaves no output, or plans with the expected warning.
 #[test]

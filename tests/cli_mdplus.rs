@@ -1,5 +1,5 @@
 //! End-to-end tests of `--planner mdnuc+`, `--tree`, `--aperture-per` and
-//! `--min-leg-m` (issue 8 part B): the real `swathplan` binary on the
+//! `--min-leg-m`: the real `swathplan` binary on the
 //! harbour scene it writes itself.
 
 use serde_json::Value;

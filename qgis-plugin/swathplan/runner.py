@@ -23,6 +23,10 @@ PLUGIN_DIR = os.path.dirname(__file__)
 #: The four planners every swathplan has; the binary lists all of its own
 #: (``capabilities``).
 DEFAULT_PLANNERS = ["mdnuc", "nuc", "bf", "mdbf"]
+#: The planner menu's order in earlier versions of this plugin. Processing
+#: stores an enum parameter as its index (models, history), so these keep
+#: their places and planners a binary adds go after them.
+_MENU_ORDER = DEFAULT_PLANNERS + ["mdnuc+", "adaptive"]
 
 # The stages of one plan when the binary cannot be asked (``capabilities``
 # lists them); the coverage simulation, most of the run time, gets the bar
@@ -212,13 +216,28 @@ def capabilities_or_none():
         return None
 
 
-def planners():
-    """The names of the planners the installed CLI offers, else the four
-    every version has."""
+def planner_infos():
+    """The binary's planners (name, label, description) in menu order: the
+    ones earlier plugin versions offered at their old places, then the
+    others in the binary's order. None without a working binary."""
     caps = capabilities_or_none()
     if caps is None:
+        return None
+
+    def place(p):
+        n = p["name"]
+        return _MENU_ORDER.index(n) if n in _MENU_ORDER else len(_MENU_ORDER)
+
+    return sorted(caps["planners"], key=place)  # stable: new ones keep the binary's order
+
+
+def planners():
+    """The names of the planners the installed CLI offers, in menu order,
+    else the four every version has."""
+    infos = planner_infos()
+    if infos is None:
         return list(DEFAULT_PLANNERS)
-    return [p["name"] for p in caps["planners"]]
+    return [p["name"] for p in infos]
 
 
 def stages():

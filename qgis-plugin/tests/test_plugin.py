@@ -135,14 +135,17 @@ def test_provider_and_algorithms_are_registered():
         ok, msg = alg.canExecute()
         assert ok and msg.startswith("swathplan "), msg
         assert "<li>" in alg.shortHelpString()
-    assert set(runner.planners()) >= set(runner.DEFAULT_PLANNERS)
+    # The menu keeps the order earlier plugin versions had (saved models
+    # store the index).
+    assert runner.planners() == ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive"]
     plan = reg.algorithmById("swathplan:plan")
     # Labels in the menu, the binary's default chosen, descriptions in the help.
     caps = runner.capabilities()
+    infos = runner.planner_infos()
     p = plan.parameterDefinition("PLANNER")
-    assert p.options() == [x["label"] for x in caps["planners"]]
-    assert caps["planners"][p.defaultValue()]["name"] == caps["defaults"]["planner"] == "mdnuc"
-    assert caps["planners"][0]["description"] in p.help()
+    assert p.options() == [x["label"] for x in infos]
+    assert infos[p.defaultValue()]["name"] == caps["defaults"]["planner"] == "mdnuc"
+    assert all(x["description"] in p.help() for x in caps["planners"])
     assert plan.parameterDefinition("RESOLUTION").defaultValue() == caps["defaults"]["resolution_m"]
     advanced = [p.name() for p in plan.parameterDefinitions() if p.flags() & p.FlagAdvanced]
     assert "FACE_FACTOR" in advanced and "DEM" not in advanced and "PLANNER" not in advanced
@@ -608,7 +611,7 @@ def test_planners_and_stages_come_from_the_installed_cli(tmp_path):
     newer["defaults"] = dict(caps["defaults"], resolution_m=0.5)
     try:
         set_binary(str(fake_binary(tmp_path, newer)))
-        assert runner.planners() == [p["name"] for p in caps["planners"]] + ["zigzag"]
+        assert runner.planners() == ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive", "zigzag"]
         alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
         options = alg.parameterDefinition("PLANNER").options()
         assert options[-1] == "Zigzag lines" and "Zig, zag." in alg.parameterDefinition("PLANNER").help()
@@ -674,7 +677,7 @@ def cli_plan_with(dem, roi, out, *flags):
         return json.load(fh)
 
 
-# --- Issue 7: the hostile-input catalogue (crate/testkit), the same manifest
+# --- The hostile-input catalogue (crate/testkit), the same manifest
 # the CLI and wasm tests run.
 
 #: CLI flag → (plugin parameter, converter).

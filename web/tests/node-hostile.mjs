@@ -1,4 +1,4 @@
-// Issue 7's hostile-input catalogue (crate/testkit, the same manifest the
+// The hostile-input catalogue (crate/testkit, the same manifest the
 // CLI and QGIS tests run) through the wasm API under Node: every bad case
 // throws one readable line naming the problem (never a wasm trap), every
 // good one plans, with the expected note.

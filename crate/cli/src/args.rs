@@ -1,6 +1,6 @@
 //! Command-line arguments and their conversion into core settings.
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use swathplan_core::config::sensor::SensorConfig;

@@ -4,7 +4,7 @@
 //! each file renamed into place at the end). Depends on `args` (the flag
 //! names of settings) and [`Failure`] only.
 
-use crate::Failure;
+use crate::failure::Failure;
 use std::fs;
 use std::path::{Path, PathBuf};
 

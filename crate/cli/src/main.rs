@@ -3,37 +3,21 @@
 //! Raw arguments become validated core settings before any work starts;
 //! `main` only maps errors to exit codes (2 = bad input, 1 = internal
 //! failure, 130 = cancelled) and one-line messages naming the input.
+//!
+//! Modules, dependencies one way: `failure` (a leaf) ← `args` (flags and
+//! their conversion into core settings) ← `progress`, `io` (files in and
+//! out) ← `commands::*` (one module per subcommand; `commands` itself holds
+//! what several share) ← `main`.
 
 mod args;
 mod commands;
+mod failure;
 mod io;
 mod progress;
 
 use args::{Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
-
-/// A failure with its exit code and a one-line message.
-#[derive(Debug)]
-pub struct Failure {
-    pub code: u8,
-    pub message: String,
-}
-
-impl Failure {
-    pub fn input(message: impl Into<String>) -> Self {
-        Failure {
-            code: 2,
-            message: message.into(),
-        }
-    }
-    pub fn internal(message: impl Into<String>) -> Self {
-        Failure {
-            code: 1,
-            message: message.into(),
-        }
-    }
-}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

@@ -3,9 +3,10 @@
 //!
 //! Bytes and text in, plain JS values out; the options object is the CLI's
 //! flags in camelCase ([`options::JsOptions`]), and a core error becomes a
-//! `JsError` with the CLI's one-line message. `plan` keeps its result so
-//! `exportPlan(format)` can hand out every file `swathplan plan --out`
-//! writes, byte for byte (the same core function makes both).
+//! `JsError` with the core's one-line message (a setting named by its
+//! option key, `resolutionM`, where the CLI names its flag). `plan` keeps
+//! its result so `exportPlan(format)` can hand out every file `swathplan
+//! plan --out` writes, byte for byte (the same core function makes both).
 
 pub mod options;
 
@@ -20,7 +21,7 @@ use swathplan_core::report::summary::Summary;
 use swathplan_core::{Inputs, Progress};
 use wasm_bindgen::prelude::*;
 
-/// A one-line failure message (the CLI's text), thrown as a JS `Error`.
+/// A one-line failure message, thrown as a JS `Error`.
 #[derive(Debug)]
 pub struct Failure(pub String);
 
@@ -205,7 +206,7 @@ fn settings(options: JsValue) -> Result<Settings, Failure> {
 
 /// JSON has no NaN or infinity: `JSON.stringify` would turn
 /// `{ resolutionM: NaN }` into `null`, i.e. silently into the default.
-/// Refuse such numbers by name instead (found by the hostile catalogue).
+/// Refuse such numbers by name instead.
 fn non_finite_check(options: &JsValue) -> Result<(), Failure> {
     if !options.is_object() {
         return Ok(());
@@ -260,7 +261,10 @@ fn set(obj: &Object, key: &str, v: impl Into<JsValue>) -> Result<(), Failure> {
 }
 
 /// Serialises through JSON so the JS value has exactly the keys and values
-/// of the CLI's JSON files.
+/// of the CLI's JSON files (a non-finite number is `null` there, as in the
+/// file). serde-wasm-bindgen's direct conversion measured slower on
+/// typical results (×1.2–2.2, under Node) and faster only on
+/// multi-megabyte leg sets (×0.6), so JSON text stays.
 fn json_value<T: serde::Serialize>(v: &T) -> Result<JsValue, Failure> {
     let text = serde_json::to_string(v).map_err(|e| Failure(e.to_string()))?;
     js_sys::JSON::parse(&text).map_err(|_| Failure("internal: JSON.parse failed".into()))

@@ -17,7 +17,8 @@ use swathplan_core::input::raster::RasterOptions;
 use swathplan_core::pipeline::{EvaluateOptions, PlanOptions};
 use swathplan_core::report::s44::Order;
 
-/// Default `maxMemoryMb` in the browser (issue 7: the wasm memory limit).
+/// Default `maxMemoryMb` in the browser: a wasm32 page addresses 4 GB at
+/// most, and the raster, mesh and exports need room beside the coverage grid.
 pub const DEFAULT_MAX_MEMORY_MB: u64 = 2048;
 
 /// `{ planner: 'mdnuc', resolutionM: 0.25, beams: 256, depthBreaks: [15], … }`.
@@ -386,7 +387,7 @@ mod tests {
     }
 
     #[test]
-    fn bad_options_give_the_cli_messages() {
+    fn bad_options_give_one_line_messages_naming_the_option() {
         let bad = |json: &str| {
             let o: JsOptions = serde_json::from_str(json).unwrap();
             Settings::try_from(o).unwrap_err().to_string()

@@ -71,16 +71,16 @@ def default(key):
 
 def planner_items():
     """(names, labels, help) of the planners the binary offers."""
-    caps = runner.capabilities_or_none()
-    if caps is None:
+    infos = runner.planner_infos()
+    if infos is None:
         names = runner.planners()
         return names, names, (
             "the planning method (the swathplan executable could not be asked for its planners; "
             "running the algorithm says why)."
         )
-    names = [p["name"] for p in caps["planners"]]
-    labels = [p["label"] for p in caps["planners"]]
-    text = " ".join("<i>{}</i>: {}".format(p["label"], p["description"]) for p in caps["planners"])
+    names = [p["name"] for p in infos]
+    labels = [p["label"] for p in infos]
+    text = " ".join("<i>{}</i>: {}".format(p["label"], p["description"]) for p in infos)
     return names, labels, "the planning method. " + text
 
 

@@ -4,7 +4,7 @@
 
 use crate::args::{flag, CapabilitiesArgs};
 use crate::commands::json;
-use crate::Failure;
+use crate::failure::Failure;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use swathplan_core::capabilities::{capabilities, Capabilities};

@@ -2,9 +2,9 @@
 
 use crate::args::PlanArgs;
 use crate::commands::{json, load_inputs};
+use crate::failure::Failure;
 use crate::io::{core_failure, write_atomic};
 use crate::progress::Reporter;
-use crate::Failure;
 use swathplan_core::config::Planner;
 use swathplan_core::export::picture::plan_png;
 use swathplan_core::{plan, PlanOptions};

@@ -2,9 +2,9 @@
 
 use crate::args::{config_failure, EvaluateArgs};
 use crate::commands::{json, load_inputs};
+use crate::failure::Failure;
 use crate::io::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
-use crate::Failure;
 use swathplan_core::pipeline::{coverage_config, score};
 
 pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {

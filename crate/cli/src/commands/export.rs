@@ -4,9 +4,9 @@
 
 use crate::args::{ExportArgs, Format, InputArgs, ValuesArg};
 use crate::commands::load_inputs;
+use crate::failure::Failure;
 use crate::io::{read_file, write_atomic};
 use crate::progress::Reporter;
-use crate::Failure;
 use swathplan_core::export::autopilot::mission_len;
 use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
 use swathplan_core::export::kml::KmlExtras;

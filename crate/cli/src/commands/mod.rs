@@ -10,9 +10,9 @@ pub mod plan;
 pub mod scene;
 
 use crate::args::InputArgs;
+use crate::failure::Failure;
 use crate::io::{core_failure, read_file};
 use crate::progress::Reporter;
-use crate::Failure;
 use std::fs;
 use swathplan_core::input::raster::RasterOptions;
 use swathplan_core::Inputs;

@@ -2,9 +2,9 @@
 
 use crate::args::{DemoArgs, InfillArgs, OutputArgs, PlanArgs};
 use crate::commands::load_inputs;
+use crate::failure::Failure;
 use crate::io::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
-use crate::Failure;
 use std::path::PathBuf;
 use swathplan_core::export::bundle::{plan_files, BundleOptions};
 use swathplan_core::export::geojson::polygons_geojson;

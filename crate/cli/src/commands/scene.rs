@@ -1,8 +1,8 @@
 //! `scene`: writes a synthetic test seabed.
 
 use crate::args::{SceneArg, SceneArgs};
+use crate::failure::Failure;
 use crate::io::write_atomic;
-use crate::Failure;
 
 pub fn run_scene(a: &SceneArgs) -> Result<(), Failure> {
     use swathplan_core::input::scene::{scene, SceneKind};
