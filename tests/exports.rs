@@ -416,10 +416,11 @@ fn line_file_and_missions_read_back_to_the_same_coordinates() {
     for feat in feats {
         for c in feat["geometry"]["coordinates"].as_array().unwrap() {
             let p = [c[0].as_f64().unwrap(), c[1].as_f64().unwrap()];
-            if path
-                .last()
-                .map_or(true, |q| (q[0] - p[0]).abs() + (q[1] - p[1]).abs() > 2e-8)
-            {
+            let new_point = match path.last() {
+                Some(q) => (q[0] - p[0]).abs() + (q[1] - p[1]).abs() > 2e-8,
+                None => true,
+            };
+            if new_point {
                 path.push(p);
             }
         }

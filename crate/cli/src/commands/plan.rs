@@ -12,6 +12,9 @@ use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::report::summary::Summary;
 use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
 
+/// Output files: name and bytes.
+type Files = Vec<(String, Vec<u8>)>;
+
 /// Every output file of a plan (the core's bundle plus the picture), and
 /// the summary as written (with the autopilot thinning figures).
 fn output_files(
@@ -20,7 +23,7 @@ fn output_files(
     o: &OutputArgs,
     eval: Option<&EvaluateOptions>,
     rep: &mut Reporter,
-) -> Result<(Vec<(String, Vec<u8>)>, Summary), Failure> {
+) -> Result<(Files, Summary), Failure> {
     let opts = BundleOptions {
         formats: o.formats(),
         max_waypoints: o.max_waypoints as usize,
