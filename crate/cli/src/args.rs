@@ -693,6 +693,31 @@ mod tests {
     use super::*;
     use clap::CommandFactory;
 
+    /// The clap value enums offer exactly the core's values.
+    #[test]
+    fn value_enums_match_the_core() {
+        let names = |v: &[clap::builder::PossibleValue]| -> Vec<String> {
+            let mut n: Vec<String> = v.iter().map(|p| p.get_name().to_string()).collect();
+            n.sort();
+            n
+        };
+        let pv = |v: &[PlannerArg]| {
+            v.iter()
+                .filter_map(|x| x.to_possible_value())
+                .collect::<Vec<_>>()
+        };
+        let mut core: Vec<String> = Planner::ALL
+            .iter()
+            .map(|p| p.as_str().to_string())
+            .collect();
+        core.sort();
+        assert_eq!(names(&pv(PlannerArg::value_variants())), core);
+        for p in PlannerArg::value_variants() {
+            assert_eq!(Planner::from(*p).as_str(), p.to_string());
+            assert_eq!(PlannerArg::from(Planner::from(*p)), *p);
+        }
+    }
+
     /// Every flag a message names is one `plan` takes.
     #[test]
     fn every_setting_names_a_flag_of_plan() {
