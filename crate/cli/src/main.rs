@@ -3,38 +3,21 @@
 //! Raw arguments become validated core settings before any work starts;
 //! `main` only maps errors to exit codes (2 = bad input, 1 = internal
 //! failure, 130 = cancelled) and one-line messages naming the input.
+//!
+//! Modules, dependencies one way: `failure` (a leaf) ← `args` (flags and
+//! their conversion into core settings) ← `progress`, `io` (files in and
+//! out) ← `commands::*` (one module per subcommand; `commands` itself holds
+//! what several share) ← `main`.
 
 mod args;
 mod commands;
-mod export;
-mod output;
+mod failure;
+mod io;
 mod progress;
 
 use args::{Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
-
-/// A failure with its exit code and a one-line message.
-#[derive(Debug)]
-pub struct Failure {
-    pub code: u8,
-    pub message: String,
-}
-
-impl Failure {
-    pub fn input(message: impl Into<String>) -> Self {
-        Failure {
-            code: 2,
-            message: message.into(),
-        }
-    }
-    pub fn internal(message: impl Into<String>) -> Self {
-        Failure {
-            code: 1,
-            message: message.into(),
-        }
-    }
-}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -62,13 +45,14 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Plan(a) => output::run_plan(&a),
-        Command::Demo(a) => output::run_demo(&a),
-        Command::Compare(a) => commands::run_compare(&a),
-        Command::Evaluate(a) => commands::run_evaluate(&a),
-        Command::Infill(a) => output::run_infill(&a),
-        Command::Scene(a) => commands::run_scene(&a),
-        Command::Export(a) => export::run_export(&a),
+        Command::Plan(a) => commands::plan::run_plan(&a),
+        Command::Demo(a) => commands::plan::run_demo(&a),
+        Command::Compare(a) => commands::compare::run_compare(&a),
+        Command::Evaluate(a) => commands::evaluate::run_evaluate(&a),
+        Command::Infill(a) => commands::plan::run_infill(&a),
+        Command::Scene(a) => commands::scene::run_scene(&a),
+        Command::Export(a) => commands::export::run_export(&a),
+        Command::Capabilities(a) => commands::capabilities::run_capabilities(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
