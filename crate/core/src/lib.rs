@@ -19,6 +19,7 @@ pub mod error;
 pub mod export;
 pub mod geom;
 pub mod input;
+pub mod load;
 pub mod mesh;
 pub mod pipeline;
 pub mod planners;
@@ -31,6 +32,6 @@ pub mod seabed;
 pub mod testutil;
 
 pub use error::Error;
-pub use input::Inputs;
+pub use load::Inputs;
 pub use pipeline::{plan, PlanOptions, PlanOutput};
 pub use progress::{NoProgress, Progress};

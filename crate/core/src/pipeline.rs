@@ -6,7 +6,7 @@ use crate::config::PlanConfig;
 use crate::coverage::{evaluate, BeamMode, Coverage, CoverageConfig};
 use crate::error::Error;
 use crate::input::gaps::GapRaster;
-use crate::input::Inputs;
+use crate::load::Inputs;
 use crate::planners::{plan_area_gaps, Plan, PlanError};
 use crate::progress::{Progress, Stage};
 use crate::report::s44::{Order, TvuModel};

@@ -12,7 +12,7 @@ use super::shapefile::shapefile_files;
 use super::thin::{thin_for_autopilot, ThinConfig};
 use super::ExportError;
 use crate::input::crs::Crs;
-use crate::input::Inputs;
+use crate::load::Inputs;
 use crate::pipeline::{EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
 use crate::report::summary::Summary;

@@ -2,7 +2,7 @@
 //! coloured by aperture and the coverage gaps, titled with the coverage
 //! figure, so a hydrographer can judge a plan from it alone.
 
-use crate::input::Inputs;
+use crate::load::Inputs;
 use crate::pipeline::PlanOutput;
 use crate::render::{render_plan_png, CoverageLayer, RenderError, RenderOptions};
 

@@ -12,7 +12,7 @@
 
 use super::ExportError;
 use crate::input::depth::DepthModel;
-use crate::input::Inputs;
+use crate::load::Inputs;
 use crate::pipeline::{coverage_config, score, EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
 use crate::route::legs::Leg;
