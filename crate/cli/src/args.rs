@@ -633,7 +633,7 @@ pub enum SceneArg {
 
 #[derive(Args, Debug)]
 pub struct SceneArgs {
-    /// Which synthetic seabed (ALGORITHM.md §6).
+    /// Which synthetic seabed (docs/algorithm.md §6).
     #[arg(value_enum)]
     pub kind: SceneArg,
     /// Multiplies the horizontal size (depths stay the same).

@@ -12,6 +12,10 @@
 //! println!("{} legs, {:.0} m", out.summary.legs, out.summary.path_length_m);
 //! ```
 
+// Comparisons are written `!(x > 0.0)` on purpose where NaN must fail the
+// test too; the partial_cmp form the lint suggests would hide that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod capabilities;
 pub mod config;
 pub mod coverage;

@@ -62,9 +62,7 @@ fn star(d: &DepthModel, radii: &[f64], hole: Option<f64>) -> MultiPolygon<f64> {
         pts.push(pts[0]);
         LineString::from(pts)
     };
-    let holes = hole
-        .map(|h| vec![ring(&vec![1.0; 12], h)])
-        .unwrap_or_default();
+    let holes = hole.map(|h| vec![ring(&[1.0; 12], h)]).unwrap_or_default();
     MultiPolygon(vec![Polygon::new(ring(radii, 0.95), holes)])
 }
 

@@ -1,6 +1,6 @@
 //! Test-input generators for SwathPlan's suites.
 //!
-//! [`write_catalogue`] writes the hostile-input catalogue of issue 7 into a
+//! [`write_catalogue`] writes the hostile-input catalogue into a
 //! folder: broken and awkward rasters, ROIs and settings, each with the
 //! flags to run it with and what must happen (a one-line error naming a
 //! given word, or success with a given warning). The CLI tests, the wasm
@@ -670,7 +670,7 @@ pub fn write_catalogue(dir: &Path) -> std::io::Result<Vec<Case>> {
     }
 
     let manifest = Manifest {
-        about: "SwathPlan hostile-input catalogue (issue 7), written by swathplan-hostile; paths are relative to this folder",
+        about: "SwathPlan hostile-input catalogue, written by swathplan-hostile; paths are relative to this folder",
         cases: cases.clone(),
     };
     let json = serde_json::to_string_pretty(&manifest).expect("manifest serialises");

@@ -112,7 +112,7 @@ pub(super) fn sound(
                 interval = 2.0 * r_out / c;
             }
             s += (speed * interval).max(1e-6);
-            if pings % 256 == 0 {
+            if pings.is_multiple_of(256) {
                 stage.at((done + s - sp.s0) / total)?;
             }
         }

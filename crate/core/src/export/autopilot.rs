@@ -54,9 +54,12 @@ impl Mission {
 /// repeated: a leg starts where the previous one ends.
 const SAME_POINT_M: f64 = 1e-3;
 
+/// A mission item at a projected position (NaN for items without one).
+pub(crate) type MissionItem = (Item, [f64; 2]);
+
 /// The mission items of `legs` in the plan CRS (no reprojection): the
 /// sequence the writers use, also used to count items while thinning.
-pub(crate) fn plan_items(legs: &[Leg]) -> (Option<[f64; 2]>, Vec<(Item, [f64; 2])>) {
+pub(crate) fn plan_items(legs: &[Leg]) -> (Option<[f64; 2]>, Vec<MissionItem>) {
     let mut items = Vec::new();
     let mut last: Option<[f64; 2]> = None;
     let mut speed: Option<f64> = None;
@@ -71,7 +74,7 @@ pub(crate) fn plan_items(legs: &[Leg]) -> (Option<[f64; 2]>, Vec<(Item, [f64; 2]
                 pts.next();
             }
         }
-        if speed.map_or(true, |s| (s - l.speed_ms).abs() > 1e-9) {
+        if speed.is_none_or(|s| (s - l.speed_ms).abs() > 1e-9) {
             if last.is_some() || speed.is_none() {
                 items.push((Item::Speed(l.speed_ms), [f64::NAN; 2]));
             }

@@ -132,6 +132,9 @@ fn json_bytes<T: serde::Serialize>(
     })
 }
 
+/// Files of a plan: (file name, bytes), in writing order.
+pub type Files = Vec<(String, Vec<u8>)>;
+
 /// The files of a plan: the chosen formats plus `roi.geojson`,
 /// `summary.json` and (when evaluated) `coverage.tif`; not the picture.
 /// Notes (thinning) go to `progress.message`.
@@ -141,7 +144,7 @@ pub fn plan_files(
     opts: &BundleOptions,
     eval: Option<&EvaluateOptions>,
     progress: &mut dyn Progress,
-) -> Result<(Vec<(String, Vec<u8>)>, Summary), BundleError> {
+) -> Result<(Files, Summary), BundleError> {
     let want = |f: Format| opts.formats.contains(&f);
     let legs = &out.plan.legs;
     let crs = &inputs.crs;

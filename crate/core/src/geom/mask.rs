@@ -327,14 +327,14 @@ pub fn components(width: usize, height: usize, is_set: impl Fn(usize) -> bool) -
     // Relabel roots densely and count cells.
     let mut dense = vec![u32::MAX; parent.len()];
     let mut sizes = Vec::new();
-    for k in 0..runs.len() {
-        let r = find(&mut parent, runs[k].3) as usize;
+    for run in runs.iter_mut() {
+        let r = find(&mut parent, run.3) as usize;
         if dense[r] == u32::MAX {
             dense[r] = sizes.len() as u32;
             sizes.push(0);
         }
-        runs[k].3 = dense[r];
-        sizes[dense[r] as usize] += (runs[k].2 - runs[k].1) as u64;
+        run.3 = dense[r];
+        sizes[dense[r] as usize] += (run.2 - run.1) as u64;
     }
     Components { runs, sizes }
 }

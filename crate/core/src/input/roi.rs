@@ -243,7 +243,7 @@ pub fn parse_roi(text: &str, target: &Crs) -> Result<Roi, RoiError> {
     for p in raw {
         // Degenerate in the source CRS (e.g. all vertices on one parallel):
         // reprojection must not conjure up area from curvature.
-        if p.rings.first().map_or(true, |r| is_degenerate(r)) {
+        if p.rings.first().is_none_or(|r| is_degenerate(r)) {
             warnings.push(format!(
                 "ROI polygon ({}) has no area and was dropped",
                 p.place

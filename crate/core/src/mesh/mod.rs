@@ -116,7 +116,7 @@ impl GridFrame {
         }
     }
     #[inline]
-    fn to_uv(&self, p: [f64; 2]) -> [f64; 2] {
+    fn uv_of(&self, p: [f64; 2]) -> [f64; 2] {
         // u along (cos, sin), v along (−sin, cos): a right-handed frame.
         [
             p[0] * self.cos + p[1] * self.sin,
@@ -124,24 +124,25 @@ impl GridFrame {
         ]
     }
     #[inline]
-    fn to_xy(&self, q: [f64; 2]) -> [f64; 2] {
+    fn xy_of(&self, q: [f64; 2]) -> [f64; 2] {
         [
             q[0] * self.cos - q[1] * self.sin,
             q[0] * self.sin + q[1] * self.cos,
         ]
     }
     fn corner(&self, i: usize, j: usize) -> [f64; 2] {
-        self.to_xy([self.u0 + i as f64 * self.a, self.v0 + j as f64 * self.a])
+        self.xy_of([self.u0 + i as f64 * self.a, self.v0 + j as f64 * self.a])
     }
 }
 
+/// A point in local metres.
+type Point2 = [f64; 2];
+
 /// Rotation of the (u, v) frame for a heading; shared with the planners that
 /// lay lines along the mesh axis.
-pub fn uv_frame(
-    heading_deg: f64,
-) -> (impl Fn([f64; 2]) -> [f64; 2], impl Fn([f64; 2]) -> [f64; 2]) {
+pub fn uv_frame(heading_deg: f64) -> (impl Fn(Point2) -> Point2, impl Fn(Point2) -> Point2) {
     let g = GridFrame::new(heading_deg, 1.0, [0.0, 0.0, 1.0, 1.0]);
-    (move |p| g.to_uv(p), move |q| g.to_xy(q))
+    (move |p| g.uv_of(p), move |q| g.xy_of(q))
 }
 
 /// Heading (degrees clockwise from grid north, in [0, 180)) of the long side
@@ -186,7 +187,7 @@ impl Mesh {
         let (mut umin, mut vmin, mut umax, mut vmax) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         for poly in area {
             for c in poly.exterior().coords() {
-                let q = probe.to_uv([c.x, c.y]);
+                let q = probe.uv_of([c.x, c.y]);
                 umin = umin.min(q[0]);
                 umax = umax.max(q[0]);
                 vmin = vmin.min(q[1]);
@@ -299,7 +300,7 @@ impl Mesh {
     /// The face containing local point `p`, if it is part of the mesh.
     pub fn locate(&self, p: [f64; 2]) -> Option<u32> {
         let g = &self.grid;
-        let q = g.to_uv(p);
+        let q = g.uv_of(p);
         let fu = (q[0] - g.u0) / g.a;
         let fv = (q[1] - g.v0) / g.a;
         if !(fu >= 0.0 && fv >= 0.0 && fu < g.nu as f64 && fv < g.nv as f64) {
@@ -401,12 +402,12 @@ impl Mesh {
 
     /// Local point → mesh (u along the heading, v to its left) coordinates.
     pub fn to_uv(&self, p: [f64; 2]) -> [f64; 2] {
-        self.grid.to_uv(p)
+        self.grid.uv_of(p)
     }
 
     /// Mesh (u, v) → local coordinates.
     pub fn to_xy(&self, q: [f64; 2]) -> [f64; 2] {
-        self.grid.to_xy(q)
+        self.grid.xy_of(q)
     }
 
     /// Bounds of the grid in (u, v): [umin, vmin, umax, vmax].
