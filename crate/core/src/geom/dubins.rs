@@ -10,16 +10,17 @@
 //! but samples by arc length along the whole path, straight included
 //! (about 1.8× the vertices at the same angular step), does not end
 //! exactly on the target pose (≈1e-13 m off), so every join's vertices and
-//! the exported legs would change; and it needs Rust edition 2024 (1.85),
-//! above this workspace's `rust-version`.
+//! the exported legs would change.
 
 use std::f64::consts::PI;
 
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+/// `a − b`.
+pub(crate) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-fn unit(d: [f64; 2]) -> [f64; 2] {
+/// `d` scaled to length 1 (east for a zero vector).
+pub(crate) fn unit(d: [f64; 2]) -> [f64; 2] {
     let l = d[0].hypot(d[1]);
     if l > 0.0 {
         [d[0] / l, d[1] / l]

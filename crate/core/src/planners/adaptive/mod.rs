@@ -76,6 +76,7 @@ pub use target::Target;
 use super::{stage, PlanError, Planned, PlannerSpec, Setup};
 use crate::config::sensor::SensorConfig;
 use crate::config::PlanConfig;
+use crate::geom::dubins::{sub, unit};
 use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
 use crate::progress::{Progress, Stage};
@@ -267,17 +268,6 @@ impl Frame {
     }
 }
 
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-fn unit(d: [f64; 2]) -> [f64; 2] {
-    let l = d[0].hypot(d[1]);
-    if l > 0.0 {
-        [d[0] / l, d[1] / l]
-    } else {
-        [1.0, 0.0]
-    }
-}
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
