@@ -81,7 +81,21 @@ pub enum RoiError {
     /// A self-intersecting polygon could not be turned into a valid one.
     #[error("the ROI polygon {place} is invalid ({problem}) and could not be repaired; redraw it without crossing edges")]
     Unrepairable { place: String, problem: String },
+    /// The repair of a self-intersecting polygon falls apart into more
+    /// pieces than a drawn survey area has (checking and merging them would
+    /// take minutes); the polygon is not what the user meant.
+    #[error("the ROI polygon {place} is invalid ({problem}); repairing it gives {pieces} separate polygons (more than {MAX_REPAIR_PIECES}), so it is not the area meant; redraw it without crossing edges (in QGIS: Vector geometry > Fix geometries, then check the result)")]
+    Shattered {
+        place: String,
+        problem: String,
+        pieces: usize,
+    },
 }
+
+/// Most polygons the repair of one self-intersecting ROI polygon may give
+/// (a bow-tie gives 2; a spike ring from a typo gave 7 328 and took 50 s to
+/// validate).
+pub const MAX_REPAIR_PIECES: usize = 100;
 
 /// A region of interest in the planning CRS.
 #[derive(Clone, Debug)]
@@ -258,7 +272,13 @@ pub fn parse_roi(text: &str, target: &Crs) -> Result<Roi, RoiError> {
             };
             rings.push(LineString::from(
                 r.into_iter()
-                    .map(|[x, y]| Coord { x, y })
+                    // `+ 0.0` turns -0 into +0: geo's validity check
+                    // (relate) panics when a ring closes on (0, -0) after
+                    // starting at (0, 0).
+                    .map(|[x, y]| Coord {
+                        x: x + 0.0,
+                        y: y + 0.0,
+                    })
                     .collect::<Vec<_>>(),
             ));
         }
@@ -287,6 +307,13 @@ pub fn parse_roi(text: &str, target: &Crs) -> Result<Roi, RoiError> {
                         p.place
                     ));
                     continue;
+                }
+                if fixed.0.len() > MAX_REPAIR_PIECES {
+                    return Err(RoiError::Shattered {
+                        place: p.place,
+                        problem,
+                        pieces: fixed.0.len(),
+                    });
                 }
                 if !fixed.is_valid() {
                     return Err(RoiError::Unrepairable {

@@ -489,3 +489,31 @@ fn fuzz_regression_huge_northing_is_an_error() {
     let e = parse_roi(text, &utm31()).unwrap_err();
     assert!(matches!(e, RoiError::OutOfRange { .. }), "{e}");
 }
+
+/// A hole that straddles the outer ring's edge, with a `-0` coordinate
+/// (fuzz/regressions/roi-hole-across-edge-panics.wkt), panicked in the CI
+/// fuzz run.
+#[test]
+fn fuzz_regression_hole_across_edge_does_not_panic() {
+    let text = include_str!("../../../../../fuzz/regressions/roi-hole-across-edge-panics.wkt");
+    let crs = Crs::from_epsg(25830).unwrap();
+    if let Ok(roi) = parse_roi(text, &crs) {
+        use geo::Area;
+        assert!(roi.area.unsigned_area().is_finite());
+    }
+}
+
+/// A seven-vertex spike ring in EPSG:2213, with northings up to 4.8·10⁷ m
+/// (fuzz/regressions/roi-spike-shatters-into-thousands.geojson), repaired
+/// into 7 328 polygons and took 50 s to validate; it is now refused with
+/// the number of pieces.
+#[test]
+fn fuzz_regression_shattering_repair_is_refused() {
+    let text =
+        include_str!("../../../../../fuzz/regressions/roi-spike-shatters-into-thousands.geojson");
+    let t = std::time::Instant::now();
+    let e = parse_roi(text, &Crs::from_epsg(25830).unwrap()).unwrap_err();
+    assert!(matches!(e, RoiError::Shattered { .. }), "{e}");
+    assert!(e.to_string().contains("Fix geometries"), "{e}");
+    eprintln!("refused in {:?}", t.elapsed());
+}
