@@ -311,6 +311,14 @@ fn hostile_input_catalogue() {
         if let Some(r) = &roi {
             args.extend(["--roi", r.to_str().unwrap()]);
         }
+        let avoid: Vec<String> = c
+            .avoid
+            .iter()
+            .map(|a| dir.join(a).to_str().unwrap().to_string())
+            .collect();
+        for a in &avoid {
+            args.extend(["--avoid", a.as_str()]);
+        }
         args.extend(c.args.iter().map(String::as_str));
         args.extend(["--out", out.to_str().unwrap()]);
         if c.expect == "error" {
@@ -837,6 +845,33 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
     assert!(rows <= 30, "{rows} mission items");
     assert!(r["waypoints_dropped"].as_u64().unwrap() > 0);
 
+    // A budget too small to stay on water: the smallest safe mission, with
+    // a warning that gives its size, never the unthinned path.
+    let tiny = t.path().join("tiny");
+    let o = run(&[
+        "export",
+        "--plan",
+        d.join("plan.geojson").to_str().unwrap(),
+        "--dem",
+        d.join("harbour_depth.tif").to_str().unwrap(),
+        "--format",
+        "waypoints",
+        "--max-waypoints",
+        "3",
+        "--out",
+        tiny.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let n = r["waypoints"].as_u64().unwrap();
+    assert!(
+        stderr(&o).contains(&format!("needs at least {n} items")),
+        "{}",
+        stderr(&o)
+    );
+    assert!(n > 3 && r["waypoints_dropped"].as_u64().unwrap() > 0, "{r}");
+
     let (geo, nolines) = (t.path().join("geo"), t.path().join("nolines"));
     refuses(
         &[
@@ -1078,4 +1113,166 @@ fn capabilities_list_planners_formats_stages_defaults_and_flags() {
     // The readable form names the same planners.
     let text = String::from_utf8(run(&["capabilities"]).stdout).unwrap();
     assert!(planners.iter().all(|p| text.contains(p.as_str())));
+}
+
+/// Depth (positive down) of a GeoTIFF of elevations at a projected point,
+/// bilinear, the nearest cell deciding next to no data; `None` on land,
+/// no data or off the grid. Written here, not the core's safety check.
+fn harbour_depth(r: &swathplan_core::input::raster::Raster, x: f64, y: f64) -> Option<f64> {
+    let t = &r.transform;
+    let (gx, gy) = ((x - t.x0) / t.dx - 0.5, (t.y0 - y) / t.dy - 0.5);
+    let (w, h) = (r.width, r.height);
+    if !(gx > -0.5 && gy > -0.5 && gx < w as f64 - 0.5 && gy < h as f64 - 0.5) {
+        return None;
+    }
+    let at = |c: f64, r_: f64| {
+        let (c, rr) = (c.clamp(0.0, w as f64 - 1.0), r_.clamp(0.0, h as f64 - 1.0));
+        r.values[rr as usize * w + c as usize]
+    };
+    let (c0, r0) = (gx.floor(), gy.floor());
+    let (fx, fy) = (gx - c0, gy - r0);
+    let v = [
+        at(c0, r0),
+        at(c0 + 1.0, r0),
+        at(c0, r0 + 1.0),
+        at(c0 + 1.0, r0 + 1.0),
+    ];
+    let z = if v.iter().all(|v| v.is_finite()) {
+        let top = v[0] as f64 * (1.0 - fx) + v[1] as f64 * fx;
+        let bot = v[2] as f64 * (1.0 - fx) + v[3] as f64 * fx;
+        top * (1.0 - fy) + bot * fy
+    } else {
+        let n = at(gx.round(), gy.round());
+        if !n.is_finite() {
+            return None;
+        }
+        n as f64
+    };
+    Some(-z)
+}
+
+/// Issue 14: an avoid polygon across the harbour channel, every planner;
+/// the exported plan.geojson resampled every 0.125 m (a quarter cell).
+#[test]
+fn avoid_and_clearance_keep_every_planner_on_safe_water() {
+    use swathplan_core::input::crs::{from_wgs84, Crs};
+    let t = tempfile::tempdir().unwrap();
+    let dem = t.path().join("h.tif");
+    let roi = t.path().join("roi.geojson");
+    let o = run(&[
+        "scene",
+        "harbour",
+        "--out",
+        dem.to_str().unwrap(),
+        "--roi-out",
+        roi.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let raster = swathplan_core::input::raster::read_raster(
+        &std::fs::read(&dem).unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
+    let crs = Crs::from_epsg(25830).unwrap();
+    // Across the channel (x 175–200 m from the west edge, 60–75 m wide).
+    let (ax0, ay0, ax1, ay1) = (586_430.0, 4_801_000.0, 586_540.0, 4_801_015.0);
+    let avoid = t.path().join("cable.wkt");
+    std::fs::write(
+        &avoid,
+        format!("POLYGON(({ax0} {ay0}, {ax1} {ay0}, {ax1} {ay1}, {ax0} {ay1}, {ax0} {ay0}))"),
+    )
+    .unwrap();
+    let min_depth = 4.0;
+    let half_cell = 0.25;
+    for clearance in [0.0, 5.0] {
+        for planner in ["mdnuc", "nuc", "bf", "mdbf", "mdnuc+", "adaptive"] {
+            let out = t.path().join(format!("{planner}-{clearance}"));
+            let o = run(&[
+                "plan",
+                "--dem",
+                dem.to_str().unwrap(),
+                "--roi",
+                roi.to_str().unwrap(),
+                "--avoid",
+                avoid.to_str().unwrap(),
+                "--clearance",
+                &clearance.to_string(),
+                "--min-depth",
+                &min_depth.to_string(),
+                "--depth-breaks",
+                "15",
+                "--planner",
+                planner,
+                "--no-evaluate",
+                "--format",
+                "geojson",
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ]);
+            assert!(o.status.success(), "{planner}: {}", stderr(&o));
+            let s = read_json(&out.join("summary.json"));
+            let safety = &s["safety"];
+            assert!(safety["samples"].as_u64().unwrap() > 1000, "{planner}");
+            assert!(
+                safety["min_depth_m"].as_f64().unwrap() >= min_depth,
+                "{planner}"
+            );
+            let closest = safety["closest_approach_m"].as_f64().unwrap();
+            assert!(closest >= clearance - half_cell, "{planner}: {closest}");
+            assert_eq!(s["avoid"][0]["area_m2"], 1650.0, "{planner}");
+            let g = read_json(&out.join("plan.geojson"));
+            let mut n = 0;
+            for f in g["features"].as_array().unwrap() {
+                let mut pts: Vec<[f64; 2]> = f["geometry"]["coordinates"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+                    .collect();
+                from_wgs84(&crs, &mut pts).unwrap();
+                for w in pts.windows(2) {
+                    let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                    let k = (len / 0.125).ceil().max(1.0) as usize;
+                    for i in 0..=k {
+                        let u = i as f64 / k as f64;
+                        let (x, y) = (
+                            w[0][0] + u * (w[1][0] - w[0][0]),
+                            w[0][1] + u * (w[1][1] - w[0][1]),
+                        );
+                        n += 1;
+                        // 1 cm for the GeoJSON's 1e-8° rounding.
+                        let inside =
+                            x > ax0 + 0.01 && x < ax1 - 0.01 && y > ay0 + 0.01 && y < ay1 - 0.01;
+                        assert!(
+                            !inside,
+                            "{planner}: ({x:.2}, {y:.2}) inside the avoid polygon"
+                        );
+                        // The GeoJSON's 1e-8° (about 1 mm) rounding can put a
+                        // vertex that ends on a land cell's edge just across
+                        // it: the shallowest of the points 2 mm around counts.
+                        let d = [
+                            (0.0, 0.0),
+                            (0.002, 0.0),
+                            (-0.002, 0.0),
+                            (0.0, 0.002),
+                            (0.0, -0.002),
+                        ]
+                        .iter()
+                        .filter_map(|(ex, ey)| harbour_depth(&raster, x + ex, y + ey))
+                        .reduce(f64::min);
+                        assert!(
+                            d.is_some_and(|d| d >= min_depth - 1e-3),
+                            "{planner} clearance {clearance}: ({x:.2}, {y:.2}) depth {d:?}"
+                        );
+                    }
+                }
+            }
+            assert!(n > 1000, "{planner}: {n} samples");
+            eprintln!(
+                "{planner} clearance {clearance}: {n} samples resampled, closest approach {closest} m, repair {} runs cut",
+                safety["runs_cut"]
+            );
+        }
+    }
 }

@@ -511,11 +511,11 @@ def test_export_writes_the_navigation_files(harbour_utm, tmp_path):
     assert len(mission) >= summary["legs"]
     # Thinned to a small mission with the raster keeping it on water.
     small = str(tmp_path / "small")
-    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [1], "MAX_WAYPOINTS": 20,
+    r = processing.run("swathplan:export", {"INPUT": plan["OUTPUT"], "FORMATS": [1], "MAX_WAYPOINTS": 30,
                                             "DEM": tif, "OUTPUT_FOLDER": small})
     with open(os.path.join(small, "plan.waypoints")) as fh:
-        assert len(fh.read().splitlines()) - 1 <= 20
-    assert r["waypoints"] <= 20
+        assert len(fh.read().splitlines()) - 1 <= 30
+    assert r["waypoints"] <= 30
     assert no_temp_left()
 
 
@@ -711,6 +711,10 @@ def test_hostile_input_catalogue(tmp_path):
         if "--crs" in c["args"]:
             # In QGIS the CRS is the layer's (fixed with "Assign projection"),
             # not a flag; the CLI and wasm suites run these.
+            continue
+        if c.get("avoid"):
+            # The plan algorithm has no avoid-layer parameter yet; the CLI
+            # and wasm suites run these.
             continue
         params = {"DEM": os.path.join(d, c["dem"]), "BANDS": BANDS, "RESOLUTION": 0.5}
         if c["roi"]:

@@ -44,6 +44,8 @@ for (const c of cases) {
     const [key, conv] = flags[c.args[i]];
     options[key] = conv(c.args[i + 1]);
   }
+  // No-go areas go in as texts named like the files, as the page passes them.
+  if (c.avoid?.length) options.avoid = c.avoid.map((f) => ({ name: f, text: readFileSync(join(out, f), 'utf8') }));
   const dem = readFileSync(join(out, c.dem));
   const roi = c.roi ? readFileSync(join(out, c.roi), 'utf8') : undefined;
   const needle = c.needle.toLowerCase();

@@ -268,6 +268,11 @@ pub struct SurveyArgs {
     /// Water shallower than this (after tide) is a no-go hole, metres.
     #[arg(long, default_value_t = PlanConfig::default().min_depth_m)]
     pub min_depth: f64,
+    /// Distance every sailed point keeps from land, nodata, water shallower
+    /// than --min-depth and --avoid areas, metres (position error + half the
+    /// vessel's width + a margin).
+    #[arg(long, default_value_t = PlanConfig::default().clearance_m)]
+    pub clearance: f64,
     /// Split legs longer than this, metres.
     #[arg(long)]
     pub max_leg: Option<f64>,
@@ -332,6 +337,7 @@ pub fn flag(s: Setting) -> &'static str {
         Setting::TvuFixed => "--tvu-fixed",
         Setting::TvuRange => "--tvu-range",
         Setting::TvuAngle => "--tvu-angle",
+        Setting::Clearance => "--clearance",
     }
 }
 
@@ -509,6 +515,8 @@ pub struct PlanArgs {
     #[command(flatten)]
     pub input: InputArgs,
     #[command(flatten)]
+    pub avoid: AvoidArgs,
+    #[command(flatten)]
     pub survey: SurveyArgs,
     #[command(flatten)]
     pub eval: EvalArgs,
@@ -578,6 +586,7 @@ impl SurveyArgs {
             depth_quantile: self.depth_quantile,
             overlap: self.overlap,
             turn_radius_m: self.turn_radius,
+            clearance_m: self.clearance,
             ..PlanConfig::default()
         };
         cfg.validate().map_err(|e| config_failure(&e))?;
@@ -603,6 +612,18 @@ pub struct InputArgs {
     /// CRS of the raster when it has none (ASCII grids), e.g. EPSG:32631.
     #[arg(long)]
     pub crs: Option<String>,
+}
+
+/// No-go areas, shared by `plan`, `compare` and `infill`.
+#[derive(Args, Debug, Clone)]
+pub struct AvoidArgs {
+    /// No-go areas the vessel stays out of (cables, moorings, restricted
+    /// zones): GeoJSON or WKT polygons like the ROI; repeat for several files.
+    #[arg(long, value_name = "FILE")]
+    pub avoid: Vec<PathBuf>,
+    /// Grows every --avoid area by this many metres.
+    #[arg(long, default_value_t = 0.0, value_name = "M")]
+    pub avoid_buffer: f64,
 }
 
 #[derive(Args, Debug)]

@@ -69,6 +69,8 @@ pub struct Defaults {
     pub tide_m: f64,
     pub speed_ms: f64,
     pub min_depth_m: f64,
+    /// Distance kept from land, nodata and no-go areas.
+    pub clearance_m: f64,
     /// Equal-width depth bands when no breaks are given.
     pub bands: usize,
     pub face_factor: f64,
@@ -112,6 +114,7 @@ impl Default for Defaults {
             tide_m: c.tide_m,
             speed_ms: c.speed_ms,
             min_depth_m: c.min_depth_m,
+            clearance_m: c.clearance_m,
             bands: match c.banding {
                 Banding::Equal(k) => k,
                 _ => unreachable!("the default banding is equal-width bands"),

@@ -18,6 +18,8 @@ pub enum Input {
     Plan,
     /// A line plan given to `evaluate`.
     Lines,
+    /// An avoid (no-go areas) file.
+    Avoid,
 }
 
 #[derive(Debug, Error)]
@@ -36,6 +38,11 @@ pub enum Error {
     Coverage(#[from] crate::coverage::CoverageError),
     #[error("{0}")]
     Lines(#[from] crate::route::lines::LinesError),
+    #[error("{source}")]
+    Avoid {
+        file: String,
+        source: crate::input::avoid::AvoidError,
+    },
     #[error("start point: {0}")]
     Start(String),
     #[error("{0}")]
@@ -48,6 +55,7 @@ impl Error {
         match self {
             Error::Raster(_) | Error::Depth(_) | Error::DemCrs(_) => Input::Dem,
             Error::Roi(_) => Input::Roi,
+            Error::Avoid { .. } => Input::Avoid,
             Error::Lines(_) => Input::Lines,
             Error::Plan(PlanError::Config(_)) | Error::Start(_) | Error::Settings(_) => {
                 Input::Settings
@@ -75,6 +83,10 @@ impl Error {
             Input::Roi => match roi {
                 Some(r) => format!("{r}: {self}"),
                 None => format!("{dem} (data footprint): {self}"),
+            },
+            Input::Avoid => match self {
+                Error::Avoid { file, .. } => format!("{file}: {self}"),
+                _ => self.to_string(),
             },
             _ => self.to_string(),
         }

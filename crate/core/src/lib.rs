@@ -31,6 +31,7 @@ pub mod progress;
 pub mod render;
 pub mod report;
 pub mod route;
+pub mod safety;
 pub mod seabed;
 #[cfg(test)]
 pub mod testutil;

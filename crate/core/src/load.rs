@@ -9,6 +9,7 @@
 //! Owns: `Inputs` and loading them from bytes.
 
 use crate::error::Error;
+use crate::input::avoid::{self, AvoidError, AvoidSummary, NoGo};
 use crate::input::crs::{utm_epsg_for, Crs, Transformer};
 use crate::input::depth::{DepthModel, ValueConvention};
 use crate::input::raster::{read_raster, sample_bilinear, GeoTransform, Raster, RasterOptions};
@@ -28,6 +29,10 @@ pub struct Inputs {
     /// EPSG of the raster as read, when it was resampled from geographic.
     pub resampled_from: Option<u32>,
     pub notes: Vec<String>,
+    /// No-go areas, local coordinates (already cut from the ROI).
+    pub avoid: Vec<NoGo>,
+    /// The no-go areas as the summary lists them.
+    pub avoid_summary: Vec<AvoidSummary>,
 }
 
 impl Inputs {
@@ -102,7 +107,48 @@ impl Inputs {
             roi_is_footprint,
             resampled_from,
             notes,
+            avoid: Vec::new(),
+            avoid_summary: Vec::new(),
         })
+    }
+
+    /// Adds the no-go areas of one avoid file (`name` for messages): the
+    /// vessel stays out of them and they are cut from the survey area.
+    pub fn add_avoid(&mut self, text: &str, name: &str, buffer_m: f64) -> Result<(), Error> {
+        use geo::{Area, BooleanOps, BoundingRect, Intersects};
+        let bad = |e: AvoidError| Error::Avoid {
+            file: name.to_string(),
+            source: e,
+        };
+        let (areas, warnings) =
+            avoid::parse_avoid(text, name, &self.crs, self.depth.origin, buffer_m).map_err(bad)?;
+        let b = self.depth.bounds();
+        let grid = geo::Rect::new(
+            geo::coord! { x: b[0], y: b[1] },
+            geo::coord! { x: b[2], y: b[3] },
+        );
+        for n in &areas {
+            if !n.area.bounding_rect().is_some_and(|r| r.intersects(&grid)) {
+                return Err(bad(AvoidError::OutsideRaster(n.name.clone())));
+            }
+            let before = self.roi_local.unsigned_area();
+            let cut = self.roi_local.difference(&n.area);
+            let after = cut.unsigned_area();
+            if after < 1e-6 * before.max(1.0) {
+                return Err(bad(AvoidError::CoversRoi(n.name.clone())));
+            }
+            self.roi_local = cut;
+            self.avoid_summary.push(AvoidSummary {
+                name: n.name.clone(),
+                area_m2: (n.area.unsigned_area() * 10.0).round() / 10.0,
+                removed_m2: ((before - after) * 10.0).round() / 10.0,
+            });
+        }
+        self.roi_proj = translate(&self.roi_local, self.depth.origin[0], self.depth.origin[1]);
+        self.notes
+            .extend(warnings.into_iter().map(|w| format!("{name}: {w}")));
+        self.avoid.extend(areas);
+        Ok(())
     }
 
     /// A WGS 84 lon/lat point in local coordinates.

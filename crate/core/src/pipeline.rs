@@ -7,13 +7,14 @@ use crate::coverage::{evaluate, BeamMode, Coverage, CoverageConfig};
 use crate::error::Error;
 use crate::input::gaps::GapRaster;
 use crate::load::Inputs;
-use crate::planners::{plan_area_gaps, Plan, PlanError};
+use crate::planners::{plan_area_with, Plan, PlanError};
 use crate::progress::{Progress, Stage};
 use crate::report::s44::{Order, TvuModel};
 use crate::report::summary::{CoverageSummary, Summary};
 use crate::route::legs::{self, LegConfig};
 use crate::route::path::Path;
 use crate::route::transit::Router;
+use crate::safety::{NoGo, SafeWater};
 use web_time::Instant;
 
 /// How the plan is scored on the seabed (docs/algorithm.md §5). Resolution,
@@ -117,18 +118,33 @@ pub fn plan(
         cfg.start_local = Some(inputs.lonlat_to_local(lon, lat)?);
     }
     let gaps = opts.gaps.as_ref();
-    let mut plan = plan_area_gaps(&inputs.depth, &inputs.roi_local, &cfg, gaps, progress)?;
+    let mut plan = plan_area_with(
+        &inputs.depth,
+        &inputs.roi_local,
+        &cfg,
+        gaps,
+        &inputs.avoid,
+        progress,
+    )?;
     if opts.order.is_some_and(|o| o.passes() >= 2) {
         // Two independent passes: a second set of lines across the first.
         let cross = PlanConfig {
             heading_deg: Some((plan.heading_deg + 90.0).rem_euclid(360.0)),
             ..cfg.clone()
         };
-        let second = plan_area_gaps(&inputs.depth, &inputs.roi_local, &cross, gaps, progress)?;
-        plan = join_passes(plan, second, &inputs.depth)?;
+        let second = plan_area_with(
+            &inputs.depth,
+            &inputs.roi_local,
+            &cross,
+            gaps,
+            &inputs.avoid,
+            progress,
+        )?;
+        plan = join_passes(plan, second, &inputs.depth, &inputs.avoid)?;
     }
     let mut summary = Summary::from_plan(&plan);
     summary.epsg = Some(inputs.crs.epsg());
+    summary.avoid = inputs.avoid_summary.clone();
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
     summary.aperture_schedule = crate::report::summary::aperture_schedule(&plan.legs, &inputs.crs)
         .map_err(|e| Error::Settings(format!("aperture schedule: {e}")))?;
@@ -188,14 +204,24 @@ pub fn combined_gaps(cov: &Coverage, done: &GapRaster) -> (f64, f64) {
     (pct, (valid - swept) as f64 * g.cell_m * g.cell_m)
 }
 
-/// The first plan followed by the second, joined by a routed transit: the
-/// legs renumbered and the totals summed.
+/// The first plan followed by the second, joined by a transit routed on
+/// the same safe water as the passes (no-go areas, clearance): the legs
+/// renumbered, the totals summed and the joined plan checked again.
 fn join_passes(
     mut a: Plan,
     b: Plan,
     depth: &crate::input::depth::DepthModel,
+    nogo: &[NoGo],
 ) -> Result<Plan, Error> {
     let cfg = &a.config;
+    let water = SafeWater::new(
+        depth,
+        cfg.min_depth_m,
+        cfg.tide_m,
+        nogo.to_vec(),
+        cfg.clearance_m,
+    );
+    let router = Router::on(water);
     let to_local = |l: &crate::route::legs::Leg, last: bool| {
         let p = if last {
             l.points_proj.last()
@@ -208,7 +234,12 @@ fn join_passes(
         a.legs.last().and_then(|l| to_local(l, true)),
         b.legs.first().and_then(|l| to_local(l, false)),
     ) {
-        let router = Router::new(depth, cfg.min_depth_m, cfg.tide_m);
+        if router.route(from, to).unsafe_fallback {
+            return Err(Error::from(PlanError::NoSafeRoute {
+                from: depth.to_projected(from),
+                to: depth.to_projected(to),
+            }));
+        }
         let mut path = Path::default();
         path.runs.push(crate::route::path::Run {
             points: vec![from],
@@ -240,6 +271,12 @@ fn join_passes(
     a.survey_time_s = a.legs.iter().map(|l| l.duration_s).sum();
     a.plan_ms += b.plan_ms;
     a.parts += b.parts;
+    a.repair.runs_cut += b.repair.runs_cut;
+    a.repair.cut_m += b.repair.cut_m;
+    a.repair.reroutes += b.repair.reroutes;
+    a.repair.pieces_dropped += b.repair.pieces_dropped;
+    a.repair.dropped_m += b.repair.dropped_m;
+    a.safety = legs::check_safety(router.safe_water(), &a.legs).map_err(PlanError::from)?;
     a.warnings.extend(b.warnings);
     a.warnings.push(format!(
         "S-44 Exclusive order: a second set of lines at {:.0}° crosses the first for 200 % coverage",

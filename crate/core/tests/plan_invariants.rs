@@ -481,3 +481,228 @@ fn adaptive_legs_are_contiguous_regression() {
     let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
     check_adaptive(&p, &d, &area);
 }
+
+/// A seabed with islands (no data where the bumps rise above 1 m depth) on
+/// an `n`×`n` grid of 1 m cells.
+fn islands(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
+    let mut values = Vec::with_capacity(n * n);
+    for r in 0..n {
+        for c in 0..n {
+            let (x, y) = (c as f64 + 0.5, (n - r) as f64 - 0.5);
+            let mut d = base;
+            for &(bx, by, amp, rad) in bumps {
+                d += amp * (-((x - bx).powi(2) + (y - by).powi(2)) / (rad * rad)).exp();
+            }
+            values.push(if d < 1.0 { f32::NAN } else { d as f32 });
+        }
+    }
+    let r = Raster {
+        width: n,
+        height: n,
+        transform: GeoTransform {
+            x0: 430_000.0,
+            y0: 4_650_000.0,
+            dx: 1.0,
+            dy: 1.0,
+        },
+        epsg: Some(32631),
+        values,
+    };
+    DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
+}
+
+/// The safety invariant of issue 14, checked independently of the core's
+/// `SafeWater`: every leg resampled every quarter cell, bilinear on
+/// `DepthModel::sample`, is on charted water at least the minimum depth
+/// deep after tide and outside every no-go polygon.
+fn check_sailed_water(p: &Plan, d: &DepthModel, nogo: &[MultiPolygon<f64>]) {
+    use geo::Contains;
+    let step = 0.25 * d.dx.min(d.dy);
+    for l in &p.legs {
+        let pts: Vec<[f64; 2]> = l
+            .points_proj
+            .iter()
+            .map(|q| d.to_local(q[0], q[1]))
+            .collect();
+        for w in pts.windows(2) {
+            let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            let k = (len / step).ceil().max(1.0) as usize;
+            for i in 0..=k {
+                let t = i as f64 / k as f64;
+                let q = [
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                ];
+                let z = d.sample(q[0], q[1]);
+                assert!(
+                    // 1 µm: the check's slack for the projected round trip.
+                    z.is_some_and(|z| z + p.config.tide_m >= p.config.min_depth_m - 1e-6),
+                    "{} leg {} ({}) at {q:?}: depth {z:?}, minimum {}",
+                    p.config.planner.as_str(),
+                    l.leg_id,
+                    if l.logging { "survey" } else { "transit" },
+                    p.config.min_depth_m
+                );
+                let pt = geo::Point::new(q[0], q[1]);
+                assert!(
+                    !nogo.iter().any(|a| a.contains(&pt)),
+                    "{} leg {} inside a no-go area at {q:?}",
+                    p.config.planner.as_str(),
+                    l.leg_id
+                );
+            }
+        }
+    }
+}
+
+/// Plans one random case with every planner and checks the sailed water.
+/// `avoid`: rectangles (x0, y0, w, h) in cells.
+fn every_planner_on_safe_water(
+    bumps: &[(f64, f64, f64, f64)],
+    radii: &[f64],
+    hole: Option<f64>,
+    min_depth: f64,
+    clearance: f64,
+    avoid: &[(f64, f64, f64, f64)],
+) {
+    use geo::BooleanOps;
+    use swathplan_core::planners::{plan_area_with, PlanError};
+    use swathplan_core::safety::NoGo;
+    let d = islands(64, 7.0, bumps);
+    let mut area = star(&d, radii, hole);
+    let b = d.bounds();
+    let nogo: Vec<MultiPolygon<f64>> = avoid
+        .iter()
+        .map(|&(x, y, w, h)| {
+            let (x, y) = (b[0] + x, b[1] + y);
+            MultiPolygon(vec![Polygon::new(
+                LineString::from(vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h), (x, y)]),
+                vec![],
+            )])
+        })
+        .collect();
+    for a in &nogo {
+        area = area.difference(a);
+    }
+    let zones: Vec<NoGo> = nogo
+        .iter()
+        .enumerate()
+        .map(|(i, a)| NoGo {
+            name: format!("avoid {i}"),
+            area: a.clone(),
+        })
+        .collect();
+    for planner in Planner::ALL {
+        let mut c = cfg(planner, Banding::Equal(2));
+        c.min_depth_m = min_depth;
+        c.clearance_m = clearance;
+        c.check_invariants = false;
+        match plan_area_with(&d, &area, &c, None, &zones, &mut NoProgress) {
+            Ok(p) => check_sailed_water(&p, &d, &nogo),
+            Err(e @ (PlanError::Unsafe(_) | PlanError::Invariant { .. })) => {
+                panic!("{}: {e}", planner.as_str())
+            }
+            // Nothing left to plan (all shallow, no line fits): not a plan.
+            Err(_) => {}
+        }
+    }
+}
+
+/// Regression (every_planner_stays_on_safe_water, case 659 of seed 14): an
+/// adaptive transit whose cut end lay just at the clearance was refused
+/// after the round trip through projected coordinates.
+#[test]
+fn clearance_at_a_cut_end_survives_the_projected_round_trip() {
+    every_planner_on_safe_water(
+        &[(
+            24.85121032287595,
+            55.809391706586055,
+            -2.503603657045266,
+            10.03905585796086,
+        )],
+        &[
+            0.9253783456218238,
+            0.6231279138032946,
+            0.6431705077726017,
+            0.6674214822087338,
+            0.7818862658994359,
+            0.59972522054617,
+            0.8584926034579896,
+        ],
+        None,
+        0.0,
+        2.723487894070025,
+        &[(
+            9.39662029787683,
+            29.5853751316877,
+            17.825124252723413,
+            7.222748722517401,
+        )],
+    );
+}
+
+/// Regression (every_planner_stays_on_safe_water, case 845 of seed 14): an
+/// adaptive transit across the edge of a bilinear patch next to an island,
+/// where the depth jumps from the nearest cell's to the patch's, dipped
+/// below the minimum depth just inside the patch.
+#[test]
+fn depth_jump_at_a_patch_edge_is_checked_from_inside_the_patch() {
+    every_planner_on_safe_water(
+        &[
+            (
+                0.0,
+                37.30708747902675,
+                -6.473309787846421,
+                9.621548971899209,
+            ),
+            (
+                31.439326256689977,
+                35.54882487541225,
+                -10.257505482342598,
+                3.738260726731705,
+            ),
+            (
+                0.0,
+                57.67501937302216,
+                -7.742686901107923,
+                10.23490785455759,
+            ),
+        ],
+        &[
+            0.55,
+            0.55,
+            0.55,
+            0.7110387403403073,
+            0.8018929197695964,
+            0.55,
+            0.55,
+        ],
+        None,
+        2.68684764503012,
+        0.0,
+        &[],
+    );
+}
+
+proptest! {
+    // Seeded: the same cases every run (and in CI); 2000 cases run in about
+    // a minute of `cargo test` on two cores.
+    #![proptest_config(ProptestConfig {
+        cases: 2000,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(14),
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    #[test]
+    fn every_planner_stays_on_safe_water(
+        bumps in prop::collection::vec((0.0..64.0f64, 0.0..64.0f64, -12.0..8.0f64, 3.0..14.0f64), 1..6),
+        radii in prop::collection::vec(0.55..1.0f64, 5..11),
+        hole in prop::option::of(0.1..0.3f64),
+        min_depth in 0.0..5.0f64,
+        clearance in prop::option::of(0.0..3.0f64),
+        avoid in prop::collection::vec((0.0..60.0f64, 0.0..60.0f64, 1.0..20.0f64, 0.5..12.0f64), 0..3),
+    ) {
+        every_planner_on_safe_water(&bumps, &radii, hole, min_depth, clearance.unwrap_or(0.0), &avoid);
+    }
+}

@@ -47,6 +47,9 @@ pub struct Case {
     pub expect: &'static str,
     /// Case-insensitive text the message must contain.
     pub needle: &'static str,
+    /// No-go area files (`swathplan plan --avoid FILE` each), relative to
+    /// the catalogue folder.
+    pub avoid: Vec<String>,
 }
 
 /// The manifest written next to the files.
@@ -270,6 +273,7 @@ pub fn write_catalogue(dir: &Path) -> std::io::Result<Vec<Case>> {
             args: args(a),
             expect,
             needle,
+            avoid: Vec::new(),
         })
     };
 
@@ -667,6 +671,50 @@ pub fn write_catalogue(dir: &Path) -> std::io::Result<Vec<Case>> {
         ),
     ] {
         case(name, what, "good.tif", r, a, "error", needle);
+    }
+
+    // --- No-go areas (--avoid).
+    let points = serde_json::json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "Point", "coordinates": [-1.9, 43.3]}}]});
+    put("avoid_points.geojson", points.to_string().as_bytes())?;
+    put(
+        "avoid_far.geojson",
+        br#"{"type":"Polygon","coordinates":[[[10,10],[10.01,10],[10.01,10.01],[10,10.01],[10,10]]]}"#,
+    )?;
+    put(
+        "avoid_everything.geojson",
+        roi_geojson(&[rect(-10.0, -10.0, 170.0, 130.0)], EPSG).as_bytes(),
+    )?;
+    for (name, what, file, needle) in [
+        (
+            "avoid_not_polygons",
+            "--avoid file holding a point, no polygon",
+            "avoid_points.geojson",
+            "polygon",
+        ),
+        (
+            "avoid_outside_raster",
+            "--avoid polygon far from the raster (lon/lat 10, 10)",
+            "avoid_far.geojson",
+            "outside the depth raster",
+        ),
+        (
+            "avoid_covers_roi",
+            "--avoid polygon covering the whole ROI",
+            "avoid_everything.geojson",
+            "covers the whole survey area",
+        ),
+    ] {
+        cases.push(Case {
+            name,
+            what,
+            dem: "good.tif".to_string(),
+            roi: r.map(str::to_string),
+            args: Vec::new(),
+            expect: "error",
+            needle,
+            avoid: vec![file.to_string()],
+        });
     }
 
     let manifest = Manifest {

@@ -62,6 +62,7 @@ export interface SwathPlanOptions {
   faceFactor?: number; headingDeg?: number; start?: [number, number]; minDepthM?: number; maxLegM?: number;
   minRegionFaces?: number; tree?: 'bfs' | 'comb'; aperturePer?: 'region' | 'leg'; minLegM?: number;
   depthQuantile?: number; overlap?: number; turnRadiusM?: number;
+  clearanceM?: number; avoid?: (string | { name: string; text: string })[]; avoidBufferM?: number;
   order?: 'exclusive' | 'special' | '1a' | '1b' | '2';
   noEvaluate?: boolean; beamMode?: 'equiangular' | 'equidistant'; trackErrorM?: number; seed?: number;
   maxMemoryMb?: number; noSoundings?: boolean;
@@ -83,6 +84,11 @@ export interface Compliance {
   compliant: boolean;
 }
 export interface InfillSummary { gap_area_before_m2: number; combined_coverage_pct: number | null; combined_gap_area_m2: number | null }
+export interface SafetySummary {
+  samples: number; min_depth_m: number | null; required_depth_m: number; closest_approach_m: number | null;
+  clearance_m: number; max_sample_spacing_m: number; runs_cut: number; cut_m: number; reroutes: number; pieces_dropped: number; dropped_m: number;
+}
+export interface AvoidSummary { name: string; area_m2: number; removed_m2: number }
 /** `summary.json` of the CLI (keys as written there); the coverage keys only when evaluated. */
 export interface Summary {
   planner: PlannerName; resolution_m: number; beams: number; footprint_width_m: number; regions: RegionSummary[];
@@ -95,6 +101,7 @@ export interface Summary {
   coverage_pct?: number; sounding_coverage_pct?: number; overlap_pct?: number; soundings_per_cell?: number;
   valid_cells?: number; gap_area_m2?: number; evaluate_ms?: number;
   turns: number; compliance: Compliance | null; infill: InfillSummary | null;
+  safety: SafetySummary; avoid: AvoidSummary[];
 }
 /** A GeoJSON FeatureCollection (RFC 7946, WGS 84). */
 export interface FeatureCollection<P = Record<string, unknown>> {
@@ -242,6 +249,18 @@ fn core_failure(e: swathplan_core::Error, s: &Settings, roi: bool) -> Failure {
 
 fn load(dem: &[u8], roi: Option<&str>, s: &Settings) -> Result<Inputs, Failure> {
     Inputs::load(dem, &s.raster, s.convention, roi).map_err(|e| core_failure(e, s, roi.is_some()))
+}
+
+/// [`load`], then the no-go areas of `avoid` cut from the ROI (`plan`,
+/// `compare`).
+fn load_planning(dem: &[u8], roi: Option<&str>, s: &Settings) -> Result<Inputs, Failure> {
+    let mut inputs = load(dem, roi, s)?;
+    for (name, text) in &s.avoid {
+        inputs
+            .add_avoid(text, name, s.avoid_buffer_m)
+            .map_err(|e| core_failure(e, s, roi.is_some()))?;
+    }
+    Ok(inputs)
 }
 
 fn run_plan(
@@ -452,7 +471,7 @@ pub fn plan(
     #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback")] progress: Option<Function>,
 ) -> Result<JsValue, JsError> {
     let s = settings(options)?;
-    let inputs = load(dem, roi.as_deref(), &s)?;
+    let inputs = load_planning(dem, roi.as_deref(), &s)?;
     let mut p = JsProgress::new(progress);
     p.notes.extend(inputs.notes.iter().cloned());
     let out = run_plan(&inputs, &s.plan, &s, roi.is_some(), &mut p)?;
@@ -547,7 +566,7 @@ pub fn compare(
     #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback")] progress: Option<Function>,
 ) -> Result<JsValue, JsError> {
     let s = settings(options)?;
-    let inputs = load(dem, roi.as_deref(), &s)?;
+    let inputs = load_planning(dem, roi.as_deref(), &s)?;
     let mut p = JsProgress::new(progress);
     let mut rows: Vec<Summary> = Vec::new();
     for planner in Planner::ALL {

@@ -60,6 +60,11 @@ pub struct JsOptions {
     pub depth_quantile: Option<f64>,
     pub overlap: Option<f64>,
     pub turn_radius_m: Option<f64>,
+    pub clearance_m: Option<f64>,
+    /// No-go areas: GeoJSON or WKT texts, or `{ name, text }` (`name` for
+    /// messages and the summary, like a file name).
+    pub avoid: Option<Vec<AvoidText>>,
+    pub avoid_buffer_m: Option<f64>,
     pub order: Option<String>,
     // Evaluation.
     pub no_evaluate: Option<bool>,
@@ -76,6 +81,14 @@ pub struct JsOptions {
     pub plan_name: Option<String>,
 }
 
+/// One `avoid` entry: the text alone, or with a name.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged, deny_unknown_fields)]
+pub enum AvoidText {
+    Text(String),
+    Named { name: String, text: String },
+}
+
 /// Validated settings for the core, from [`JsOptions`].
 #[derive(Clone, Debug)]
 pub struct Settings {
@@ -85,6 +98,9 @@ pub struct Settings {
     pub bundle: BundleOptions,
     pub dem_name: String,
     pub roi_name: String,
+    /// No-go areas: (name, text).
+    pub avoid: Vec<(String, String)>,
+    pub avoid_buffer_m: f64,
     pub aperture_deg: Option<f64>,
     pub plan_name: String,
 }
@@ -221,8 +237,26 @@ impl TryFrom<JsOptions> for Settings {
             depth_quantile: o.depth_quantile.unwrap_or(d.depth_quantile),
             overlap: o.overlap.unwrap_or(d.overlap),
             turn_radius_m: o.turn_radius_m.unwrap_or(d.turn_radius_m),
+            clearance_m: o.clearance_m.unwrap_or(d.clearance_m),
             ..d
         };
+        let avoid_buffer_m = o.avoid_buffer_m.unwrap_or(0.0);
+        if !(avoid_buffer_m.is_finite() && avoid_buffer_m >= 0.0) {
+            return Err(format!(
+                "avoidBufferM {avoid_buffer_m} is not a finite number of metres ≥ 0; give it in metres, e.g. 10"
+            )
+            .into());
+        }
+        let avoid: Vec<(String, String)> = o
+            .avoid
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, a)| match a {
+                AvoidText::Text(t) => (format!("avoid area {}", i + 1), t),
+                AvoidText::Named { name, text } => (name, text),
+            })
+            .collect();
         let order: Option<Order> = o.order.as_deref().map(str::parse).transpose()?;
         config.validate()?;
         if let Some([lon, lat]) = o.start {
@@ -294,6 +328,8 @@ impl TryFrom<JsOptions> for Settings {
             },
             dem_name: o.dem_name.unwrap_or_else(|| "depth raster".into()),
             roi_name: o.roi_name.unwrap_or_else(|| "ROI".into()),
+            avoid,
+            avoid_buffer_m,
             aperture_deg: o.aperture_deg,
             plan_name: o.plan_name.unwrap_or_else(|| "plan".into()),
         })
@@ -326,6 +362,8 @@ pub fn defaults() -> JsOptions {
         depth_quantile: Some(d.depth_quantile),
         overlap: Some(d.overlap),
         turn_radius_m: Some(d.turn_radius_m),
+        clearance_m: Some(d.clearance_m),
+        avoid_buffer_m: Some(0.0),
         no_evaluate: Some(false),
         beam_mode: Some(name(&d.beam_mode)),
         track_error_m: Some(d.track_error_m),
@@ -405,6 +443,25 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("unknown field `resolution`"));
+    }
+
+    #[test]
+    fn avoid_takes_texts_or_named_texts() {
+        let o: JsOptions = serde_json::from_str(
+            r#"{"avoid":["POLYGON((0 0,1 0,1 1,0 0))",{"name":"cable.geojson","text":"{}"}],"avoidBufferM":5,"clearanceM":3}"#,
+        )
+        .unwrap();
+        let s = Settings::try_from(o).unwrap();
+        assert_eq!(s.avoid[0].0, "avoid area 1");
+        assert_eq!(s.avoid[1], ("cable.geojson".into(), "{}".into()));
+        assert_eq!(s.avoid_buffer_m, 5.0);
+        assert_eq!(s.plan.config.clearance_m, 3.0);
+        let bad = |json: &str| {
+            let o: JsOptions = serde_json::from_str(json).unwrap();
+            Settings::try_from(o).unwrap_err().to_string()
+        };
+        assert!(bad(r#"{"avoidBufferM":-1}"#).contains("avoidBufferM -1"));
+        assert!(bad(r#"{"clearanceM":-1}"#).contains("clearanceM"));
     }
 
     /// Every setting a message can name (all but the TVU model, which the

@@ -1,7 +1,7 @@
 //! `compare`: every planner on the same input, side by side.
 
 use crate::args::PlanArgs;
-use crate::commands::{json, load_inputs};
+use crate::commands::{json, load_plan_inputs};
 use crate::failure::Failure;
 use crate::io::{core_failure, write_atomic};
 use crate::progress::Reporter;
@@ -14,7 +14,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
     let evaluate = a.eval.to_options()?;
     let tvu = a.survey.tvu()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
-    let inputs = load_inputs(&a.input, &mut rep)?;
+    let inputs = load_plan_inputs(&a.input, &a.avoid, &mut rep)?;
     let mut rows = Vec::new();
     let mut files = Vec::new();
     let mut pngs = Vec::new();

@@ -10,7 +10,7 @@ use crate::progress::Reporter;
 use swathplan_core::export::autopilot::mission_len;
 use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
 use swathplan_core::export::kml::KmlExtras;
-use swathplan_core::export::thin::{fit_tolerance, Water};
+use swathplan_core::export::thin::{fit_mission, Water};
 use swathplan_core::input::crs::{parse_crs, utm_epsg_for, Crs};
 use swathplan_core::route::legs::Leg;
 use swathplan_core::route::lines::parse_lines;
@@ -86,14 +86,15 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
     let mut files =
         leg_files(&legs, &crs, &formats, &extras, "SwathPlan line plan").map_err(bundle_failure)?;
     let water = inputs.as_ref().map(|i| Water::new(&i.depth, 0.0, 0.0));
-    let (tolerance_m, thinned) =
-        fit_tolerance(&legs, a.max_waypoints as usize, water.as_ref()).unwrap_or_else(|| {
-            rep.note(&format!(
-                "warning: the autopilot mission needs more than --max-waypoints {} items even with every leg reduced to its ends; written unthinned",
-                a.max_waypoints
-            ));
-            (0.0, legs.clone())
-        });
+    let (tolerance_m, thinned, warning) =
+        fit_mission(&legs, a.max_waypoints as usize, water.as_ref());
+    if let Some(w) = warning {
+        rep.note(&format!("warning: {w}"));
+    }
+    if let Some(w) = &water {
+        w.check(&thinned)
+            .map_err(|e| Failure::internal(e.to_string()))?;
+    }
     files.extend(autopilot_files(&thinned, &crs, &formats).map_err(bundle_failure)?);
     let written = write_atomic(&a.out, &files)?;
     let vertices = |l: &[Leg]| -> usize { l.iter().map(|x| x.points_proj.len()).sum() };

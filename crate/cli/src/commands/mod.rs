@@ -9,7 +9,7 @@ pub mod export;
 pub mod plan;
 pub mod scene;
 
-use crate::args::InputArgs;
+use crate::args::{AvoidArgs, InputArgs};
 use crate::failure::Failure;
 use crate::io::{core_failure, read_file};
 use crate::progress::Reporter;
@@ -56,6 +56,37 @@ pub(crate) fn load_inputs(a: &InputArgs, rep: &mut Reporter) -> Result<Inputs, F
         .map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
     for n in &inputs.notes {
         rep.note(n);
+    }
+    Ok(inputs)
+}
+
+/// [`load_inputs`], then the no-go areas of `--avoid` cut from the ROI.
+pub(crate) fn load_plan_inputs(
+    a: &InputArgs,
+    avoid: &AvoidArgs,
+    rep: &mut Reporter,
+) -> Result<Inputs, Failure> {
+    let b = avoid.avoid_buffer;
+    if !(avoid.avoid.is_empty() || b.is_finite() && b >= 0.0) {
+        return Err(Failure::input(format!(
+            "--avoid-buffer {b} is not a finite number of metres ≥ 0; give it in metres, e.g. 10"
+        )));
+    }
+    let mut inputs = load_inputs(a, rep)?;
+    for p in &avoid.avoid {
+        let name = p.display().to_string();
+        let text = String::from_utf8(read_file(p, "avoid file")?).map_err(|_| {
+            Failure::input(format!(
+                "{name}: the avoid file is not UTF-8 text; give GeoJSON or WKT polygons"
+            ))
+        })?;
+        let notes = inputs.notes.len();
+        inputs
+            .add_avoid(&text, &name, b)
+            .map_err(|e| core_failure(e, &a.dem, a.roi.as_deref()))?;
+        for n in &inputs.notes[notes..] {
+            rep.note(n);
+        }
     }
     Ok(inputs)
 }

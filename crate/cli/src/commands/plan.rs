@@ -1,7 +1,7 @@
 //! `plan`, `infill` and `demo`: a plan and every output file of it.
 
 use crate::args::{DemoArgs, InfillArgs, OutputArgs, PlanArgs};
-use crate::commands::load_inputs;
+use crate::commands::load_plan_inputs;
 use crate::failure::Failure;
 use crate::io::{core_failure, read_file, write_atomic};
 use crate::progress::Reporter;
@@ -114,7 +114,7 @@ pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
     let config = a.survey.to_config()?;
     let evaluate = a.eval.to_options()?;
     let mut rep = Reporter::new(a.output.progress, a.output.quiet);
-    let inputs = load_inputs(&a.input, &mut rep)?;
+    let inputs = load_plan_inputs(&a.input, &a.avoid, &mut rep)?;
     let opts = PlanOptions {
         config,
         start_lonlat: a.survey.start,
@@ -142,7 +142,7 @@ pub fn run_infill(a: &InfillArgs) -> Result<(), Failure> {
     let evaluate = p.eval.to_options()?;
     let tvu = p.survey.tvu()?;
     let mut rep = Reporter::new(p.output.progress, p.output.quiet);
-    let inputs = load_inputs(&p.input, &mut rep)?;
+    let inputs = load_plan_inputs(&p.input, &p.avoid, &mut rep)?;
     let bytes = read_file(&a.coverage, "coverage raster")?;
     let raster = swathplan_core::input::raster::read_raster(&bytes, &Default::default())
         .map_err(|e| Failure::input(format!("{}: {e}", a.coverage.display())))?;

@@ -202,6 +202,9 @@ pub struct PlanConfig {
     pub overlap: f64,
     /// Adaptive planner: smallest turning radius of the vessel, metres.
     pub turn_radius_m: f64,
+    /// Keep this far from land, nodata, no-go shallows and no-go areas,
+    /// metres (0 = only stay on safe water).
+    pub clearance_m: f64,
 }
 
 impl Default for PlanConfig {
@@ -228,6 +231,7 @@ impl Default for PlanConfig {
             depth_quantile: 0.1,
             overlap: 0.10,
             turn_radius_m: 10.0,
+            clearance_m: 0.0,
         }
     }
 }
@@ -259,10 +263,11 @@ pub enum Setting {
     TvuFixed,
     TvuRange,
     TvuAngle,
+    Clearance,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 21] = [
+    pub const ALL: [Setting; 22] = [
         Setting::Planner,
         Setting::Resolution,
         Setting::Beams,
@@ -284,6 +289,7 @@ impl Setting {
         Setting::TvuFixed,
         Setting::TvuRange,
         Setting::TvuAngle,
+        Setting::Clearance,
     ];
 
     /// The stable id: the core's field name with its unit (`resolution_m`);
@@ -311,6 +317,7 @@ impl Setting {
             Setting::TvuFixed => "tvu_fixed_m",
             Setting::TvuRange => "tvu_range_fraction",
             Setting::TvuAngle => "tvu_angle_deg",
+            Setting::Clearance => "clearance_m",
         }
     }
 
@@ -338,6 +345,7 @@ impl Setting {
             Setting::TvuFixed => "TVU fixed part",
             Setting::TvuRange => "TVU range part",
             Setting::TvuAngle => "TVU pointing error",
+            Setting::Clearance => "clearance",
         }
     }
 }
@@ -370,6 +378,7 @@ pub enum ConfigError {
     MinLeg(f64),
     Overlap(f64),
     TurnRadius(f64),
+    Clearance(f64),
     InfillPlanner(&'static str),
     /// The simulated cross-track error of the evaluation.
     TrackError(f64),
@@ -405,6 +414,7 @@ impl ConfigError {
             ConfigError::MinLeg(_) => Setting::MinLeg,
             ConfigError::Overlap(_) => Setting::Overlap,
             ConfigError::TurnRadius(_) => Setting::TurnRadius,
+            ConfigError::Clearance(_) => Setting::Clearance,
             ConfigError::InfillPlanner(_) => Setting::Planner,
             ConfigError::TrackError(_) => Setting::TrackError,
         }
@@ -464,6 +474,10 @@ impl ConfigError {
             ConfigError::TurnRadius(v) => format!(
                 "turn radius {v} m is not a finite number ≥ 0; give {} in metres, e.g. 10",
                 name(S::TurnRadius)
+            ),
+            ConfigError::Clearance(v) => format!(
+                "clearance {v} m is not a finite number ≥ 0; give {} in metres, e.g. 5",
+                name(S::Clearance)
             ),
             ConfigError::InfillPlanner(p) => format!(
                 "planning only the gaps of a coverage raster needs {} adaptive (got {p})",
@@ -538,6 +552,9 @@ impl PlanConfig {
         }
         if !(self.turn_radius_m.is_finite() && self.turn_radius_m >= 0.0) {
             return Err(ConfigError::TurnRadius(self.turn_radius_m));
+        }
+        if !(self.clearance_m.is_finite() && self.clearance_m >= 0.0) {
+            return Err(ConfigError::Clearance(self.clearance_m));
         }
         Ok(())
     }

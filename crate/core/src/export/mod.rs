@@ -37,6 +37,8 @@ pub enum ExportError {
     TooLarge,
     #[error("scoring the thinned autopilot path failed: {0}")]
     Score(String),
+    #[error("thinning the autopilot mission: {0}")]
+    Unsafe(#[from] crate::safety::SafetyError),
     #[error("{0}")]
     Raster(#[from] RasterError),
     #[error("encoding {format}: {reason}")]

@@ -8,7 +8,9 @@
 //! the aperture and speed change — are never removed. A simplified segment
 //! that would leave the water (or cross water shallower than the minimum
 //! depth) gets back the dropped vertex farthest from it until it stays wet,
-//! so thinning never cuts a corner over land.
+//! so thinning never cuts a corner over land. The water is the plan's safe
+//! water (minimum depth, no-go areas, clearance), and the thinned mission
+//! goes through the same dense safety check as the plan's legs.
 
 use super::ExportError;
 use crate::input::depth::DepthModel;
@@ -17,6 +19,7 @@ use crate::pipeline::{coverage_config, score, EvaluateOptions, PlanOutput};
 use crate::progress::Progress;
 use crate::route::legs::Leg;
 use crate::route::transit::Router;
+use crate::safety::{SafeWater, SafetyError, SafetyReport};
 use geo::{LineString, Simplify};
 
 /// Limits of the autopilot thinning.
@@ -82,11 +85,34 @@ pub struct Water<'a> {
 }
 
 impl<'a> Water<'a> {
+    /// Water at least `min_depth_m` deep after tide, with no no-go areas
+    /// and no clearance.
     pub fn new(depth: &'a DepthModel, min_depth_m: f64, tide_m: f64) -> Self {
+        Self::on(SafeWater::new(depth, min_depth_m, tide_m, Vec::new(), 0.0))
+    }
+
+    /// The safe water the plan was made on (no-go areas, clearance).
+    pub fn on(water: SafeWater<'a>) -> Self {
+        let depth = water.depth();
         Water {
-            router: Router::new(depth, min_depth_m, tide_m),
+            router: Router::on(water),
             depth,
         }
+    }
+
+    /// The safety check of the thinned mission: every segment, densely.
+    pub fn check(&self, legs: &[Leg]) -> Result<SafetyReport, SafetyError> {
+        let water = self.router.safe_water();
+        let mut report = water.report();
+        for l in legs {
+            let pts: Vec<[f64; 2]> = l
+                .points_proj
+                .iter()
+                .map(|q| self.depth.to_local(q[0], q[1]))
+                .collect();
+            water.check_polyline(&pts, "mission segment", l.leg_id, &mut report)?;
+        }
+        Ok(report)
     }
 
     fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
@@ -134,6 +160,28 @@ pub fn fit_tolerance(legs: &[Leg], max: usize, water: Option<&Water>) -> Option<
     Some((hi, best))
 }
 
+/// [`fit_tolerance`], or when nothing fits `max`, the smallest mission
+/// thinning can make (every leg reduced to its ends plus the vertices that
+/// keep it on water) with a warning giving its size: the budget is never
+/// met by leaving the water, and the file is never the unthinned path.
+pub fn fit_mission(
+    legs: &[Leg],
+    max: usize,
+    water: Option<&Water>,
+) -> (f64, Vec<Leg>, Option<String>) {
+    if let Some((tol, thinned)) = fit_tolerance(legs, max, water) {
+        return (tol, thinned, None);
+    }
+    let tol = extent(legs).max(1.0);
+    let t = simplify_legs(legs, tol, water);
+    let warning = format!(
+        "the autopilot mission needs at least {} items (leg ends and the vertices that keep it on water), more than --max-waypoints {max}; written with {}: split the plan or raise the limit if the autopilot stores more",
+        super::autopilot::mission_len(&t),
+        super::autopilot::mission_len(&t),
+    );
+    (tol, t, Some(warning))
+}
+
 fn extent(legs: &[Leg]) -> f64 {
     let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
     for p in legs.iter().flat_map(|l| &l.points_proj) {
@@ -166,20 +214,16 @@ pub fn thin_for_autopilot(
 ) -> Result<Thinning, ExportError> {
     let legs = &out.plan.legs;
     let c = &out.plan.config;
-    let water = Water::new(&inputs.depth, c.min_depth_m, c.tide_m);
+    let water = Water::on(SafeWater::new(
+        &inputs.depth,
+        c.min_depth_m,
+        c.tide_m,
+        inputs.avoid.clone(),
+        c.clearance_m,
+    ));
     let mut warnings = Vec::new();
-    let (tol, thinned) = match fit_tolerance(legs, cfg.max_waypoints, Some(&water)) {
-        Some(x) => x,
-        None => {
-            let t = simplify_legs(legs, extent(legs).max(1.0), Some(&water));
-            warnings.push(format!(
-                "the autopilot mission needs at least {} items (leg ends and the vertices that keep it on water), more than --max-waypoints {}; written anyway, split the plan or raise the limit if the autopilot stores more",
-                super::autopilot::mission_len(&t),
-                cfg.max_waypoints
-            ));
-            (extent(legs).max(1.0), t)
-        }
-    };
+    let (tol, thinned, warning) = fit_mission(legs, cfg.max_waypoints, Some(&water));
+    warnings.extend(warning);
     let (mut tol, mut thinned) = (tol, thinned);
     // Swath coverage is what thinning can lose; soundings are not needed.
     let score_cost = |cand: &[Leg],
@@ -225,6 +269,9 @@ pub fn thin_for_autopilot(
             }
         }
     }
+    // Kept segments are clear or the plan's own (which passed the check),
+    // so this fails only on a bug; the mission is never written unchecked.
+    water.check(&thinned)?;
     let dropped = vertices(legs) - vertices(&thinned);
     if let Some(pp) = cost.filter(|pp| *pp > cfg.max_cost_pp) {
         warnings.push(format!(

@@ -3,6 +3,7 @@
 //! the ROI, coverage rasters for infill (`gaps`) and the synthetic scenes.
 //! [`crate::load`] assembles them into the `Inputs` a plan starts from.
 
+pub mod avoid;
 pub mod crs;
 pub mod depth;
 pub mod gaps;

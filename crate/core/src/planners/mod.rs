@@ -34,6 +34,8 @@ use crate::progress::{Progress, Stage};
 use crate::route::aperture::{self, LegApertureConfig};
 use crate::route::legs::{self, Leg, LegConfig};
 use crate::route::path::Path;
+use crate::route::repair::{self, Repair};
+use crate::safety::{NoGo, SafetyError, SafetyReport};
 use geo::MultiPolygon;
 use serde::Serialize;
 use thiserror::Error;
@@ -49,6 +51,10 @@ pub enum PlanError {
     Regions(#[from] RegionError),
     #[error("the {} planner found no survey line in the area (its water is narrower than one line spacing of {spacing_m:.1} m); use a finer --resolution, fewer --beams, a larger ROI or the mdnuc planner", planner.as_str())]
     NoSurveyLine { planner: Planner, spacing_m: f64 },
+    #[error(transparent)]
+    Unsafe(#[from] SafetyError),
+    #[error("no safe water connects ({:.1}, {:.1}) to ({:.1}, {:.1}) (projected m) on the way between two survey lines: the area has water the vessel cannot reach without crossing land, shallows or a no-go area; split the ROI, or lower --min-depth / --clearance if that is safe", from[0], from[1], to[0], to[1])]
+    NoSafeRoute { from: [f64; 2], to: [f64; 2] },
     #[error("planning was cancelled")]
     Cancelled,
     #[error("internal invariant violated in stage {stage}: {detail} (please report this with the input files)")]
@@ -84,6 +90,10 @@ pub struct Plan {
     pub survey_time_s: f64,
     pub plan_ms: f64,
     pub warnings: Vec<String>,
+    /// What the safety check saw along every leg.
+    pub safety: SafetyReport,
+    /// What the path repair cut and rerouted before the check.
+    pub repair: Repair,
 }
 
 /// A planner's path from the shared [`Setup`].
@@ -162,21 +172,23 @@ pub fn plan_area(
     cfg: &PlanConfig,
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
-    plan_area_gaps(depth, area, cfg, None, progress)
+    plan_area_with(depth, area, cfg, None, &[], progress)
 }
 
 /// [`plan_area`], with `gaps`: plan only for the gaps of a coverage raster
-/// (`swathplan infill`; planners whose [`PlannerSpec::infill`] is set).
-pub fn plan_area_gaps(
+/// (`swathplan infill`; planners whose [`PlannerSpec::infill`] is set), and
+/// `nogo`: areas the vessel must stay out of (already cut from `area`).
+pub fn plan_area_with(
     depth: &DepthModel,
     area: &MultiPolygon<f64>,
     cfg: &PlanConfig,
     gaps: Option<&GapRaster>,
+    nogo: &[NoGo],
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
     let spec = spec(cfg.planner);
-    let setup = Setup::new(depth, area, cfg, gaps, &spec, progress)?;
+    let setup = Setup::new(depth, area, cfg, gaps, nogo, &spec, progress)?;
     let planned = (spec.path)(&setup, progress)?;
     finish(setup, planned, progress, t0)
 }
@@ -198,6 +210,7 @@ fn finish(
         regions,
         parts,
         mut warnings,
+        router,
         ..
     } = setup;
     let Planned {
@@ -217,6 +230,22 @@ fn finish(
     }
     warnings.extend(planner_warnings);
     warnings.append(&mut path.warnings);
+    let repair = repair::make_safe(&mut path, &router).map_err(|e| PlanError::NoSafeRoute {
+        from: depth.to_projected(e.from),
+        to: depth.to_projected(e.to),
+    })?;
+    if repair.runs_cut > 0 {
+        warnings.push(format!(
+            "{} run(s) of the path left safe water and were cut ({:.0} m) and rejoined by {} routed transit(s)",
+            repair.runs_cut, repair.cut_m, repair.reroutes
+        ));
+    }
+    if repair.pieces_dropped > 0 {
+        warnings.push(format!(
+            "{} piece(s) of track ({:.0} m) lie in water no safe route reaches from the rest of the path (a pocket inside shallows or behind a no-go area) and were left out",
+            repair.pieces_dropped, repair.dropped_m
+        ));
+    }
     if cfg.aperture_per == AperturePer::Leg {
         stage(progress, Stage::Apertures, 0.0)?;
         aperture::per_leg(
@@ -241,6 +270,9 @@ fn finish(
             spacing_m: footprint_m,
         });
     }
+    // The last line of defence: a failure here is a bug in the planner or
+    // the repair, never a plan file.
+    let safety = legs::check_safety(router.safe_water(), &legs)?;
     let aperture_changes = legs::aperture_changes(&legs);
     let path_length_m = legs.iter().map(|l| l.length_m).sum();
     let survey_time_s = legs.iter().map(|l| l.duration_s).sum();
@@ -260,5 +292,7 @@ fn finish(
         survey_time_s,
         plan_ms: t0.elapsed().as_secs_f64() * 1e3,
         warnings,
+        safety,
+        repair,
     })
 }

@@ -12,6 +12,7 @@ use crate::mesh::regions::{self, RegionConfig, Regions};
 use crate::mesh::{main_axis_heading_deg, Mesh, MeshConfig};
 use crate::progress::{Progress, Stage};
 use crate::route::transit::Router;
+use crate::safety::{NoGo, SafeWater};
 use geo::{Contains, MultiPolygon};
 
 /// What every planner's path is drawn from.
@@ -34,7 +35,8 @@ pub struct Setup<'a> {
     pub parts: usize,
     /// One root face per part, nearest-first from the launch point.
     pub roots: Vec<u32>,
-    /// Transits and water tests on navigable water.
+    /// Transits and water tests on safe water (depth, no-go areas,
+    /// clearance).
     pub router: Router<'a>,
     /// Warnings of the setup (depth-limited faces, clamped apertures).
     pub warnings: Vec<String>,
@@ -48,6 +50,7 @@ impl<'a> Setup<'a> {
         area: &'a MultiPolygon<f64>,
         cfg: &'a PlanConfig,
         gaps: Option<&'a GapRaster>,
+        nogo: &[NoGo],
         spec: &PlannerSpec,
         progress: &mut dyn Progress,
     ) -> Result<Setup<'a>, PlanError> {
@@ -76,7 +79,13 @@ impl<'a> Setup<'a> {
             regions,
             parts,
             roots,
-            router: Router::new(depth, cfg.min_depth_m, cfg.tide_m),
+            router: Router::on(SafeWater::new(
+                depth,
+                cfg.min_depth_m,
+                cfg.tide_m,
+                nogo.to_vec(),
+                cfg.clearance_m,
+            )),
             warnings,
         })
     }

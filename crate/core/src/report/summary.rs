@@ -6,10 +6,13 @@
 
 use crate::config::sensor::SensorConfig;
 use crate::coverage::CoverageStats;
+use crate::input::avoid::AvoidSummary;
 use crate::input::crs::{to_wgs84, Crs, CrsError};
 use crate::planners::Plan;
 use crate::report::s44::Compliance;
 use crate::route::legs::Leg;
+use crate::route::repair::Repair;
+use crate::safety::SafetyReport;
 use serde::Serialize;
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -79,6 +82,59 @@ pub struct Summary {
     pub compliance: Option<Compliance>,
     /// Infill figures (`swathplan infill`).
     pub infill: Option<InfillSummary>,
+    /// What the safety check saw along the whole path, and what the path
+    /// repair changed before it.
+    pub safety: SafetySummary,
+    /// The no-go areas (`--avoid`) and the survey area each removed.
+    pub avoid: Vec<AvoidSummary>,
+}
+
+/// `summary.json` → `safety`: the check's figures ([`SafetyReport`]) and
+/// the repair's ([`Repair`]), metres rounded to the millimetre.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SafetySummary {
+    /// Samples checked along survey legs, turns and transits.
+    pub samples: u64,
+    /// Shallowest water under any sample after tide, metres.
+    pub min_depth_m: Option<f64>,
+    /// The minimum depth checked against, metres.
+    pub required_depth_m: f64,
+    /// Closest approach to land, nodata, shallows or a no-go area, metres
+    /// (to about half a DEM cell; `null` when nothing unsafe is on the grid).
+    pub closest_approach_m: Option<f64>,
+    /// The clearance checked against, metres.
+    pub clearance_m: f64,
+    /// Largest distance between consecutive samples, metres.
+    pub max_sample_spacing_m: f64,
+    /// Runs of the planner's path that left safe water and were cut.
+    pub runs_cut: usize,
+    /// Track cut out by the repair, metres.
+    pub cut_m: f64,
+    /// Routed transits the repair added.
+    pub reroutes: usize,
+    /// Pieces left out: no safe water reaches them from the rest of the path.
+    pub pieces_dropped: usize,
+    /// Their length, metres.
+    pub dropped_m: f64,
+}
+
+impl SafetySummary {
+    pub fn new(s: &SafetyReport, r: &Repair) -> Self {
+        let finite = |v: f64| (v.is_finite() && v < f64::MAX / 2.0).then(|| r3(v));
+        SafetySummary {
+            samples: s.samples,
+            min_depth_m: finite(s.min_depth_m),
+            required_depth_m: r3(s.required_depth_m),
+            closest_approach_m: finite(s.closest_approach_m),
+            clearance_m: r3(s.clearance_m),
+            max_sample_spacing_m: r3(s.max_sample_spacing_m),
+            runs_cut: r.runs_cut,
+            cut_m: r3(r.cut_m),
+            reroutes: r.reroutes,
+            pieces_dropped: r.pieces_dropped,
+            dropped_m: r3(r.dropped_m),
+        }
+    }
 }
 
 /// What an infill plan adds to the coverage it was planned for.
@@ -252,6 +308,8 @@ impl Summary {
             turns: turn_count(&plan.legs),
             compliance: None,
             infill: None,
+            safety: SafetySummary::new(&plan.safety, &plan.repair),
+            avoid: Vec::new(),
         }
     }
 }
@@ -339,6 +397,33 @@ mod tests {
         let mut l = testutil::legs()[0].clone();
         l.points_proj = points;
         l
+    }
+
+    #[test]
+    fn safety_summary_rounds_and_writes_unbounded_figures_as_null() {
+        let report = SafetyReport {
+            samples: 12,
+            min_depth_m: 3.123_456,
+            required_depth_m: 2.0,
+            closest_approach_m: f64::INFINITY,
+            clearance_m: 0.0,
+            max_sample_spacing_m: 0.499_999_9,
+        };
+        let repair = Repair {
+            runs_cut: 2,
+            cut_m: 10.000_4,
+            reroutes: 3,
+            pieces_dropped: 0,
+            dropped_m: 0.0,
+        };
+        let j = serde_json::to_value(SafetySummary::new(&report, &repair)).unwrap();
+        assert_eq!(j["samples"], 12);
+        assert_eq!(j["min_depth_m"], 3.123);
+        assert!(j["closest_approach_m"].is_null());
+        assert_eq!(j["max_sample_spacing_m"], 0.5);
+        assert_eq!(j["runs_cut"], 2);
+        assert_eq!(j["cut_m"], 10.0);
+        assert_eq!(j["reroutes"], 3);
     }
 
     #[test]

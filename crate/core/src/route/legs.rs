@@ -7,6 +7,7 @@ use crate::config::sensor::swath_width_m;
 use crate::config::{PlanConfig, Planner};
 use crate::input::depth::DepthModel;
 use crate::route::path::{polyline_length, Path};
+use crate::safety::{SafeWater, SafetyError, SafetyReport};
 use serde::Serialize;
 
 /// One leg of a plan. Coordinates are in the plan's projected CRS (metres).
@@ -138,6 +139,27 @@ pub fn build(path: &Path, planner: Planner, depth: &DepthModel, cfg: &LegConfig)
         }
     }
     legs
+}
+
+/// The safety check of every leg the vessel sails (survey and transit),
+/// dense along each leg: the first unsafe sample is the error.
+pub fn check_safety(water: &SafeWater, legs: &[Leg]) -> Result<SafetyReport, SafetyError> {
+    let depth = water.depth();
+    let mut report = water.report();
+    for l in legs {
+        let what = if l.logging {
+            "survey leg"
+        } else {
+            "transit leg"
+        };
+        let pts: Vec<[f64; 2]> = l
+            .points_proj
+            .iter()
+            .map(|q| depth.to_local(q[0], q[1]))
+            .collect();
+        water.check_polyline(&pts, what, l.leg_id, &mut report)?;
+    }
+    Ok(report)
 }
 
 /// Number of times the aperture setting changes from one leg to the next.

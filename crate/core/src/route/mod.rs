@@ -5,4 +5,5 @@ pub mod aperture;
 pub mod legs;
 pub mod lines;
 pub mod path;
+pub mod repair;
 pub mod transit;

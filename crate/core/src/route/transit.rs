@@ -1,22 +1,24 @@
 //! Transit routing: safe connections between survey runs.
 //!
-//! A straight line when it stays on water at least `min_depth_m` deep;
-//! otherwise A* over the depth grid (8-connected, Euclidean costs) followed
-//! by line-of-sight shortcutting. Transits may leave the ROI — any charted
-//! water deep enough is navigable — but never cross land, nodata or no-go
-//! shallows. Used between parts of a split ROI, between MDB&F regions and
-//! between B&F lines split by holes.
+//! A straight line when it stays on safe water ([`SafeWater`]: charted,
+//! deep enough, outside no-go areas, clear of hazards by the clearance);
+//! otherwise A* over the depth grid (8-connected, Euclidean costs, every
+//! step checked densely) followed by line-of-sight shortcutting. Transits
+//! may leave the ROI — any safe charted water is navigable — but never
+//! cross land, nodata, no-go shallows or no-go areas. Used between parts of
+//! a split ROI, between MDB&F regions, between B&F lines split by holes,
+//! and to repair paths that leave safe water (`route::repair`).
 //!
 //! Owns: the `Router`.
 
 use crate::input::depth::DepthModel;
+use crate::safety::SafeWater;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 pub struct Router<'a> {
     depth: &'a DepthModel,
-    min_depth_m: f64,
-    tide_m: f64,
+    water: SafeWater<'a>,
     /// Cells per routing node (grids above ~4 M cells are routed coarser).
     block: usize,
 }
@@ -43,32 +45,39 @@ impl PartialOrd for Node {
 }
 
 impl<'a> Router<'a> {
+    /// A router on water at least `min_depth_m` deep after tide, with no
+    /// no-go areas and no clearance.
     pub fn new(depth: &'a DepthModel, min_depth_m: f64, tide_m: f64) -> Self {
+        Self::on(SafeWater::new(depth, min_depth_m, tide_m, Vec::new(), 0.0))
+    }
+
+    /// A router on the given safe water.
+    pub fn on(water: SafeWater<'a>) -> Self {
+        let depth = water.depth();
         let cells = depth.width * depth.height;
         let block = ((cells as f64 / 4.0e6).sqrt().ceil() as usize).max(1);
         Router {
             depth,
-            min_depth_m,
-            tide_m,
+            water,
             block,
         }
     }
 
-    /// Is the local point on navigable water?
-    #[inline]
-    pub fn water(&self, p: [f64; 2]) -> bool {
-        matches!(self.depth.sample(p[0], p[1]), Some(d) if d + self.tide_m >= self.min_depth_m)
+    /// The safe-water model the router keeps to.
+    pub fn safe_water(&self) -> &SafeWater<'a> {
+        &self.water
     }
 
-    /// Does the straight segment stay on water (sampled at half a cell)?
+    /// Is the local point on safe water?
+    #[inline]
+    pub fn water(&self, p: [f64; 2]) -> bool {
+        self.water.water(p)
+    }
+
+    /// Does the straight segment stay on safe water (sampled at half a
+    /// cell, no-go areas tested exactly)?
     pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-        let step = 0.5 * self.depth.dx.min(self.depth.dy);
-        let n = (len / step).ceil().max(1.0) as usize;
-        (0..=n).all(|i| {
-            let t = i as f64 / n as f64;
-            self.water([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
-        })
+        self.water.clear(a, b)
     }
 
     pub fn route(&self, a: [f64; 2], b: [f64; 2]) -> Route {
@@ -87,6 +96,8 @@ impl<'a> Router<'a> {
                     unsafe_fallback: false,
                 }
             }
+            // No safe water connects them: the straight line, flagged (the
+            // path repair and the safety check turn it into an error).
             None => Route {
                 points: vec![a, b],
                 unsafe_fallback: true,
@@ -116,35 +127,59 @@ impl<'a> Router<'a> {
         Some((c, r))
     }
 
+    /// Nodes near `p` (within two nodes) whose centre is safe and reachable
+    /// from `p` in a straight safe line, with that distance.
+    fn entries(&self, p: [f64; 2]) -> Vec<(usize, f64)> {
+        let (nw, nh) = self.node_size();
+        let Some((c, r)) = self.node_of(p) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for nr in r.saturating_sub(2)..(r + 3).min(nh) {
+            for nc in c.saturating_sub(2)..(c + 3).min(nw) {
+                let q = self.node_centre(nc, nr);
+                if self.water(q) && self.clear(p, q) {
+                    out.push((nr * nw + nc, (q[0] - p[0]).hypot(q[1] - p[1])));
+                }
+            }
+        }
+        out
+    }
+
+    /// A* from `a` to `b` over node centres on safe water, each step a safe
+    /// straight line; the centres visited, without `a` and `b`.
     fn astar(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
         let (nw, nh) = self.node_size();
-        let (sa, sb) = (self.node_of(a)?, self.node_of(b)?);
+        let starts = self.entries(a);
+        let goals: std::collections::HashMap<usize, f64> = self.entries(b).into_iter().collect();
+        if starts.is_empty() || goals.is_empty() {
+            return None;
+        }
         let water: Vec<bool> = (0..nw * nh)
             .map(|i| self.water(self.node_centre(i % nw, i / nw)))
             .collect();
-        let (s, t) = (sa.1 * nw + sa.0, sb.1 * nw + sb.0);
-        // Start and goal may sit on the water's edge: let them in.
-        let ok = |i: usize| water[i] || i == s || i == t;
         let mut g = vec![f64::INFINITY; nw * nh];
         let mut from = vec![usize::MAX; nw * nh];
-        let cb = self.node_centre(sb.0, sb.1);
         let h = |i: usize| {
             let p = self.node_centre(i % nw, i / nw);
-            (p[0] - cb[0]).hypot(p[1] - cb[1])
+            (p[0] - b[0]).hypot(p[1] - b[1])
         };
         let mut heap = BinaryHeap::new();
-        g[s] = 0.0;
-        heap.push(Node(h(s), s));
-        while let Some(Node(_, i)) = heap.pop() {
-            if i == t {
-                let mut out = Vec::new();
-                let mut k = t;
-                while k != usize::MAX {
-                    out.push(self.node_centre(k % nw, k / nw));
-                    k = from[k];
+        for &(s, d) in &starts {
+            g[s] = d;
+            heap.push(Node(d + h(s), s));
+        }
+        // The best complete route so far: (length to b, last node).
+        let mut best: Option<(f64, usize)> = None;
+        while let Some(Node(f, i)) = heap.pop() {
+            if best.is_some_and(|(len, _)| f >= len) {
+                break;
+            }
+            if let Some(&tail) = goals.get(&i) {
+                let len = g[i] + tail;
+                if best.is_none_or(|(l, _)| len < l) {
+                    best = Some((len, i));
                 }
-                out.reverse();
-                return Some(out);
             }
             let (c, r) = ((i % nw) as i64, (i / nw) as i64);
             let pi = self.node_centre(c as usize, r as usize);
@@ -163,19 +198,27 @@ impl<'a> Router<'a> {
                     continue;
                 }
                 let j = nr as usize * nw + nc as usize;
-                if !ok(j) {
+                if !water[j] {
                     continue;
                 }
                 let pj = self.node_centre(nc as usize, nr as usize);
                 let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
-                if ng < g[j] {
+                if ng < g[j] && self.clear(pi, pj) {
                     g[j] = ng;
                     from[j] = i;
                     heap.push(Node(ng + h(j), j));
                 }
             }
         }
-        None
+        let (_, t) = best?;
+        let mut out = Vec::new();
+        let mut k = t;
+        while k != usize::MAX {
+            out.push(self.node_centre(k % nw, k / nw));
+            k = from[k];
+        }
+        out.reverse();
+        Some(out)
     }
 
     /// Greedy line-of-sight shortcutting of a polyline.
