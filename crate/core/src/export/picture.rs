@@ -49,6 +49,7 @@ pub fn plan_png(
         show_mesh,
         title,
         subtitle,
+        no_go: inputs.avoid.iter().map(|n| n.area.clone()).collect(),
         ..RenderOptions::default()
     };
     let valid;

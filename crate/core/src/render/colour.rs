@@ -16,6 +16,8 @@ pub(crate) const TRANSIT: Rgba = [60, 60, 60, 255];
 pub(crate) const MESH: Rgba = [70, 70, 70, 90];
 /// Overlap tint (two or more passes).
 pub(crate) const OVERLAP: Rgba = [255, 150, 40, 255];
+/// No-go areas: a red wash with darker hatching and outline.
+pub(crate) const NOGO: Rgba = [200, 30, 30, 255];
 pub(crate) const TITLE_BG: Rgba = [30, 40, 52, 255];
 
 /// Linear interpolation along colour stops at `t` in [0, 1].

@@ -76,6 +76,9 @@ pub struct RenderOptions {
     pub subtitle: String,
     /// Vertical exaggeration of the hillshade. Default 3.
     pub hillshade_exaggeration: f64,
+    /// No-go areas to draw (local coordinates, as the ROI), red and
+    /// hatched. Default none.
+    pub no_go: Vec<MultiPolygon<f64>>,
 }
 
 impl Default for RenderOptions {
@@ -89,6 +92,7 @@ impl Default for RenderOptions {
             title: "SwathPlan".into(),
             subtitle: String::new(),
             hillshade_exaggeration: 3.0,
+            no_go: Vec::new(),
         }
     }
 }
@@ -459,6 +463,29 @@ pub(crate) fn render_canvas(
         }
     }
 
+    // No-go areas: a red wash, hatched at 45°, outlined.
+    let no_go_rings: Vec<Vec<[f64; 2]>> = opts
+        .no_go
+        .iter()
+        .flat_map(|m| &m.0)
+        .flat_map(|p| std::iter::once(p.exterior()).chain(p.interiors()))
+        .map(|r| r.0.iter().map(|c| lay.px([c.x, c.y])).collect())
+        .collect();
+    if !no_go_rings.is_empty() {
+        let hatch = (6.0 * lay.ts as f64).max(4.0) as usize;
+        let ng = coverage_mask(&no_go_rings, 0, 0, mw, mh);
+        for j in 0..mh {
+            for i in 0..mw {
+                let f = ng[j * mw + i];
+                if f > 0.0 {
+                    let a = if (i + j) % hatch < 2 { 150 } else { 70 };
+                    let c = over(map.get(i, j), with_alpha(NOGO, a), f);
+                    map.set(i, j, c);
+                }
+            }
+        }
+    }
+
     // --- vector layers ---------------------------------------------------
     let mesh = &plan.mesh;
     if opts.show_mesh || opts.show_regions {
@@ -485,6 +512,9 @@ pub(crate) fn render_canvas(
     }
     for ring in &rings {
         map.polyline(ring, 2.0, INK);
+    }
+    for ring in &no_go_rings {
+        map.polyline(ring, 1.5, NOGO);
     }
     let ts = lay.ts as f64;
     if opts.show_path {
@@ -952,6 +982,12 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
         pen.row(Symbol::Gate, "gate");
     }
     pen.row(Symbol::Line(INK), "survey area (ROI)");
+    if !info.opts.no_go.is_empty() {
+        pen.row(
+            Symbol::Fill(over(WHITE, with_alpha(NOGO, 110), 1.0)),
+            "no-go area",
+        );
+    }
     if info.has_land {
         pen.row(Symbol::Fill(LAND), "land / no data");
     }

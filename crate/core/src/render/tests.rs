@@ -486,3 +486,42 @@ fn render_perf() {
     );
     assert!(plain.as_secs_f64() < 1.0);
 }
+
+#[test]
+fn no_go_areas_are_drawn_red_inside_and_nowhere_else() {
+    let (d, a) = small();
+    let p = plan_of(&d, &a, Planner::Mdnuc, small_sensor());
+    let bb = a.bounding_rect().unwrap();
+    let c = bb.center();
+    let sq = geo::Rect::new(
+        geo::coord! { x: c.x - 6.0, y: c.y - 6.0 },
+        geo::coord! { x: c.x + 6.0, y: c.y + 6.0 },
+    )
+    .to_polygon();
+    let base = RenderOptions {
+        show_path: false,
+        show_regions: false,
+        show_gates: false,
+        ..RenderOptions::default()
+    };
+    let with = RenderOptions {
+        no_go: vec![MultiPolygon(vec![sq])],
+        ..base.clone()
+    };
+    let (plain, lay) = render_canvas(&d, &a, &p, None, &base).unwrap();
+    let (drawn, _) = render_canvas(&d, &a, &p, None, &with).unwrap();
+    let at = |cv: &Canvas, q: [f64; 2]| {
+        let [x, y] = lay.px(q);
+        cv.get(lay.map[0] + x as usize, lay.map[1] + y as usize)
+    };
+    let red = |c: Rgba| c[0] as i32 - c[2] as i32;
+    let inside = [c.x + 2.3, c.y - 1.7];
+    assert!(
+        red(at(&drawn, inside)) > red(at(&plain, inside)) + 40,
+        "{:?} vs {:?}",
+        at(&drawn, inside),
+        at(&plain, inside)
+    );
+    let outside = [c.x + 15.0, c.y + 15.0];
+    assert_eq!(at(&drawn, outside), at(&plain, outside));
+}
