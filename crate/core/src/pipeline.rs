@@ -143,6 +143,16 @@ pub fn plan(
         plan = join_passes(plan, second, &inputs.depth, &inputs.avoid)?;
     }
     let mut summary = Summary::from_plan(&plan);
+    let ideal = crate::report::ideal::ideal_path_m(
+        &inputs.depth,
+        &inputs.roi_local,
+        &cfg.sensor,
+        cfg.draft_m,
+        cfg.tide_m,
+    );
+    summary.ideal_path_m = (ideal * 1000.0).round() / 1000.0;
+    summary.path_over_ideal =
+        (ideal > 0.0).then(|| (plan.path_length_m / ideal * 1000.0).round() / 1000.0);
     summary.epsg = Some(inputs.crs.epsg());
     summary.avoid = inputs.avoid_summary.clone();
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());

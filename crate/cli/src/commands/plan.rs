@@ -43,7 +43,7 @@ fn output_files(
 
 fn human_summary(s: &Summary) -> String {
     let mut t = format!(
-        "{}: {} regions, {} gates, {} aperture changes, {} legs ({} survey), path {:.0} m, survey time {:.1} min, footprint W = {:.1} m, plan {:.0} ms\n",
+        "{}: {} regions, {} gates, {} aperture changes, {} legs ({} survey), path {:.0} m{}, survey time {:.1} min, footprint W = {:.1} m, plan {:.0} ms\n",
         s.planner,
         s.regions.len(),
         s.gates,
@@ -51,6 +51,9 @@ fn human_summary(s: &Summary) -> String {
         s.legs,
         s.survey_legs,
         s.path_length_m,
+        s.path_over_ideal
+            .map(|r| format!(" ({r:.2}× the ideal {:.0} m)", s.ideal_path_m))
+            .unwrap_or_default(),
         s.survey_time_s / 60.0,
         s.footprint_width_m,
         s.plan_ms

@@ -42,6 +42,13 @@ pub struct Summary {
     pub legs: usize,
     pub survey_legs: usize,
     pub path_length_m: f64,
+    /// The lower bound of path length over the survey area
+    /// ([`crate::report::ideal::ideal_path_m`]), metres; filled by
+    /// `pipeline::plan`.
+    pub ideal_path_m: f64,
+    /// `path_length_m / ideal_path_m`: 1 would be a perfect plan; `null`
+    /// when the area has no water to survey.
+    pub path_over_ideal: Option<f64>,
     pub survey_length_m: f64,
     pub survey_time_s: f64,
     pub plan_ms: f64,
@@ -278,6 +285,8 @@ impl Summary {
             legs: plan.legs.len(),
             survey_legs: plan.legs.iter().filter(|l| l.logging).count(),
             path_length_m: r3(plan.path_length_m),
+            ideal_path_m: 0.0,
+            path_over_ideal: None,
             survey_length_m: r3(plan
                 .legs
                 .iter()
@@ -348,17 +357,18 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
 /// The comparison table of `swathplan compare` and the web page's compare
 /// mode (Markdown), one row per planner.
 pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | path / ideal | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for s in rows {
         let c = s.coverage.as_ref();
         let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));
         t += &format!(
-            "| {} | {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
+            "| {} | {} | {} | {} | {:.0} | {} | {:.1} | {} | {} | {} | {:.0} | {} |\n",
             s.planner,
             f(c.map(|c| c.coverage_pct)),
             f(c.map(|c| c.sounding_coverage_pct)),
             f(c.map(|c| c.overlap_pct)),
             s.path_length_m,
+            f(s.path_over_ideal),
             s.survey_time_s / 60.0,
             s.legs,
             s.aperture_changes,
