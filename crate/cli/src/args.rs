@@ -338,6 +338,7 @@ pub fn flag(s: Setting) -> &'static str {
         Setting::TvuRange => "--tvu-range",
         Setting::TvuAngle => "--tvu-angle",
         Setting::Clearance => "--clearance",
+        Setting::AvoidBuffer => "--avoid-buffer",
     }
 }
 
@@ -622,7 +623,7 @@ pub struct AvoidArgs {
     #[arg(long, value_name = "FILE")]
     pub avoid: Vec<PathBuf>,
     /// Grows every --avoid area by this many metres.
-    #[arg(long, default_value_t = 0.0, value_name = "M")]
+    #[arg(long, default_value_t = swathplan_core::config::AVOID_BUFFER_M, value_name = "M")]
     pub avoid_buffer: f64,
 }
 

@@ -71,6 +71,8 @@ pub struct Defaults {
     pub min_depth_m: f64,
     /// Distance kept from land, nodata and no-go areas.
     pub clearance_m: f64,
+    /// Growth of every no-go area, metres ([`crate::config::AVOID_BUFFER_M`]).
+    pub avoid_buffer_m: f64,
     /// Equal-width depth bands when no breaks are given.
     pub bands: usize,
     pub face_factor: f64,
@@ -115,6 +117,7 @@ impl Default for Defaults {
             speed_ms: c.speed_ms,
             min_depth_m: c.min_depth_m,
             clearance_m: c.clearance_m,
+            avoid_buffer_m: crate::config::AVOID_BUFFER_M,
             bands: match c.banding {
                 Banding::Equal(k) => k,
                 _ => unreachable!("the default banding is equal-width bands"),

@@ -240,7 +240,9 @@ impl TryFrom<JsOptions> for Settings {
             clearance_m: o.clearance_m.unwrap_or(d.clearance_m),
             ..d
         };
-        let avoid_buffer_m = o.avoid_buffer_m.unwrap_or(0.0);
+        let avoid_buffer_m = o
+            .avoid_buffer_m
+            .unwrap_or(swathplan_core::config::AVOID_BUFFER_M);
         if !(avoid_buffer_m.is_finite() && avoid_buffer_m >= 0.0) {
             return Err(format!(
                 "avoidBufferM {avoid_buffer_m} is not a finite number of metres ≥ 0; give it in metres, e.g. 10"
@@ -363,7 +365,7 @@ pub fn defaults() -> JsOptions {
         overlap: Some(d.overlap),
         turn_radius_m: Some(d.turn_radius_m),
         clearance_m: Some(d.clearance_m),
-        avoid_buffer_m: Some(0.0),
+        avoid_buffer_m: Some(d.avoid_buffer_m),
         no_evaluate: Some(false),
         beam_mode: Some(name(&d.beam_mode)),
         track_error_m: Some(d.track_error_m),

@@ -207,6 +207,11 @@ pub struct PlanConfig {
     pub clearance_m: f64,
 }
 
+/// Default growth of every no-go area (`--avoid-buffer`, `avoidBufferM`),
+/// metres: the areas as drawn. Not a [`PlanConfig`] field: the buffer is
+/// applied when the areas are read, before planning.
+pub const AVOID_BUFFER_M: f64 = 0.0;
+
 impl Default for PlanConfig {
     fn default() -> Self {
         PlanConfig {
@@ -264,10 +269,12 @@ pub enum Setting {
     TvuRange,
     TvuAngle,
     Clearance,
+    /// Growth of the no-go areas ([`AVOID_BUFFER_M`]).
+    AvoidBuffer,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 22] = [
+    pub const ALL: [Setting; 23] = [
         Setting::Planner,
         Setting::Resolution,
         Setting::Beams,
@@ -290,6 +297,7 @@ impl Setting {
         Setting::TvuRange,
         Setting::TvuAngle,
         Setting::Clearance,
+        Setting::AvoidBuffer,
     ];
 
     /// The stable id: the core's field name with its unit (`resolution_m`);
@@ -318,6 +326,7 @@ impl Setting {
             Setting::TvuRange => "tvu_range_fraction",
             Setting::TvuAngle => "tvu_angle_deg",
             Setting::Clearance => "clearance_m",
+            Setting::AvoidBuffer => "avoid_buffer_m",
         }
     }
 
@@ -346,6 +355,7 @@ impl Setting {
             Setting::TvuRange => "TVU range part",
             Setting::TvuAngle => "TVU pointing error",
             Setting::Clearance => "clearance",
+            Setting::AvoidBuffer => "no-go area buffer",
         }
     }
 }
