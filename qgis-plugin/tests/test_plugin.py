@@ -712,11 +712,10 @@ def test_hostile_input_catalogue(tmp_path):
             # In QGIS the CRS is the layer's (fixed with "Assign projection"),
             # not a flag; the CLI and wasm suites run these.
             continue
-        if c.get("avoid"):
-            # The plan algorithm has no avoid-layer parameter yet; the CLI
-            # and wasm suites run these.
-            continue
         params = {"DEM": os.path.join(d, c["dem"]), "BANDS": BANDS, "RESOLUTION": 0.5}
+        if c.get("avoid"):
+            assert len(c["avoid"]) == 1, c["name"]
+            params["AVOID"] = os.path.join(d, c["avoid"][0])
         if c["roi"]:
             params["ROI"] = os.path.join(d, c["roi"])
         args = c["args"]
@@ -739,11 +738,199 @@ def test_hostile_input_catalogue(tmp_path):
             # parameter by name before the CLI runs (an unreadable raster,
             # a value outside the parameter's range).
             named = c["needle"].lower() in msg.lower() or any(
-                p in msg for p in ("DEM", "ROI", "RESOLUTION", "BEAMS", "APERTURE", "DEPTH_BREAKS", "MIN_DEPTH"))
+                p in msg for p in ("DEM", "ROI", "RESOLUTION", "BEAMS", "APERTURE", "DEPTH_BREAKS", "MIN_DEPTH",
+                                   "No-go areas"))
             assert msg.strip() and named, "{}: {!r}".format(c["name"], msg)
             if msg.startswith("SwathPlan"):
                 assert "\n" not in msg, "{}: one line: {!r}".format(c["name"], msg)
             assert not os.path.exists(out), "{} left {}".format(c["name"], out)
         ran += 1
-    assert ran >= 28, ran
+    assert ran >= 31, ran
+    assert no_temp_left()
+
+
+# --- No-go areas (AVOID), their buffer and the clearance.
+
+def polygon_layer(name, rings, crs="EPSG:25830"):
+    """A memory polygon layer, one feature per ring of (x, y) corners."""
+    layer = QgsVectorLayer("Polygon?crs={}".format(crs), name, "memory")
+    feats = []
+    for ring in rings:
+        f = QgsFeature(layer.fields())
+        f.setGeometry(QgsGeometry.fromPolygonXY([[QgsPointXY(x, y) for x, y in ring + ring[:1]]]))
+        feats.append(f)
+    layer.dataProvider().addFeatures(feats)
+    return layer
+
+
+def box(x0, y0, x1, y1):
+    return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
+def roi_box(roi):
+    return next(QgsVectorLayer(roi, "roi", "ogr").getFeatures()).geometry().boundingBox()
+
+
+def channel_band(roi):
+    """A band across the harbour channel (x ≈ 586 440–586 540 m in
+    EPSG:25830), well inside the ROI's width, 20 m tall."""
+    bb = roi_box(roi)
+    y = bb.yMinimum() + 0.6 * bb.height()
+    return box(586420.0, y, 586560.0, y + 20.0)
+
+
+def geojson_25830(path, rings):
+    """The rings as a GeoJSON file with a crs member, for the CLI."""
+    with open(path, "w") as fh:
+        json.dump({"type": "FeatureCollection", "crs": {"type": "name", "properties": {
+            "name": "urn:ogc:def:crs:EPSG::25830"}}, "features": [{"type": "Feature", "properties": {},
+            "geometry": {"type": "Polygon", "coordinates": [[list(p) for p in ring + ring[:1]]]}}
+            for ring in rings]}, fh)
+    return path
+
+
+def test_avoid_parameters_take_the_cli_defaults():
+    caps = runner.capabilities()
+    reg = QgsApplication.processingRegistry()
+    for name in ("plan", "compare"):
+        alg = reg.algorithmById("swathplan:" + name)
+        avoid = alg.parameterDefinition("AVOID")
+        assert avoid is not None and avoid.flags() & avoid.FlagOptional, name
+        assert alg.parameterDefinition("CLEARANCE").defaultValue() == caps["defaults"]["clearance_m"]
+        assert alg.parameterDefinition("AVOID_BUFFER").defaultValue() == caps["defaults"]["avoid_buffer_m"]
+        assert "No-go areas" in alg.shortHelpString() and "Clearance" in alg.shortHelpString()
+
+
+def test_avoid_layer_keeps_the_lines_out_and_equals_the_cli(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    band = channel_band(roi)
+    layer = polygon_layer("cable", [band])
+    fb = Recorder()
+    r = processing.run("swathplan:plan", plan_params(tif, roi, AVOID=layer, SUMMARY=str(tmp_path / "s.json")),
+                       feedback=fb)
+    lines = as_layer(r["OUTPUT"])
+    assert lines.featureCount() == r["legs"] > 0
+    zone = QgsGeometry.fromPolygonXY([[QgsPointXY(x, y) for x, y in band + band[:1]]])
+    for f in lines.getFeatures():
+        assert not f.geometry().intersects(zone), "leg {} enters the no-go area".format(f["leg_id"])
+    # The lines would cross the band without it.
+    plain = processing.run("swathplan:plan", plan_params(tif, roi))
+    assert any(f.geometry().intersects(zone) for f in plain["OUTPUT"].getFeatures())
+    # The summary lists the area by the layer's name, with what it removed.
+    assert r["avoid_areas"] == 1 and r["avoid"] == "cable"
+    assert r["avoid_removed_m2"] == pytest.approx(140.0 * 20.0, rel=1e-6)
+    with open(r["SUMMARY"]) as fh:
+        s = json.load(fh)
+    assert len(s["avoid"]) == 1 and s["avoid"][0]["removed_m2"] == r["avoid_removed_m2"]
+    assert r["min_depth_m"] == s["safety"]["min_depth_m"] > 0
+    assert r["closest_approach_m"] == s["safety"]["closest_approach_m"] >= 0
+    line = [i for i in fb.infos if i.startswith("No-go areas:")]
+    assert len(line) == 1 and "cable (2800 m², 2800 m² of survey area removed)" in line[0], fb.infos
+    assert any(i.startswith("Safety:") and "closest approach" in i for i in fb.infos), fb.infos
+    # The plugin is a thin adapter: the CLI with --avoid plans the same.
+    ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--bands", BANDS, "--avoid",
+                        geojson_25830(str(tmp_path / "cable.geojson"), [band]))
+    for key in ("legs", "path_length_m", "coverage_pct"):
+        assert r[key] == ref[key], key
+    assert ref["avoid"][0]["removed_m2"] == r["avoid_removed_m2"]
+    assert r["closest_approach_m"] == ref["safety"]["closest_approach_m"]
+    assert no_temp_left()
+
+
+def test_avoid_selected_features_only_and_buffer(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    band = channel_band(roi)
+    bb = roi_box(roi)
+    corner = box(bb.xMinimum() - 5, bb.yMinimum() - 5, bb.xMinimum() + 30, bb.yMinimum() + 30)
+    layer = polygon_layer("zones", [band, corner])
+    QgsProject.instance().addMapLayer(layer)
+    try:
+        layer.selectByIds([[f.id() for f in layer.getFeatures()][0]])
+        r = processing.run("swathplan:plan", plan_params(
+            tif, roi, AVOID=QgsProcessingFeatureSourceDefinition(layer.id(), True), AVOID_BUFFER=5))
+        assert r["avoid_areas"] == 1, "the selected band only"
+        # 140 × 20 m grown by 5 m with round corners: 150 × 30 − (4 − π)·5².
+        grown = 150.0 * 30.0 - (4.0 - 3.141592653589793) * 25.0
+        assert r["avoid_removed_m2"] == pytest.approx(grown, rel=0.01)
+        ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--bands", BANDS, "--avoid-buffer", "5", "--avoid",
+                            geojson_25830(str(tmp_path / "band.geojson"), [band]))
+        assert r["legs"] == ref["legs"] and r["path_length_m"] == ref["path_length_m"]
+        both = processing.run("swathplan:plan", plan_params(
+            tif, roi, AVOID=QgsProcessingFeatureSourceDefinition(layer.id(), False)))
+        assert both["avoid_areas"] == 2 and both["avoid"] == "zones #1; zones #2"
+        # 'Selected features only' with nothing selected: one clear line.
+        layer.removeSelection()
+        msg = failure(plan_params(tif, roi, AVOID=QgsProcessingFeatureSourceDefinition(layer.id(), True)))
+        assert "No-go areas has no polygon features" in msg and "\n" not in msg, msg
+    finally:
+        QgsProject.instance().removeMapLayer(layer.id())
+    assert no_temp_left()
+
+
+def test_bad_avoid_layers_give_one_line(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    bb = roi_box(roi)
+    # A no-go area over the whole survey area: the CLI's message, naming
+    # the layer, not the temporary file.
+    everything = polygon_layer("harbour closed", [box(bb.xMinimum() - 50, bb.yMinimum() - 50,
+                                                      bb.xMaximum() + 50, bb.yMaximum() + 50)])
+    msg = failure(plan_params(tif, roi, AVOID=everything))
+    assert msg.startswith("SwathPlan refused the input:") and "covers the whole survey area" in msg, msg
+    assert "'harbour closed'" in msg and "avoid.geojson" not in msg and "\n" not in msg, msg
+    out = subprocess.run([cli_binary(), "plan", "--dem", tif, "--roi", roi, "--resolution", str(RES), "--quiet",
+                          "--out", str(tmp_path / "cli"), "--avoid", geojson_25830(
+                              str(tmp_path / "all.geojson"), [box(bb.xMinimum() - 50, bb.yMinimum() - 50,
+                                                                  bb.xMaximum() + 50, bb.yMaximum() + 50)])],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    cli_msg = out.stderr.strip().splitlines()[-1].split("the no-go area", 1)[1].split("'", 2)[2]
+    assert cli_msg in msg, (cli_msg, msg)
+    assert no_temp_left()
+    # A polygon layer without features: refused before the CLI runs.
+    empty = polygon_layer("empty", [])
+    msg = failure(plan_params(tif, roi, AVOID=empty))
+    assert msg.startswith("No-go areas has no polygon features") and "\n" not in msg, msg
+    assert no_temp_left()
+    # The same through compare.
+    msg = failure({"DEM": tif, "ROI": roi, "RESOLUTION": 0.5, "AVOID": everything, "OUTPUT": "TEMPORARY_OUTPUT"},
+                  alg="swathplan:compare")
+    assert "covers the whole survey area" in msg and "\n" not in msg, msg
+    assert no_temp_left()
+
+
+def test_clearance_sets_the_closest_approach(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    layer = polygon_layer("cable", [channel_band(roi)])
+    plain = processing.run("swathplan:plan", plan_params(tif, roi, AVOID=layer, SOUNDINGS=False))
+    assert plain["closest_approach_m"] < 3.0, "without a clearance the path comes closer than 3 m"
+    r = processing.run("swathplan:plan", plan_params(tif, roi, AVOID=layer, CLEARANCE=3.0, SOUNDINGS=False))
+    assert r["closest_approach_m"] >= 3.0
+    ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--bands", BANDS, "--clearance", "3", "--no-soundings",
+                        "--avoid", geojson_25830(str(tmp_path / "cable.geojson"), [channel_band(roi)]))
+    assert r["legs"] == ref["legs"] and r["closest_approach_m"] == ref["safety"]["closest_approach_m"]
+    assert ref["safety"]["clearance_m"] == 3.0
+
+
+def test_compare_with_avoid_and_clearance_equals_the_cli(harbour_utm, tmp_path):
+    tif, roi = harbour_utm
+    band = channel_band(roi)
+    fb = Recorder()
+    r = processing.run("swathplan:compare", {
+        "DEM": tif, "ROI": roi, "RESOLUTION": 0.5, "BANDS": 2, "SOUNDINGS": False, "AVOID": polygon_layer(
+            "cable", [band]), "CLEARANCE": 2.0, "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_HTML": str(tmp_path / "c.html")},
+        feedback=fb)
+    rows = {f["planner"]: f for f in r["OUTPUT"].getFeatures()}
+    out = subprocess.run([cli_binary(), "compare", "--dem", tif, "--roi", roi, "--resolution", "0.5", "--bands", "2",
+                          "--no-soundings", "--clearance", "2", "--avoid",
+                          geojson_25830(str(tmp_path / "cable.geojson"), [band]), "--json", "--quiet"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    ref = json.loads(out.stdout)
+    assert set(rows) == {s["planner"] for s in ref}
+    for s in ref:
+        row = rows[s["planner"]]
+        assert row["legs"] == s["legs"]
+        assert row["closest_approach_m"] == s["safety"]["closest_approach_m"] >= 2.0
+        assert row["min_depth_m"] == s["safety"]["min_depth_m"]
+    assert any(i.startswith("No-go areas: cable (") for i in fb.infos), fb.infos
     assert no_temp_left()

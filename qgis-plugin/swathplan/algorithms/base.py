@@ -12,6 +12,7 @@ from qgis.core import (
     QgsProcessing,
     QgsProcessingAlgorithm,
     QgsProcessingException,
+    QgsProcessingFeatureSourceDefinition,
     QgsProcessingParameterBand,
     QgsProcessingParameterBoolean,
     QgsProcessingParameterDefinition,
@@ -26,6 +27,7 @@ from qgis.core import (
     QgsProcessingParameterString,
     QgsProcessingUtils,
     QgsCoordinateReferenceSystem,
+    QgsVectorLayer,
     QgsWkbTypes,
 )
 from osgeo import gdal
@@ -58,6 +60,8 @@ PARAM_SETTINGS = {
     "SEED": "seed",
     "PLANNER": "planner",
     "MAX_WAYPOINTS": "max_waypoints",
+    "CLEARANCE": "clearance_m",
+    "AVOID_BUFFER": "avoid_buffer_m",
 }
 _FLAG = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
 
@@ -94,6 +98,8 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         super().__init__()
         self._tmpdirs = []
         self._planner_names = []
+        #: Temporary file path → the layer's name, for the CLI's messages.
+        self._file_labels = {}
 
     def createInstance(self):
         return type(self)()
@@ -166,6 +172,27 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             ),
             "polygon(s) to survey, any CRS (reprojected to the raster's); honours 'Selected features only'. "
             "Empty: the raster's data footprint.",
+        )
+
+    def add_avoid_params(self):
+        """No-go areas, their buffer and the clearance (plan and compare)."""
+        self.add(
+            QgsProcessingParameterFeatureSource(
+                "AVOID", "No-go areas", [QgsProcessing.TypeVectorPolygon], optional=True
+            ),
+            "polygon(s) the vessel stays out of that the raster does not show (cables, moorings, fish farms, "
+            "restricted zones), any CRS; honours 'Selected features only'. They are cut from the survey area and "
+            "every route goes round them; the summary lists each with the survey area it removed.",
+        )
+        self.number(
+            "AVOID_BUFFER", "No-go area buffer (m)", _NUM.Double, default("avoid_buffer_m"),
+            "grows every no-go area by this many metres before planning.", minimum=0.0,
+        )
+        self.number(
+            "CLEARANCE", "Clearance (m)", _NUM.Double, default("clearance_m"),
+            "the path keeps at least this far from land, nodata, water shallower than the minimum depth and the "
+            "no-go areas, metres (position error plus half the beam); the closest approach is reported.",
+            minimum=0.0,
         )
 
     def add_sensor_params(self):
@@ -353,6 +380,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def execute_cli(self, parameters, context, feedback):
         """Checks the binary, runs ``self.process`` and always removes the
         temporary files."""
+        self._file_labels = {}
         try:
             runner.version()
             return self.process(parameters, context, feedback)
@@ -361,7 +389,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             # QGIS as a processing error (a Python subclass shows up as a
             # traceback), so the kind travels in the message.
             message = self.name_parameters(str(e)) if isinstance(e, runner.InputRejected) else str(e)
-            raise QgsProcessingException(message) from e
+            raise QgsProcessingException(self.name_files(message)) from e
         finally:
             self.cleanup()
 
@@ -400,19 +428,87 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         values = VALUES[self.parameterAsEnum(parameters, "VALUES", context)]
         return working, ["--dem", working.path, "--band", working.band, "--values", values]
 
-    def roi_args(self, parameters, context, working, tmp):
-        if not self.given(parameters, "ROI"):
-            return []
-        # swathplan repairs a self-intersecting ROI itself and says so in a
-        # warning with the repaired area (as the CLI and the web page do);
-        # QGIS's default check would refuse a hand-drawn bow-tie outright.
+    def polygon_file(self, parameters, name, what, context, working, tmp, file_name):
+        """The polygon layer ``name`` (selected features when so chosen) as
+        GeoJSON in the working raster's CRS at ``tmp/file_name``; None when
+        the parameter is empty."""
+        if not self.given(parameters, name):
+            return None
+        # swathplan repairs a self-intersecting polygon itself and says so
+        # in a warning with the repaired area (as the CLI and the web page
+        # do); QGIS's default check would refuse a hand-drawn bow-tie outright.
         context.setInvalidGeometryCheck(QgsFeatureRequest.GeometryNoCheck)
-        source = self.parameterAsSource(parameters, "ROI", context)
+        source = self.parameterAsSource(parameters, name, context)
         if source is None:
-            raise QgsProcessingException("ROI: the layer cannot be read; check it or leave the ROI empty")
-        path = os.path.join(tmp, "roi.geojson")
-        inputs.write_features(source, working.epsg, context, path, "ROI", QgsWkbTypes.PolygonGeometry)
-        return ["--roi", path]
+            raise QgsProcessingException("{}: the layer cannot be read; check it or leave it empty".format(what))
+        path = os.path.join(tmp, file_name)
+        inputs.write_features(source, working.epsg, context, path, what, QgsWkbTypes.PolygonGeometry)
+        return path
+
+    def roi_args(self, parameters, context, working, tmp):
+        path = self.polygon_file(parameters, "ROI", "ROI", context, working, tmp, "roi.geojson")
+        return ["--roi", path] if path else []
+
+    def avoid_args(self, parameters, context, working, tmp):
+        """--avoid (with its buffer) and --clearance; the CLI's name of the
+        no-go file (its path) is shown as the layer's name."""
+        a = ["--clearance", self.parameterAsDouble(parameters, "CLEARANCE", context)]
+        path = self.polygon_file(parameters, "AVOID", "No-go areas", context, working, tmp, "avoid.geojson")
+        if path:
+            self._file_labels[path] = self.layer_name(parameters, "AVOID", context) or "No-go areas"
+            a += ["--avoid", path, "--avoid-buffer", self.parameterAsDouble(parameters, "AVOID_BUFFER", context)]
+        return a
+
+    def layer_name(self, parameters, name, context):
+        """The name of the layer a vector parameter points at, or None."""
+        value = parameters.get(name)
+        if isinstance(value, QgsProcessingFeatureSourceDefinition):
+            # 'Selected features only': parameterAsVectorLayer gives None.
+            value = value.source.staticValue()
+        if isinstance(value, QgsVectorLayer):
+            layer = value
+        else:
+            layer = QgsProcessingUtils.mapLayerFromString(str(value or ""), context)
+        return layer.name() if layer is not None and layer.name() else None
+
+    def name_files(self, text):
+        """``text`` with the temporary files' paths replaced by the names
+        of the layers they were written from (the CLI names a file by its
+        path: 'PATH: the no-go area 'PATH' covers …')."""
+        for path, label in self._file_labels.items():
+            text = text.replace(path + ": ", "No-go areas ({}): ".format(label)).replace(path, label)
+        return text
+
+    def report_avoid(self, summary, feedback):
+        """A feedback line listing the summary's no-go areas with their
+        areas and the survey area they removed."""
+        areas = summary.get("avoid") or []
+        if areas:
+            feedback.pushInfo("No-go areas: {}; {:.0f} m² of survey area removed in all".format(
+                "; ".join("{} ({:.0f} m², {:.0f} m² of survey area removed)".format(
+                    self.name_files(str(x.get("name"))), x.get("area_m2") or 0.0, x.get("removed_m2") or 0.0)
+                    for x in areas),
+                sum(x.get("removed_m2") or 0.0 for x in areas),
+            ))
+        return areas
+
+    def safety_report(self, summary, feedback):
+        """The summary's safety figures for the results dict, with a
+        feedback line on the no-go areas and one on the closest approach."""
+        safety = summary.get("safety") or {}
+        areas = self.report_avoid(summary, feedback)
+        if safety:
+            feedback.pushInfo("Safety: shallowest water on the path {} m, closest approach to land, nodata or a "
+                              "no-go area {} m (clearance {} m)".format(
+                                  _fmt(safety.get("min_depth_m")), _fmt(safety.get("closest_approach_m")),
+                                  _fmt(safety.get("clearance_m"))))
+        return {
+            "min_depth_m": safety.get("min_depth_m"),
+            "closest_approach_m": safety.get("closest_approach_m"),
+            "avoid_areas": len(areas),
+            "avoid_removed_m2": sum(x.get("removed_m2") or 0.0 for x in areas),
+            "avoid": "; ".join(self.name_files(str(x.get("name"))) for x in areas),
+        }
 
     def sensor_args(self, parameters, context):
         return [
@@ -502,6 +598,10 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
 
         inputs.write_features(source, epsg, context, path, "Survey lines", QgsWkbTypes.LineGeometry, props)
         return ["--aperture", fixed] if fixed is not None else []
+
+
+def _fmt(v):
+    return "–" if v is None else "{:.2f}".format(v)
 
 
 def _is_null(v):

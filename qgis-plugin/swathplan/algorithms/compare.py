@@ -33,6 +33,9 @@ COLUMNS = [
     ("legs", QVariant.Int, "legs", lambda s: s.get("legs")),
     ("aperture_changes", QVariant.Int, "aperture changes", lambda s: s.get("aperture_changes")),
     ("regions", QVariant.Int, "depth regions", lambda s: len(s.get("regions") or [])),
+    ("min_depth_m", QVariant.Double, "shallowest water (m)", lambda s: (s.get("safety") or {}).get("min_depth_m")),
+    ("closest_approach_m", QVariant.Double, "closest approach (m)",
+     lambda s: (s.get("safety") or {}).get("closest_approach_m")),
     ("plan_ms", QVariant.Double, "plan (ms)", lambda s: s.get("plan_ms")),
 ]
 
@@ -64,8 +67,9 @@ def report_html(rows, png_path):
 class CompareAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
         "Runs every planner swathplan has (MDNUC, NUC, back-and-forth, multi-depth back-and-forth, …) on the same "
-        "raster, area and sonar, and tabulates coverage, path length, survey time, legs and aperture changes; the "
-        "HTML report adds the plans side by side."
+        "raster, area and sonar, and tabulates coverage, path length, survey time, legs and aperture changes, with "
+        "the same no-go areas and clearance for each and their shallowest water and closest approach; the HTML "
+        "report adds the plans side by side."
     )
 
     def name(self):
@@ -77,6 +81,7 @@ class CompareAlgorithm(SwathPlanAlgorithm):
     def initAlgorithm(self, config=None):
         self.add_dem_params()
         self.add_roi_param()
+        self.add_avoid_params()
         self.add_survey_params(planner=False)
         self.add_sensor_params()
         self.add_eval_params()
@@ -95,6 +100,7 @@ class CompareAlgorithm(SwathPlanAlgorithm):
         tmp = self.temp_dir()
         working, args = self.dem_args(parameters, context, feedback, tmp)
         args += self.roi_args(parameters, context, working, tmp)
+        args += self.avoid_args(parameters, context, working, tmp)
         args += self.survey_args(parameters, context, planner=False)
         args += self.sensor_args(parameters, context)
         args += self.eval_args(parameters, context)
@@ -115,6 +121,8 @@ class CompareAlgorithm(SwathPlanAlgorithm):
             f = QgsFeature(fields)
             f.setAttributes([c[3](s) for c in COLUMNS])
             sink.addFeature(f, QgsFeatureSink.FastInsert)
+        if rows:
+            self.report_avoid(rows[0], feedback)  # the same areas for every planner
         results = {"OUTPUT": dest}
         path = self.parameterAsFileOutput(parameters, "OUTPUT_HTML", context)
         if path:

@@ -58,6 +58,16 @@ SUMMARY_NUMBERS = [
 ]
 
 
+#: Safety figures returned in the results dict (summary.json's ``safety``
+#: and ``avoid``; see SwathPlanAlgorithm.safety_report).
+SAFETY_NUMBERS = [
+    ("min_depth_m", "Shallowest water on the path (m)"),
+    ("closest_approach_m", "Closest approach to land, nodata or no-go areas (m)"),
+    ("avoid_areas", "No-go areas"),
+    ("avoid_removed_m2", "Survey area removed by no-go areas (m²)"),
+]
+
+
 def leg_fields():
     fields = QgsFields()
     for name, kind in LEG_FIELDS:
@@ -95,8 +105,9 @@ class PlanAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
         "Plans a multibeam echo sounder survey over a depth raster: splits the area into depth regions, sets the "
         "aperture per region so the swath keeps the footprint width W = beams × spacing, and builds one continuous "
-        "non-revisiting path (MDNUC) or a baseline. The survey lines come styled by aperture; the coverage raster "
-        "counts swath passes per cell (0 = gap)."
+        "non-revisiting path (MDNUC) or a baseline. The path stays on safe water, out of the no-go areas and at least "
+        "the clearance from land; the shallowest water and closest approach are reported. The survey lines come "
+        "styled by aperture; the coverage raster counts swath passes per cell (0 = gap)."
     )
 
     def name(self):
@@ -108,6 +119,7 @@ class PlanAlgorithm(SwathPlanAlgorithm):
     def initAlgorithm(self, config=None):
         self.add_dem_params()
         self.add_roi_param()
+        self.add_avoid_params()
         self.add_survey_params()
         self.add_sensor_params()
         self.add_eval_params()
@@ -125,11 +137,15 @@ class PlanAlgorithm(SwathPlanAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(name, label))
         self.addOutput(QgsProcessingOutputNumber("regions", "Depth regions"))
         self.addOutput(QgsProcessingOutputString("planner", "Planner"))
+        for name, label in SAFETY_NUMBERS:
+            self.addOutput(QgsProcessingOutputNumber(name, label))
+        self.addOutput(QgsProcessingOutputString("avoid", "No-go areas"))
 
     def process(self, parameters, context, feedback):
         tmp = self.temp_dir()
         working, args = self.dem_args(parameters, context, feedback, tmp)
         args += self.roi_args(parameters, context, working, tmp)
+        args += self.avoid_args(parameters, context, working, tmp)
         args += self.survey_args(parameters, context)
         args += self.sensor_args(parameters, context)
         args += self.eval_args(parameters, context)
@@ -144,6 +160,7 @@ class PlanAlgorithm(SwathPlanAlgorithm):
         add_legs(sink, runner.require(os.path.join(out, "plan.geojson"), "plan.geojson"), working.crs, context)
         results = {"OUTPUT": dest}
         results.update(summary_results(summary))
+        results.update(self.safety_report(summary, feedback))
         if context.willLoadLayerOnCompletion(dest):
             details = context.layerToLoadOnCompletionDetails(dest)
             details.name = "Survey lines ({})".format(summary.get("planner", "swathplan"))
