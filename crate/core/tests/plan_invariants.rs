@@ -552,6 +552,33 @@ fn check_sailed_water(p: &Plan, d: &DepthModel, nogo: &[MultiPolygon<f64>]) {
                 );
             }
         }
+        // As exported: WGS 84 files carry 1e-8° (about 1 mm), so an
+        // independent reader sees every vertex up to a millimetre off. The
+        // sailed water must not depend on that (a path along a row of cell
+        // centres next to no data did): no data nowhere, and the depth
+        // within a centimetre of the minimum.
+        for j in [[1e-3, 1e-3], [-1e-3, 1e-3], [1e-3, -1e-3], [-1e-3, -1e-3]] {
+            let moved: Vec<[f64; 2]> = pts.iter().map(|q| [q[0] + j[0], q[1] + j[1]]).collect();
+            for w in moved.windows(2) {
+                let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                let k = (len / step).ceil().max(1.0) as usize;
+                for i in 0..=k {
+                    let t = i as f64 / k as f64;
+                    let q = [
+                        w[0][0] + t * (w[1][0] - w[0][0]),
+                        w[0][1] + t * (w[1][1] - w[0][1]),
+                    ];
+                    let z = d.sample(q[0], q[1]);
+                    assert!(
+                        z.is_some_and(|z| z + p.config.tide_m >= p.config.min_depth_m - 0.01),
+                        "{} leg {} moved by {j:?} at {q:?}: depth {z:?}, minimum {}",
+                        p.config.planner.as_str(),
+                        l.leg_id,
+                        p.config.min_depth_m
+                    );
+                }
+            }
+        }
     }
 }
 

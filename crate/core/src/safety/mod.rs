@@ -27,15 +27,18 @@ pub use crate::input::avoid::NoGo;
 /// and the round trip moves a point by far less than this.
 pub const CHECK_SLACK_M: f64 = 1e-6;
 
-/// How near (in cells) to a line of the sampling rule — a cell edge, where
+/// How near (metres) to a line of the sampling rule — a cell edge, where
 /// the nearest cell changes, or a line through cell centres, where the
 /// bilinear patch changes — a point counts as on it for the repair and
-/// the router: such a point takes the worst depth of both sides, so a path
-/// grazing a corner of no data is moved off it, rather than passing by a
-/// rounding error that the round trip through projected coordinates can
-/// undo (an A* step between two cell centres runs exactly through the
-/// corner they share).
-const PLAN_EDGE_CELLS: f64 = 1e-6;
+/// the router: such a point takes the worst depth of both sides. The depth
+/// can jump across such a line (next to no data the rule falls back to the
+/// nearest cell), so a path that grazes one — an A* step between two cell
+/// centres runs exactly through the corner they share, a line can run along
+/// a row of centres — would otherwise be safe or not by a rounding error:
+/// the round trip through projected coordinates, or the 1e-8° (about
+/// 1 mm) of the exported WGS 84 files, which an independent check reads.
+/// 5 mm is more than both and far below a DEM cell.
+const PLAN_EDGE_M: f64 = 0.005;
 use crate::input::depth::DepthModel;
 use geo::{BoundingRect, Contains, Intersects, Line, Point, Rect};
 use serde::Serialize;
@@ -277,7 +280,7 @@ impl<'a> SafeWater<'a> {
     }
 
     /// The bilinear depth at `p` after tide; `strict`, the worst of both
-    /// sides when `p` lies within [`PLAN_EDGE_CELLS`] of a line where the
+    /// sides when `p` lies within [`PLAN_EDGE_M`] of a line where the
     /// sampling rule changes (`None` if either side has no data).
     fn depth_at(&self, p: [f64; 2], strict: bool) -> Option<f64> {
         let d = self.depth;
@@ -286,13 +289,19 @@ impl<'a> SafeWater<'a> {
             crate::input::raster::sample_bilinear(&d.depth, d.width, d.height, gx, gy)
                 .map(|z| z + self.tide_m)
         };
-        let near = |g: f64| (2.0 * g - (2.0 * g).round()).abs() < 2.0 * PLAN_EDGE_CELLS;
-        if !strict || !(near(gx) || near(gy)) {
+        if !strict {
             return at(gx, gy);
         }
-        let e = 2.0 * PLAN_EDGE_CELLS;
-        let xs: &[f64] = if near(gx) { &[-e, e] } else { &[0.0] };
-        let ys: &[f64] = if near(gy) { &[-e, e] } else { &[0.0] };
+        // Within PLAN_EDGE_M of a line at a multiple of half a cell.
+        let (ex, ey) = (PLAN_EDGE_M / d.dx, PLAN_EDGE_M / d.dy);
+        let near = |g: f64, e: f64| (2.0 * g - (2.0 * g).round()).abs() < 2.0 * e;
+        let (nx, ny) = (near(gx, ex), near(gy, ey));
+        if !(nx || ny) {
+            return at(gx, gy);
+        }
+        let (xl, yl) = ([-2.0 * ex, 2.0 * ex], [-2.0 * ey, 2.0 * ey]);
+        let xs: &[f64] = if nx { &xl } else { &[0.0] };
+        let ys: &[f64] = if ny { &yl } else { &[0.0] };
         let mut worst = f64::INFINITY;
         for ox in xs {
             for oy in ys {

@@ -250,4 +250,12 @@ fn a_diagonal_through_a_corner_of_no_data_is_not_clear() {
     water
         .check_polyline(&pts, "transit leg", 1, &mut report)
         .unwrap();
+    // As an independent reader of the exported file sees it: every vertex
+    // up to a millimetre off (1e-8° of WGS 84) still stays on water.
+    for j in [[1e-3, 1e-3], [-1e-3, 1e-3], [1e-3, -1e-3], [-1e-3, -1e-3]] {
+        let moved: Vec<[f64; 2]> = pts.iter().map(|q| [q[0] + j[0], q[1] + j[1]]).collect();
+        for w in moved.windows(2) {
+            assert!(water.seabed_crossed(w[0], w[1]).is_none(), "moved by {j:?}");
+        }
+    }
 }
