@@ -87,7 +87,7 @@ pub(super) fn sound(
         };
         while s <= sp.s1 {
             let sg = run.offset + s;
-            let hd = run.heading(s);
+            let hd = run.heading(s, sp.s0, sp.s1);
             let stbd_u = [hd[1], -hd[0]];
             let port_u = [-hd[1], hd[0]];
             let e = terr.at(sg);

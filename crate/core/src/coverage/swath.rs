@@ -49,7 +49,7 @@ pub(super) fn swath_fans(
         for i in 0..=n {
             let s = sp.s0 + len * i as f64 / n as f64;
             let sg = run.offset + s;
-            let hd = run.heading(s);
+            let hd = run.heading(s, sp.s0, sp.s1);
             let stbd_u = [hd[1], -hd[0]];
             let port_u = [-hd[1], hd[0]];
             let e = terr.at(sg);

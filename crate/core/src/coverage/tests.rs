@@ -719,3 +719,40 @@ fn strips_fill_exactly_like_single_quads() {
         covered(&a)
     );
 }
+
+/// A line that ends inside the ROI and turns into a transit: the fans near
+/// its end keep the line's heading (the heading window stays within the
+/// logging leg), so the transit changes nothing, and the strip is covered
+/// up to the line's end.
+#[test]
+fn the_last_fans_of_a_line_keep_its_heading() {
+    let d = model(|_, _| 20.0);
+    let roi = rect(-60.0, -50.0, 60.0, 50.0);
+    let survey = leg(&d, 1, 90.0, &[[-50.0, 0.0], [50.0, 0.0]]);
+    let mut transit = leg(&d, 2, 90.0, &[[50.0, 0.0], [50.0, 45.0]]);
+    transit.logging = false;
+    let a = run(&d, &roi, std::slice::from_ref(&survey), &cfg(0.5));
+    let b = run(&d, &roi, &[survey, transit], &cfg(0.5));
+    let differ = a
+        .passes
+        .iter()
+        .zip(&b.passes)
+        .filter(|(x, y)| x != y)
+        .count();
+    assert_eq!(
+        differ, 0,
+        "the transit turned the last fans: {differ} cells differ"
+    );
+    // The column just before the end is covered across the whole swath
+    // (±20 m at 20 m depth and 90°).
+    let g = &a.grid;
+    let col = (0..g.width)
+        .min_by(|&i, &j| {
+            (g.col_x(i) - 49.6)
+                .abs()
+                .total_cmp(&(g.col_x(j) - 49.6).abs())
+        })
+        .unwrap();
+    let rows: Vec<usize> = (0..g.height).filter(|&r| g.row_y(r).abs() < 19.5).collect();
+    assert!(rows.iter().all(|&r| a.passes[r * g.width + col] > 0));
+}

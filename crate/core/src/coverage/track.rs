@@ -131,11 +131,14 @@ impl Run {
         [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
     }
 
-    /// Unit heading at `s`: the chord over ±`HEADING_HALF_WINDOW_M`.
-    pub(super) fn heading(&self, s: f64) -> [f64; 2] {
+    /// Unit heading at `s`: the chord over ±`HEADING_HALF_WINDOW_M`, kept
+    /// within `[lo, hi]` (the logging leg the fan belongs to), so the last
+    /// fan of a line is not turned towards the transit or turn after it.
+    pub(super) fn heading(&self, s: f64, lo: f64, hi: f64) -> [f64; 2] {
         let len = self.cum[self.cum.len() - 1];
-        let a = self.at((s - HEADING_HALF_WINDOW_M).max(0.0));
-        let b = self.at((s + HEADING_HALF_WINDOW_M).min(len));
+        let (lo, hi) = (lo.max(0.0), hi.min(len));
+        let a = self.at((s - HEADING_HALF_WINDOW_M).max(lo));
+        let b = self.at((s + HEADING_HALF_WINDOW_M).min(hi));
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let n = dx.hypot(dy);
         if n > 1e-9 {
