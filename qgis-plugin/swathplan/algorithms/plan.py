@@ -47,6 +47,8 @@ SUMMARY_NUMBERS = [
     ("overlap_pct", "Overlap (%)"),
     ("gap_area_m2", "Gap area (m²)"),
     ("path_length_m", "Path length (m)"),
+    ("ideal_path_m", "Lower bound of path length (m)"),
+    ("path_over_ideal", "Path / lower bound"),
     ("survey_length_m", "Logging length (m)"),
     ("survey_time_s", "Survey time (s)"),
     ("legs", "Legs"),
