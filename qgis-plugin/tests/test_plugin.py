@@ -167,10 +167,10 @@ def test_plan_on_geotiff_equals_the_cli(harbour_utm, reference, tmp_path):
     assert layer.crs().authid() == "EPSG:25830"
     assert apertures(layer) == [f["properties"]["aperture_deg"] for f in legs]
     assert len(set(apertures(layer))) >= 2, "two depth regions, two apertures"
-    for key in ("coverage_pct", "sounding_coverage_pct", "path_length_m", "ideal_path_m", "path_over_ideal",
+    for key in ("coverage_pct", "sounding_coverage_pct", "path_length_m", "path_lower_bound_m", "path_over_lower_bound",
                 "aperture_changes", "legs"):
         assert r[key] == summary[key], key
-    assert 0 < r["ideal_path_m"] and abs(r["path_over_ideal"] - r["path_length_m"] / r["ideal_path_m"]) < 0.0011
+    assert 0 < r["path_lower_bound_m"] and abs(r["path_over_lower_bound"] - r["path_length_m"] / r["path_lower_bound_m"]) < 0.0011
     assert r["regions"] == len(summary["regions"])
     # Geometry: the first vertex is the CLI's first leg start (legs.csv
     # holds it projected) within a millimetre after the WGS 84 round trip.

@@ -143,16 +143,18 @@ pub fn plan(
         plan = join_passes(plan, second, &inputs.depth, &inputs.avoid)?;
     }
     let mut summary = Summary::from_plan(&plan);
-    let ideal = crate::report::ideal::ideal_path_m(
+    let ideal = crate::report::ideal::path_lower_bound_m(
         &inputs.depth,
         &inputs.roi_local,
         &cfg.sensor,
         cfg.draft_m,
         cfg.tide_m,
     );
-    summary.ideal_path_m = (ideal * 1000.0).round() / 1000.0;
-    summary.path_over_ideal =
+    summary.path_lower_bound_m = (ideal * 1000.0).round() / 1000.0;
+    summary.path_over_lower_bound =
         (ideal > 0.0).then(|| (plan.path_length_m / ideal * 1000.0).round() / 1000.0);
+    summary.path_efficiency = (ideal > 0.0 && plan.path_length_m > 0.0)
+        .then(|| (ideal / plan.path_length_m * 1000.0).round() / 1000.0);
     summary.epsg = Some(inputs.crs.epsg());
     summary.avoid = inputs.avoid_summary.clone();
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());

@@ -93,7 +93,7 @@ export interface AvoidSummary { name: string; area_m2: number; removed_m2: numbe
 export interface Summary {
   planner: PlannerName; resolution_m: number; beams: number; footprint_width_m: number; regions: RegionSummary[];
   gates: number; aperture_changes: number; legs: number; survey_legs: number; path_length_m: number;
-  ideal_path_m: number; path_over_ideal: number | null;
+  path_lower_bound_m: number; path_over_lower_bound: number | null; path_efficiency: number | null;
   survey_length_m: number; survey_time_s: number; plan_ms: number; face_side_m: number; mesh_faces: number;
   heading_deg: number; parts: number; aperture_min_deg: number; aperture_max_deg: number; speed_ms: number;
   draft_m: number; tide_m: number; min_depth_m: number; epsg: number | null; value_convention: string | null;

@@ -29,7 +29,7 @@ COLUMNS = [
      lambda s: s.get("sounding_coverage_pct")),
     ("overlap_pct", QVariant.Double, "overlap %", lambda s: s.get("overlap_pct")),
     ("path_length_m", QVariant.Double, "path length (m)", lambda s: s.get("path_length_m")),
-    ("path_over_ideal", QVariant.Double, "path / lower bound", lambda s: s.get("path_over_ideal")),
+    ("path_over_lower_bound", QVariant.Double, "path / lower bound", lambda s: s.get("path_over_lower_bound")),
     ("survey_time_min", QVariant.Double, "survey time (min)", lambda s: s.get("survey_time_s", 0.0) / 60.0),
     ("legs", QVariant.Int, "legs", lambda s: s.get("legs")),
     ("aperture_changes", QVariant.Int, "aperture changes", lambda s: s.get("aperture_changes")),

@@ -5,7 +5,7 @@
 //! track (no turns, no overlap, every line as wide as the seabed allows), so
 //! `path / L_ideal` says how far a plan is from ideal.
 //!
-//! Owns: [`ideal_path_m`].
+//! Owns: [`path_lower_bound_m`].
 
 use crate::config::sensor::{swath_width_m, SensorConfig};
 use crate::geom::mask::{for_each_span, GridSpec};
@@ -17,7 +17,7 @@ use geo::{BoundingRect, MultiPolygon};
 /// and has charted water below the transducer (range = depth − draft +
 /// tide > 0). Cells with no water under the keel cannot be surveyed and do
 /// not count. Zero for an area with no such cell.
-pub fn ideal_path_m(
+pub fn path_lower_bound_m(
     depth: &DepthModel,
     area: &MultiPolygon<f64>,
     sensor: &SensorConfig,
@@ -78,7 +78,7 @@ mod tests {
     fn deep_flat_water_is_area_over_the_footprint() {
         let d = model(200, 200, 0.5, |_, _| 40.0);
         let s = SensorConfig::default(); // W = 64 m
-        let l = ideal_path_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
+        let l = path_lower_bound_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
         assert!((l - 10_000.0 / 64.0).abs() < 1e-6, "{l}");
     }
 
@@ -89,9 +89,9 @@ mod tests {
         let d = model(200, 200, 0.5, |_, _| 5.0);
         let s = SensorConfig::default();
         let sw = swath_width_m(5.0, 150.0);
-        let l = ideal_path_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
+        let l = path_lower_bound_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
         assert!((l - 10_000.0 / sw).abs() < 1e-6, "{l} vs {}", 10_000.0 / sw);
-        let l2 = ideal_path_m(&d, &square(&d, 100.0), &s, 1.0, 0.5);
+        let l2 = path_lower_bound_m(&d, &square(&d, 100.0), &s, 1.0, 0.5);
         let sw2 = swath_width_m(4.5, 150.0);
         assert!((l2 - 10_000.0 / sw2).abs() < 1e-6, "{l2}");
     }
@@ -101,7 +101,7 @@ mod tests {
     fn land_does_not_count() {
         let d = model(200, 200, 0.5, |x, _| if x < 50.0 { f32::NAN } else { 40.0 });
         let s = SensorConfig::default();
-        let l = ideal_path_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
+        let l = path_lower_bound_m(&d, &square(&d, 100.0), &s, 0.0, 0.0);
         assert!((l - 5_000.0 / 64.0).abs() < 1e-6, "{l}");
     }
 }

@@ -43,12 +43,15 @@ pub struct Summary {
     pub survey_legs: usize,
     pub path_length_m: f64,
     /// The lower bound of path length over the survey area
-    /// ([`crate::report::ideal::ideal_path_m`]), metres; filled by
+    /// ([`crate::report::ideal::path_lower_bound_m`]), metres; filled by
     /// `pipeline::plan`.
-    pub ideal_path_m: f64,
-    /// `path_length_m / ideal_path_m`: 1 would be a perfect plan; `null`
+    pub path_lower_bound_m: f64,
+    /// `path_length_m / path_lower_bound_m`: 1 would be a perfect plan; `null`
     /// when the area has no water to survey.
-    pub path_over_ideal: Option<f64>,
+    pub path_over_lower_bound: Option<f64>,
+    /// `path_lower_bound_m / path_length_m` (≤ 1 for a plan that covers
+    /// the area; 1 would be perfect); `null` like `path_over_lower_bound`.
+    pub path_efficiency: Option<f64>,
     pub survey_length_m: f64,
     pub survey_time_s: f64,
     pub plan_ms: f64,
@@ -285,8 +288,9 @@ impl Summary {
             legs: plan.legs.len(),
             survey_legs: plan.legs.iter().filter(|l| l.logging).count(),
             path_length_m: r3(plan.path_length_m),
-            ideal_path_m: 0.0,
-            path_over_ideal: None,
+            path_lower_bound_m: 0.0,
+            path_over_lower_bound: None,
+            path_efficiency: None,
             survey_length_m: r3(plan
                 .legs
                 .iter()
@@ -368,7 +372,7 @@ pub fn compare_table(rows: &[Summary]) -> String {
             f(c.map(|c| c.sounding_coverage_pct)),
             f(c.map(|c| c.overlap_pct)),
             s.path_length_m,
-            f(s.path_over_ideal),
+            f(s.path_over_lower_bound),
             s.survey_time_s / 60.0,
             s.legs,
             s.aperture_changes,
