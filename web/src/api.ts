@@ -6,7 +6,7 @@ import type {
 } from '../../crate/wasm/pkg/swathplan_wasm.js';
 
 export type {
-  Capabilities, CompareResult, CoverageGrid, PlanResult, RasterInfo, Summary, SwathPlanOptions,
+  AvoidSummary, Capabilities, CompareResult, CoverageGrid, PlanResult, RasterInfo, SafetySummary, Summary, SwathPlanOptions,
 } from '../../crate/wasm/pkg/swathplan_wasm.js';
 
 /** What the page learns at start: the core's capabilities and the option defaults. */

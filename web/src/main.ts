@@ -10,21 +10,24 @@ import ImageStatic from 'ol/source/ImageStatic';
 import VectorSource from 'ol/source/Vector';
 import GeoJSON from 'ol/format/GeoJSON';
 import KML from 'ol/format/KML';
+import WKT from 'ol/format/WKT';
 import Feature from 'ol/Feature';
 import Point from 'ol/geom/Point';
 import LineString from 'ol/geom/LineString';
 import Polygon from 'ol/geom/Polygon';
 import LinearRing from 'ol/geom/LinearRing';
+import MultiPolygon from 'ol/geom/MultiPolygon';
 import { Draw, Modify, Snap } from 'ol/interaction';
-import { Style, Stroke, Fill, Circle as CircleStyle } from 'ol/style';
+import { Style, Stroke, Fill, Text, Circle as CircleStyle } from 'ol/style';
 import { register } from 'ol/proj/proj4';
 import { get as getProjection, toLonLat, fromLonLat } from 'ol/proj';
 import { ScaleLine, defaults as defaultControls } from 'ol/control';
+import { intersects } from 'ol/extent';
 import proj4 from 'proj4';
 import Worker from './worker.ts?worker&inline';
 import { depthCanvas, coverageCanvas, regionsCanvas, apertureColour, rampCss, REGION_COLOURS, type RasterInfo, type CoverageGrid } from './render';
 import { loadSession, saveSession } from './store';
-import type { Commands, Command, PlanResult, Summary, SwathPlanOptions } from './api';
+import type { Commands, Command, PlanResult, Summary, SafetySummary, SwathPlanOptions } from './api';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -69,6 +72,8 @@ function cancelAll() {
 type State = {
   dem?: Uint8Array; demName?: string; prj?: string; raster?: RasterInfo;
   start: [number, number] | null; roiName?: string; lastRoiText?: string;
+  /** The no-go areas sent with the last plan (for the 'no-go as drawn' download). */
+  lastAvoid?: AvoidEntry[];
   defaults: SwathPlanOptions; planners: string[]; formats: string[];
   result?: PlanResult;
 };
@@ -76,6 +81,8 @@ const state: State = { start: null, defaults: {}, planners: [], formats: [] };
 
 // ---------------------------------------------------------------- map
 const roiSource = new VectorSource();
+/** No-go areas: each feature one polygon, with `area` (the entry's id) and `name`. */
+const avoidSource = new VectorSource();
 const footprintSource = new VectorSource();
 const legsSource = new VectorSource();
 const gatesSource = new VectorSource();
@@ -85,6 +92,30 @@ const regionsLayer = new ImageLayer({ visible: true });
 const coverageLayer = new ImageLayer();
 
 const roiStyle = new Style({ stroke: new Stroke({ color: '#ff8c00', width: 2.5 }), fill: new Fill({ color: 'rgba(255,140,0,0.06)' }) });
+
+/** Red diagonal hatching over a red tint: a no-go area, unlike the orange ROI. */
+function hatch(): CanvasPattern | string {
+  const c = document.createElement('canvas');
+  c.width = c.height = 10;
+  const ctx = c.getContext('2d');
+  if (!ctx) return 'rgba(215,25,32,0.3)';
+  ctx.fillStyle = 'rgba(215,25,32,0.18)';
+  ctx.fillRect(0, 0, 10, 10);
+  ctx.strokeStyle = 'rgba(215,25,32,0.85)';
+  ctx.lineWidth = 1.5;
+  ctx.beginPath();
+  for (const o of [-10, 0, 10]) { ctx.moveTo(o, 10); ctx.lineTo(o + 10, 0); }
+  ctx.stroke();
+  return ctx.createPattern(c, 'repeat') ?? 'rgba(215,25,32,0.3)';
+}
+const avoidFill = new Fill({ color: hatch() });
+function avoidStyle(f: any) {
+  return new Style({
+    stroke: new Stroke({ color: '#d71920', width: 2 }),
+    fill: avoidFill,
+    text: new Text({ text: `⛔ ${f.get('name') ?? ''}`, font: 'bold 12px system-ui, sans-serif', fill: new Fill({ color: '#7a0010' }), stroke: new Stroke({ color: 'rgba(255,255,255,0.9)', width: 3 }), overflow: true }),
+  });
+}
 const map = new Map({
   target: 'map',
   controls: defaultControls({ attribution: false }).extend([new ScaleLine()]),
@@ -96,6 +127,7 @@ const map = new Map({
     new VectorLayer({ source: legsSource, style: legStyle }),
     new VectorLayer({ source: gatesSource, style: new Style({ stroke: new Stroke({ color: '#111', width: 5 }) }) }),
     new VectorLayer({ source: roiSource, style: roiStyle }),
+    new VectorLayer({ source: avoidSource, style: avoidStyle }),
     new VectorLayer({ source: startSource, style: new Style({ image: new CircleStyle({ radius: 7, fill: new Fill({ color: '#ffeb3b' }), stroke: new Stroke({ color: '#000', width: 2 }) }) }) }),
   ],
   view: new View({ center: [0, 0], zoom: 2 }),
@@ -123,7 +155,8 @@ function onProgress(stage: string, f: number) {
   $('stage').textContent = `${stage} ${(f * 100).toFixed(0)} %`;
 }
 
-const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands'] as const;
+// Inputs `opt-<key>`, key the option name; their defaults come from the core (`defaults()`).
+const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands', 'avoidBufferM', 'clearanceM'] as const;
 
 function readOptions(): SwathPlanOptions {
   const o: SwathPlanOptions = { planner: ($('opt-planner') as HTMLSelectElement).value as SwathPlanOptions['planner'] };
@@ -143,8 +176,8 @@ function writeOptions(o: SwathPlanOptions) {
   ($('opt-depthBreaks') as HTMLInputElement).value = o.depthBreaks ? o.depthBreaks.join(',') : '';
 }
 
-function wasmOptions() {
-  return { ...readOptions(), demName: state.demName, roiName: state.roiName ?? 'drawn ROI', prj: state.prj };
+function wasmOptions(avoid = avoidEntries()): SwathPlanOptions {
+  return { ...readOptions(), demName: state.demName, roiName: state.roiName ?? 'drawn ROI', prj: state.prj, avoid };
 }
 
 /** The ROI as GeoJSON in WGS 84 (exactly what the core receives), or undefined. */
@@ -152,6 +185,111 @@ function roiText(): string | undefined {
   const fs = roiSource.getFeatures();
   if (fs.length === 0) return undefined;
   return new GeoJSON().writeFeatures(fs, { featureProjection: viewProj(), dataProjection: 'EPSG:4326', decimals: 8 });
+}
+
+// ---------------------------------------------------------------- no-go areas
+type AvoidEntry = { name: string; text: string };
+let nextArea = 1;
+
+/** The no-go areas as the core receives them: one `{ name, text }` per
+ * imported file or drawn polygon, text GeoJSON in WGS 84 (what the map shows). */
+function avoidEntries(): AvoidEntry[] {
+  const byArea = new globalThis.Map<number, { name: string; fs: Feature[] }>();
+  for (const f of avoidSource.getFeatures()) {
+    const id = f.get('area') as number;
+    if (!byArea.has(id)) byArea.set(id, { name: f.get('name'), fs: [] });
+    byArea.get(id)!.fs.push(new Feature(f.getGeometry()!.clone()));
+  }
+  return [...byArea.entries()].sort((a, b) => a[0] - b[0]).map(([, a]) => ({
+    name: a.name,
+    text: new GeoJSON().writeFeatures(a.fs, { featureProjection: viewProj(), dataProjection: 'EPSG:4326', decimals: 8 }),
+  }));
+}
+
+/** Adds polygons as one no-go area (its name unique on the list). */
+function addAvoid(name: string, polys: Feature[]) {
+  const names = new Set(avoidSource.getFeatures().map((f) => f.get('name')));
+  let n = name, k = 2;
+  while (names.has(n)) n = `${name} (${k++})`;
+  const id = nextArea++;
+  for (const p of polys) { p.set('area', id); p.set('name', n); }
+  avoidSource.addFeatures(polys);
+}
+
+function removeAvoid(id: number) {
+  for (const f of avoidSource.getFeatures()) if (f.get('area') === id) avoidSource.removeFeature(f);
+  avoidChanged();
+}
+
+function avoidChanged() {
+  const areas = new globalThis.Map<number, { name: string; m2: number }>();
+  for (const f of avoidSource.getFeatures()) {
+    const id = f.get('area') as number;
+    const a = areas.get(id) ?? { name: f.get('name'), m2: 0 };
+    a.m2 += (f.getGeometry() as Polygon).getArea();
+    areas.set(id, a);
+  }
+  const ul = $('avoid-list');
+  ul.innerHTML = '';
+  for (const [id, a] of [...areas.entries()].sort((x, y) => x[0] - y[0])) {
+    const li = document.createElement('li');
+    li.dataset.area = String(id);
+    li.innerHTML = '<span class="sw"></span><span class="name"></span><span class="info"></span>';
+    (li.querySelector('.name') as HTMLElement).textContent = a.name;
+    (li.querySelector('.name') as HTMLElement).title = a.name;
+    (li.querySelector('.info') as HTMLElement).textContent = `${a.m2 < 1e4 ? `${a.m2.toFixed(0)} m²` : `${(a.m2 / 1e4).toFixed(2)} ha`}`;
+    const b = document.createElement('button');
+    b.textContent = '✕'; b.title = `remove ${a.name}`; b.className = 'remove';
+    b.onclick = () => removeAvoid(id);
+    li.appendChild(b);
+    ul.appendChild(li);
+  }
+  $('avoid-info').textContent = areas.size ? `${areas.size} no-go area(s): the plan keeps out of them by the buffer and the clearance.` : 'No no-go areas. Cables, moorings, restricted zones: import them or draw them (Draw: no-go area).';
+  legend();
+  saveSession({ avoid: avoidEntries() });
+}
+
+/** Polygons of a GeoJSON, KML or WKT file as map features; WKT is in the
+ * raster's CRS and GeoJSON in WGS 84, as the core reads them. Throws one
+ * line naming the file and the fix. */
+function readPolygons(name: string, text: string, what: string): Feature[] {
+  const kind = /\.kml$/i.test(name) || /^\s*</.test(text) ? 'KML' : /\.wkt$/i.test(name) || !/^\s*[{[]/.test(text) ? 'WKT' : 'GeoJSON';
+  let feats: Feature[];
+  try {
+    feats = kind === 'KML' ? new KML({ extractStyles: false }).readFeatures(text, { featureProjection: viewProj() })
+      : kind === 'WKT' ? new WKT().readFeatures(text, { dataProjection: viewProj(), featureProjection: viewProj() })
+      : new GeoJSON().readFeatures(text, { featureProjection: viewProj() });
+  } catch (e: any) {
+    throw new Error(`${name}: not readable as ${kind} (${String(e?.message ?? e).split('\n')[0]}); give ${what} as GeoJSON, KML or WKT polygons`);
+  }
+  const out: Feature[] = [];
+  for (const f of feats) {
+    const g = f.getGeometry();
+    if (g?.getType() === 'MultiPolygon') for (const p of (g as MultiPolygon).getPolygons()) out.push(new Feature(p));
+    else if (g?.getType() === 'Polygon') out.push(new Feature(g));
+  }
+  if (out.length === 0) throw new Error(`${name}: no polygon in the file; give ${what} as Polygon/MultiPolygon features (GeoJSON, KML or WKT)`);
+  return out;
+}
+
+/** Imports a file of no-go areas; on an error the list is left as it was. */
+function importAvoid(name: string, text: string) {
+  try {
+    if (!state.raster) throw new Error(`${name}: load the depth raster first; the no-go areas are placed on it`);
+    const polys = readPolygons(name, text, 'the no-go areas');
+    const r = state.raster;
+    const ext = [r.x0, r.y0 - r.height * r.dy, r.x0 + r.width * r.dx, r.y0];
+    const off = polys.findIndex((p) => !intersects(p.getGeometry()!.getExtent(), ext));
+    if (off >= 0) {
+      const which = polys.length > 1 ? ` (polygon ${off + 1})` : '';
+      throw new Error(`${name}: the no-go area${which} lies outside the depth raster; check its coordinates and CRS (GeoJSON is read as WGS 84 lon/lat, WKT in the raster's CRS EPSG:${r.epsg})`);
+    }
+    addAvoid(name, polys);
+    avoidChanged();
+    setError('');
+  } catch (e: any) {
+    setError(e.message);
+  }
 }
 
 function roiChanged() {
@@ -175,11 +313,13 @@ async function openRaster(name: string, bytes: Uint8Array, prj?: string, restori
     depthLayer.setSource(new ImageStatic({ url: canvas.toDataURL(), imageExtent: extent, projection: proj, interpolate: false }));
     regionsLayer.setSource(null); coverageLayer.setSource(null);
     legsSource.clear(); gatesSource.clear();
-    const keepRoi = roiSource.getFeatures().map((f) => f.getGeometry()!.clone().transform(viewProj(), proj));
+    const oldProj = viewProj();
+    const keepRoi = roiSource.getFeatures().map((f) => f.getGeometry()!.clone().transform(oldProj, proj));
     map.setView(new View({ projection: proj, center: [(extent[0] + extent[2]) / 2, (extent[1] + extent[3]) / 2] }));
     map.getView().fit(extent, { padding: [20, 20, 20, 20] });
     roiSource.clear();
     for (const g of keepRoi) roiSource.addFeature(new Feature(g));
+    for (const f of avoidSource.getFeatures()) f.getGeometry()!.transform(oldProj, proj);
     footprintSource.clear();
     footprintSource.addFeatures(new GeoJSON().readFeatures(info.footprint, { dataProjection: 'EPSG:4326', featureProjection: proj }));
     if (state.start) drawStart();
@@ -201,6 +341,8 @@ function legend() {
   if (!r) return;
   const s = state.result?.summary;
   let html = `<div><b>Depth (m)</b></div><div class="bar" style="background:${rampCss()}"></div><div style="display:flex;justify-content:space-between;width:200px"><span>${r.minM.toFixed(1)}</span><span>${r.maxM.toFixed(1)}</span></div>`;
+  const areas = new Set(avoidSource.getFeatures().map((f) => f.get('area'))).size;
+  if (areas) html += `<div><span class="sw" style="background:repeating-linear-gradient(45deg,#d71920 0 2px,rgba(215,25,32,.2) 2px 5px);border:1px solid #d71920"></span>no-go area${areas > 1 ? `s (${areas})` : ''}</div>`;
   if (s) {
     html += `<div><b>Path aperture</b> (${s.aperture_min_deg}°–${s.aperture_max_deg}°)</div>`;
     for (const reg of s.regions) {
@@ -227,15 +369,29 @@ let mode: 'none' | 'roi' | 'hole' | 'start' = 'none';
 const modify = new Modify({ source: roiSource });
 modify.on('modifyend', roiChanged);
 map.addInteraction(modify);
+const modifyAvoid = new Modify({ source: avoidSource });
+modifyAvoid.on('modifyend', avoidChanged);
+map.addInteraction(modifyAvoid);
 map.addInteraction(new Snap({ source: roiSource }));
+map.addInteraction(new Snap({ source: avoidSource }));
+
+/** "Draw: survey area / no-go area": what the Draw polygon button draws. */
+const drawTarget = () => (($('draw-target-avoid') as HTMLInputElement).checked ? 'avoid' : 'roi');
+let drawnAreas = 0;
 
 function setMode(m: typeof mode) {
   if (draw) { map.removeInteraction(draw); draw = null; }
   mode = mode === m ? 'none' : m;
   for (const [id, k] of [['draw-roi', 'roi'], ['draw-hole', 'hole'], ['pick-start', 'start']] as const) $(id).classList.toggle('active', mode === k);
   if (mode === 'roi' || mode === 'hole') {
-    draw = new Draw({ type: 'Polygon', source: mode === 'roi' ? roiSource : undefined });
+    const target = mode === 'roi' ? drawTarget() : 'hole';
+    draw = new Draw({ type: 'Polygon', source: target === 'roi' ? roiSource : undefined });
     draw.on('drawend', (ev) => {
+      if (target === 'avoid') {
+        addAvoid(`drawn no-go ${++drawnAreas}`, [new Feature(ev.feature.getGeometry()!)]);
+        setTimeout(avoidChanged, 0);
+        return;
+      }
       if (mode === 'hole') {
         const ring = (ev.feature.getGeometry() as Polygon).getCoordinates()[0];
         const host = roiSource.getFeatures().find((f) => f.getGeometry()!.intersectsCoordinate(ring[0]));
@@ -250,6 +406,14 @@ function setMode(m: typeof mode) {
 }
 $('draw-roi').onclick = () => setMode('roi');
 $('draw-hole').onclick = () => setMode('hole');
+for (const id of ['draw-target-roi', 'draw-target-avoid']) {
+  $(id).addEventListener('change', () => {
+    ($('draw-hole') as HTMLButtonElement).disabled = drawTarget() === 'avoid';
+    $('draw-roi').title = drawTarget() === 'avoid' ? 'Click the corners of a no-go area, double-click to finish' : 'Click the corners on the map, double-click to finish';
+    if (mode === 'roi') { setMode('none'); setMode('roi'); } // restart drawing into the other layer
+    else if (mode === 'hole' && drawTarget() === 'avoid') setMode('none');
+  });
+}
 $('pick-start').onclick = () => setMode('start');
 $('clear-roi').onclick = () => { roiSource.clear(); state.roiName = undefined; roiChanged(); };
 
@@ -271,15 +435,9 @@ function drawStart() {
 
 function importRoi(name: string, text: string) {
   try {
-    const fmt = /\.kml$/i.test(name) ? new KML({ extractStyles: false }) : new GeoJSON();
-    const feats = fmt.readFeatures(text, { featureProjection: viewProj() }).filter((f) => /Polygon/.test(f.getGeometry()?.getType() ?? ''));
-    if (feats.length === 0) throw new Error(`${name}: no polygon in the file; give a GeoJSON or KML polygon`);
+    const feats = readPolygons(name, text, 'the survey area');
     roiSource.clear();
-    for (const f of feats) {
-      const g = f.getGeometry()!;
-      if (g.getType() === 'MultiPolygon') for (const p of (g as any).getPolygons()) roiSource.addFeature(new Feature(p));
-      else roiSource.addFeature(new Feature(g));
-    }
+    roiSource.addFeatures(feats);
     state.roiName = name;
     roiChanged();
     setError('');
@@ -295,15 +453,35 @@ async function openFiles(files: FileList | File[]) {
   const prj = prjFile ? await prjFile.text() : undefined;
   for (const f of list) {
     if (/\.(tiff?|asc)$/i.test(f.name)) await openRaster(f.name, new Uint8Array(await f.arrayBuffer()), prj);
-    else if (/\.(geo)?json$|\.kml$/i.test(f.name)) importRoi(f.name, await f.text());
-    else if (!/\.prj$/i.test(f.name)) setError(`${f.name}: not a GeoTIFF (.tif), ASCII grid (.asc), GeoJSON or KML file`);
+    else if (/\.(geo)?json$|\.kml$|\.wkt$/i.test(f.name)) importRoi(f.name, await f.text());
+    else if (!/\.prj$/i.test(f.name)) setError(`${f.name}: not a GeoTIFF (.tif), ASCII grid (.asc), GeoJSON, KML or WKT file`);
   }
 }
 ($('dem-file') as HTMLInputElement).onchange = (e) => openFiles((e.target as HTMLInputElement).files!);
 ($('roi-file') as HTMLInputElement).onchange = (e) => openFiles((e.target as HTMLInputElement).files!);
-document.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); });
-document.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
-document.addEventListener('drop', (e) => { e.preventDefault(); document.body.classList.remove('dragging'); if (e.dataTransfer?.files.length) openFiles(e.dataTransfer.files); });
+
+/** No-go files (picker, or dropped on the no-go panel): each one area. */
+async function openAvoidFiles(files: FileList | File[]) {
+  for (const f of Array.from(files)) {
+    if (!/\.(geo)?json$|\.kml$|\.wkt$/i.test(f.name)) { setError(`${f.name}: not a GeoJSON, KML or WKT file; give the no-go areas as polygons in one of those`); return; }
+    importAvoid(f.name, await f.text());
+    if ($('error').textContent) return;
+  }
+}
+($('avoid-file') as HTMLInputElement).onchange = async (e) => {
+  const input = e.target as HTMLInputElement;
+  await openAvoidFiles(input.files!);
+  input.value = ''; // the same file can be picked again after removing it
+};
+const onAvoidPanel = (e: Event) => e.target instanceof Node && $('avoid-section').contains(e.target);
+document.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); $('avoid-section').classList.toggle('dropping', onAvoidPanel(e)); });
+document.addEventListener('dragleave', () => { document.body.classList.remove('dragging'); $('avoid-section').classList.remove('dropping'); });
+document.addEventListener('drop', (e) => {
+  e.preventDefault(); document.body.classList.remove('dragging'); $('avoid-section').classList.remove('dropping');
+  if (!e.dataTransfer?.files.length) return;
+  if (onAvoidPanel(e)) openAvoidFiles(e.dataTransfer.files);
+  else openFiles(e.dataTransfer.files);
+});
 
 // ---------------------------------------------------------------- planning
 function fmt(v: any, d = 2) { return typeof v === 'number' ? v.toFixed(d) : v == null ? '–' : String(v); }
@@ -324,11 +502,49 @@ const STATS: [keyof Summary, string, (v: any) => string][] = [
   ['waypoints', 'autopilot items', (v) => fmt(v, 0)],
 ];
 
+/** The safety check's figures (summary.safety) and the no-go areas (summary.avoid). */
+function safetyRows(s: Summary): string {
+  const f: SafetySummary = s.safety;
+  const row = (key: string, label: string, value: unknown, text: string, bad = false) =>
+    `<tr><td>${label}</td><td data-key="${key}" data-value="${value ?? ''}"${bad ? ' class="bad"' : ''}>${text}</td></tr>`;
+  const ukc = f.min_depth_m == null ? null : f.min_depth_m - s.draft_m;
+  let h = row('safety.min_depth_m', 'shallowest water on the path', f.min_depth_m, f.min_depth_m == null ? '–' : `${fmt(f.min_depth_m)} m (needs ≥ ${fmt(f.required_depth_m)} m)`, f.min_depth_m != null && f.min_depth_m < f.required_depth_m);
+  h += row('safety.under_keel_m', 'minimum depth under keel', ukc, ukc == null ? '–' : `${fmt(ukc)} m (draft ${fmt(s.draft_m)} m)`);
+  h += row('safety.closest_approach_m', 'closest approach to land, shallows, no-go', f.closest_approach_m,
+    f.closest_approach_m == null ? 'nothing unsafe on the grid' : `${fmt(f.closest_approach_m, 1)} m (clearance ${fmt(f.clearance_m, 1)} m)`,
+    f.closest_approach_m != null && f.closest_approach_m < f.clearance_m);
+  h += row('safety.samples', 'samples checked', f.samples, `${f.samples} (≤ ${fmt(f.max_sample_spacing_m)} m apart)`);
+  h += row('safety.runs_cut', 'repair', f.runs_cut, `${f.runs_cut} run(s) cut (${fmt(f.cut_m, 0)} m), ${f.reroutes} reroute(s), ${f.pieces_dropped} piece(s) dropped (${fmt(f.dropped_m, 0)} m)`, f.pieces_dropped > 0);
+  for (const [i, a] of s.avoid.entries()) {
+    h += `<tr class="avoid"><td>no-go: <span class="name"></span></td><td data-key="avoid.${i}.removed_m2" data-value="${a.removed_m2}">${fmt(a.area_m2, 0)} m², ${fmt(a.removed_m2, 0)} m² of survey area removed</td></tr>`;
+  }
+  if (s.avoid.length === 0) h += row('avoid', 'no-go areas', 0, 'none');
+  return h;
+}
+
+/** The no-go areas sent with the last plan, one feature each with its name. */
+function avoidFileText(list: AvoidEntry[]): string {
+  const features = list.flatMap((a) => (JSON.parse(a.text).features as any[]).map((f) => ({ ...f, properties: { name: a.name } })));
+  return JSON.stringify({ type: 'FeatureCollection', features });
+}
+
+/** No result on the page: after an error or a cancel the last plan's
+ * panel, lines and coverage no longer match the inputs. */
+function clearResult() {
+  state.result = undefined;
+  $('stats-section').hidden = true;
+  legsSource.clear(); gatesSource.clear();
+  regionsLayer.setSource(null); coverageLayer.setSource(null);
+  legend();
+}
+
 function showResult(r: PlanResult, t0: number) {
   state.result = r;
   const s = r.summary;
   $('stats').innerHTML = STATS.map(([k, label, f]) => `<tr><td>${label}</td><td data-key="${k}" data-value="${s[k] ?? ''}">${s[k] === undefined ? '–' : f(s[k])}</td></tr>`).join('') +
     s.regions.map((g) => `<tr><td>region ${g.id}</td><td>${fmt(g.depth_min_m)}–${fmt(g.depth_max_m)} m, aperture ${fmt(g.aperture_deg)}°${g.clamped ? ' (clamped)' : ''}</td></tr>`).join('');
+  $('safety').innerHTML = safetyRows(s);
+  for (const [i, el] of Array.from($('safety').querySelectorAll('tr.avoid .name')).entries()) el.textContent = s.avoid[i].name;
   $('summary-json').textContent = JSON.stringify(s, null, 2);
   const proj = viewProj();
   legsSource.clear();
@@ -356,6 +572,14 @@ function showResult(r: PlanResult, t0: number) {
   b.textContent = 'roi as drawn'; b.dataset.format = 'roi-input';
   b.onclick = () => save(new TextEncoder().encode(state.lastRoiText ?? ''), 'roi_input.geojson');
   $('downloads').appendChild(b);
+  const avoid = state.lastAvoid ?? [];
+  if (avoid.length) {
+    const a = document.createElement('button');
+    a.textContent = 'no-go as drawn'; a.dataset.format = 'avoid-input';
+    a.title = `${avoid.length} no-go area(s) as the planner received them (GeoJSON, WGS 84)`;
+    a.onclick = () => save(new TextEncoder().encode(avoidFileText(avoid)), 'avoid_input.geojson');
+    $('downloads').appendChild(a);
+  }
   $('stats-section').hidden = false;
   notes(r.notes);
   legend();
@@ -392,13 +616,16 @@ async function runPlan() {
   const t0 = performance.now();
   setError(''); busy(true);
   const roi = roiText();
-  state.lastRoiText = roi;
+  const avoid = avoidEntries();
   saveSession({ options: readOptions(), start: state.start });
   try {
-    const r = await call('plan', { dem: state.dem, roi, options: wasmOptions() }, onProgress);
+    const r = await call('plan', { dem: state.dem, roi, options: wasmOptions(avoid) }, onProgress);
     onProgress('done', 1);
+    state.lastRoiText = roi; state.lastAvoid = avoid;
     showResult(r, t0);
   } catch (e: any) {
+    clearResult();
+    onProgress('failed', 0);
     setError(e.message === 'cancelled' ? 'Cancelled.' : e.message);
   } finally { busy(false); }
 }
@@ -423,7 +650,7 @@ $('run-plan').onclick = runPlan;
 $('run-compare').onclick = runCompare;
 // The worker is stopped and a fresh one started; the last result lived in
 // the old one, so its panel (and downloads) go too.
-$('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); $('stats-section').hidden = true; };
+$('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); clearResult(); };
 for (const el of document.querySelectorAll('#side input, #side select')) el.addEventListener('change', () => saveSession({ options: readOptions() }));
 
 // ---------------------------------------------------------------- start
@@ -438,6 +665,10 @@ for (const el of document.querySelectorAll('#side input, #side select')) el.addE
   state.start = s.start ?? null;
   if (s.dem && s.demName) await openRaster(s.demName, s.dem, s.prj, true);
   if (s.roiGeoJson) { state.roiName = s.roiName; importRoi(s.roiName ?? 'saved ROI', s.roiGeoJson); }
+  if (s.avoid?.length && state.raster) {
+    for (const a of s.avoid) { try { addAvoid(a.name, readPolygons(a.name, a.text, 'the no-go areas')); } catch { /* a stale entry is dropped */ } }
+    avoidChanged();
+  }
   document.body.dataset.ready = '1';
 })().catch((e) => setError(String(e?.message ?? e)));
 

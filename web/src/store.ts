@@ -1,4 +1,4 @@
-// The last session (raster bytes, ROI, settings, start point) in IndexedDB,
+// The last session (raster bytes, ROI, no-go areas, settings, start point) in IndexedDB,
 // so a reload on the quay loses nothing.
 import type { SwathPlanOptions } from './api';
 
@@ -7,6 +7,8 @@ const DB = 'swathplan', STORE = 'session', KEY = 'last';
 export type Session = {
   demName?: string; dem?: Uint8Array; prj?: string;
   roiGeoJson?: string; roiName?: string;
+  /** No-go areas as the core receives them: { name, text } (GeoJSON, WGS 84). */
+  avoid?: { name: string; text: string }[];
   options?: SwathPlanOptions; start?: [number, number] | null;
 };
 
