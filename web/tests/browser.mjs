@@ -195,6 +195,163 @@ try {
   check('reload restores raster, ROI and settings from IndexedDB', kept);
   await page.screenshot({ path: join(out, '6-reloaded.png') });
 
+  // 8. No-go areas: a cable corridor across the harbour channel.
+  await page.waitForFunction(() => /1 polygon/.test(document.getElementById('roi-info').textContent), null, { timeout: 10_000 });
+  const frame = await page.evaluate(() => {
+    const { state, proj4 } = window.swathplan;
+    const r = state.raster;
+    const code = `EPSG:${r.epsg}`;
+    return { code, sw: [r.x0, r.y0 - r.height * r.dy], side: r.width * r.dx };
+  });
+  // Local metres from the raster's south-west corner (175 m square at scale
+  // 0.5): the channel runs north–south at x ≈ 75–108 m; the corridor crosses
+  // it between the drawn ROI's hole (y ≤ 70 m) and its north edge.
+  const corridor = [[55, 78], [130, 78], [130, 86], [55, 86], [55, 78]];
+  const toLonLat = (pts) => page.evaluate(({ pts, code, sw }) => pts.map(([x, y]) => window.swathplan.proj4(code, 'EPSG:4326', [sw[0] + x, sw[1] + y])), { pts, ...frame });
+  const fc = (rings) => JSON.stringify({ type: 'FeatureCollection', features: rings.map((r) => ({ type: 'Feature', properties: {}, geometry: { type: 'Polygon', coordinates: [r] } })) });
+  const nogoFile = join(out, 'channel_nogo.geojson');
+  writeFileSync(nogoFile, fc([await toLonLat(corridor)]));
+  const defaults = await page.evaluate(() => window.swathplan.state.defaults);
+  check('avoid buffer and clearance inputs show the core defaults',
+    Number(await page.inputValue('#opt-avoidBufferM')) === defaults.avoidBufferM && Number(await page.inputValue('#opt-clearanceM')) === defaults.clearanceM,
+    `${await page.inputValue('#opt-avoidBufferM')} ${await page.inputValue('#opt-clearanceM')} vs ${JSON.stringify(defaults)}`);
+  await page.setInputFiles('#avoid-file', nogoFile);
+  await page.waitForFunction(() => document.querySelectorAll('#avoid-list li').length === 1, null, { timeout: 10_000 });
+  check('no-go GeoJSON imported through the file picker', (await page.textContent('#avoid-list')).includes('channel_nogo.geojson') && (await page.textContent('#error')) === '');
+  // A no-go polygon drawn with the mouse (Draw: no-go area), then removed.
+  await page.check('#draw-target-avoid');
+  check('hole drawing is off while drawing no-go areas', await page.isDisabled('#draw-hole'));
+  await page.click('#draw-roi');
+  const tri = [[0.3, 0.7], [0.4, 0.7], [0.35, 0.8]];
+  for (const [fx, fy] of tri) { const [x, y] = px(fx, fy); await page.mouse.click(x, y); await page.waitForTimeout(150); }
+  { const [x, y] = px(...tri[0]); await page.mouse.click(x, y); }
+  await page.waitForFunction(() => document.querySelectorAll('#avoid-list li').length === 2, null, { timeout: 10_000 });
+  await page.click('#draw-roi');
+  await page.check('#draw-target-roi');
+  const drawnName = await page.textContent('#avoid-list li:nth-child(2) .name');
+  check('no-go area drawn on the map', drawnName === 'drawn no-go 1' && /1 polygon, 1 hole/.test(await page.textContent('#roi-info')), `${drawnName} | ${await page.textContent('#roi-info')}`);
+  // A WKT file (in the raster's CRS) dropped on the no-go panel, then removed.
+  const wkt = `POLYGON((${[[20, 20], [40, 20], [40, 30], [20, 20]].map(([x, y]) => `${frame.sw[0] + x} ${frame.sw[1] + y}`).join(',')}))`;
+  await page.evaluate((text) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([text], 'mooring.wkt'));
+    document.getElementById('avoid-list').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, wkt);
+  await page.waitForFunction(() => document.querySelectorAll('#avoid-list li').length === 3, null, { timeout: 10_000 });
+  check('no-go WKT dropped on the no-go panel', (await page.textContent('#avoid-list li:nth-child(3) .name')) === 'mooring.wkt');
+  await page.click('#avoid-list li:nth-child(3) button.remove');
+  await page.click('#avoid-list li:nth-child(2) button.remove');
+  const left = await page.$$eval('#avoid-list li .name', (els) => els.map((e) => e.textContent));
+  check('each no-go area is removable', JSON.stringify(left) === '["channel_nogo.geojson"]', JSON.stringify(left));
+
+  // Plan with a buffer and a clearance.
+  await page.fill('#opt-avoidBufferM', '2');
+  await page.fill('#opt-clearanceM', '1');
+  await page.click('#run-plan');
+  await page.waitForSelector('#stats-section:not([hidden]) #safety tr.avoid', { timeout: 300_000 });
+  await page.waitForSelector('#timing[data-ms]', { timeout: 60_000 });
+  await page.screenshot({ path: join(out, '7-nogo.png') });
+  const legs = await page.evaluate(({ code, sw }) => window.swathplan.state.result.legs.features.flatMap((f) => {
+    const g = f.geometry;
+    const lines = g.type === 'LineString' ? [g.coordinates] : g.type === 'MultiLineString' ? g.coordinates : [];
+    return lines.map((l) => l.map((c) => { const [x, y] = window.swathplan.proj4('EPSG:4326', code, c); return [x - sw[0], y - sw[1]]; }));
+  }), frame);
+  // Every leg (survey, turn, transit) against the corridor: no vertex
+  // inside, no segment crossing an edge; and the nearest distance.
+  const inside = ([x, y]) => x > 55 && x < 130 && y > 78 && y < 86;
+  const cross = (a, b, c, d) => {
+    const o = (p, q, r) => Math.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]));
+    return o(a, b, c) !== o(a, b, d) && o(c, d, a) !== o(c, d, b);
+  };
+  const segDist = (p, a, b) => {
+    const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+    const t = Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy || 1)));
+    return Math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+  };
+  let hits = 0, nearest = Infinity, south = 0, north = 0, vertices = 0;
+  for (const l of legs) {
+    for (let i = 0; i < l.length; i++) {
+      vertices++;
+      if (inside(l[i])) hits++;
+      if (l[i][1] < 78) south++; else if (l[i][1] > 86) north++;
+      if (i === 0) continue;
+      for (let k = 1; k < corridor.length; k++) {
+        if (cross(l[i - 1], l[i], corridor[k - 1], corridor[k])) hits++;
+        nearest = Math.min(nearest, segDist(corridor[k], l[i - 1], l[i]), segDist(l[i], corridor[k - 1], corridor[k]), segDist(l[i - 1], corridor[k - 1], corridor[k]));
+      }
+    }
+  }
+  console.log(`no-go corridor: ${legs.length} lines, ${vertices} vertices (${south} south, ${north} north), nearest ${nearest.toFixed(2)} m`);
+  check('no leg enters or crosses the no-go area', vertices > 0 && hits === 0, `${hits} hits`);
+  check('the plan surveys both sides of the no-go area and keeps the buffer off it', south > 0 && north > 0 && nearest >= 2 - 0.05, `south ${south} north ${north} nearest ${nearest}`);
+  const nogoSummary = JSON.parse(await page.textContent('#summary-json'));
+  const safetyText = await page.textContent('#safety');
+  check('safety summary shown (depth under keel, closest approach, no-go area, area removed)',
+    /minimum depth under keel/.test(safetyText) && /closest approach/.test(safetyText) && safetyText.includes('channel_nogo.geojson') &&
+    nogoSummary.avoid.length === 1 && nogoSummary.avoid[0].removed_m2 > 0 &&
+    (await page.getAttribute('#safety td[data-key="avoid.0.removed_m2"]', 'data-value')) === String(nogoSummary.avoid[0].removed_m2) &&
+    (await page.getAttribute('#safety td[data-key="safety.closest_approach_m"]', 'data-value')) === String(nogoSummary.safety.closest_approach_m ?? ''),
+    safetyText);
+  check('the legend shows the no-go area', (await page.textContent('#legend')).includes('no-go area'));
+  // The CLI, given the no-go file the page downloads and the same ROI and
+  // settings, writes the same summary.
+  const cliAvoid = join(out, 'cli-avoid');
+  mkdirSync(cliAvoid, { recursive: true });
+  await download('avoid-input', 'cli-avoid/channel_nogo.geojson');
+  const roi2 = await download('roi-input', 'cli-avoid/roi_input.geojson');
+  execFileSync(cli, ['plan', '--dem', tif, '--roi', roi2, '--avoid', 'channel_nogo.geojson', '--avoid-buffer', '2', '--clearance', '1',
+    '--planner', 'mdnuc', '--resolution', '0.1', '--depth-breaks', '15', '--out', 'bundle', '--quiet'], { cwd: cliAvoid, stdio: ['ignore', 'pipe', 'pipe'] });
+  const cliNogo = JSON.parse(readFileSync(join(cliAvoid, 'bundle/summary.json'), 'utf8'));
+  check('page summary with a no-go area equals the CLI with --avoid (timings aside)', JSON.stringify(strip(nogoSummary)) === JSON.stringify(strip(cliNogo)),
+    `page ${JSON.stringify(strip(nogoSummary).safety)} ${JSON.stringify(strip(nogoSummary).avoid)} vs cli ${JSON.stringify(cliNogo.safety)} ${JSON.stringify(cliNogo.avoid)}`);
+
+  // Bad avoid files: one readable line naming the file and the fix; the
+  // list, the map and the last result stay as they were.
+  const lineFile = join(out, 'cable_line.geojson');
+  writeFileSync(lineFile, JSON.stringify({ type: 'FeatureCollection', features: [{ type: 'Feature', properties: {}, geometry: { type: 'LineString', coordinates: (await toLonLat([[0, 100], [170, 100]])) } }] }));
+  await page.setInputFiles('#avoid-file', lineFile);
+  await page.waitForFunction(() => document.getElementById('error').textContent.length > 0, null, { timeout: 10_000 });
+  const lineErr = await page.textContent('#error');
+  await page.screenshot({ path: join(out, '8-bad-avoid.png') });
+  // Named, one line, and a fix after the semicolon (give …, check …).
+  const oneLine = (e, name) => e.startsWith(`${name}: `) && !e.includes('\n') && /; (give|check) /.test(e);
+  check('an avoid file without a polygon: one line naming the file and the fix, nothing half-imported',
+    oneLine(lineErr, 'cable_line.geojson') && (await page.$$('#avoid-list li')).length === 1 && await page.locator('#stats-section').isVisible(), lineErr);
+  const garbled = join(out, 'garbled.geojson');
+  writeFileSync(garbled, '{"type": "FeatureCollection", "features": [');
+  await page.setInputFiles('#avoid-file', garbled);
+  await page.waitForFunction(() => document.getElementById('error').textContent.startsWith('garbled.geojson'), null, { timeout: 10_000 });
+  const garbledErr = await page.textContent('#error');
+  check('an unreadable avoid file: one line naming the file and the fix', oneLine(garbledErr, 'garbled.geojson') && (await page.$$('#avoid-list li')).length === 1, garbledErr);
+  const farFile = join(out, 'far_nogo.geojson');
+  writeFileSync(farFile, fc([await toLonLat([[5000, 5000], [5100, 5000], [5100, 5100], [5000, 5000]])]));
+  await page.setInputFiles('#avoid-file', farFile);
+  await page.waitForFunction(() => document.getElementById('error').textContent.startsWith('far_nogo.geojson'), null, { timeout: 10_000 });
+  const farErr = await page.textContent('#error');
+  check('a no-go area off the raster is refused on import, named', oneLine(farErr, 'far_nogo.geojson') && /outside the depth raster/.test(farErr) && (await page.$$('#avoid-list li')).length === 1, farErr);
+  // One the page accepts but the core refuses (it covers the whole survey
+  // area): the core's line, and no stale result left on the page.
+  const allFile = join(out, 'everything_nogo.geojson');
+  writeFileSync(allFile, fc([await toLonLat([[-1, -1], [frame.side + 1, -1], [frame.side + 1, frame.side + 1], [-1, frame.side + 1], [-1, -1]])]));
+  await page.setInputFiles('#avoid-file', allFile);
+  await page.waitForFunction(() => document.querySelectorAll('#avoid-list li').length === 2, null, { timeout: 10_000 });
+  await page.click('#run-plan');
+  await page.waitForFunction(() => document.getElementById('error').textContent.length > 0, null, { timeout: 300_000 });
+  const coreErr = await page.textContent('#error');
+  const legsLeft = await page.evaluate(() => window.swathplan.state.result === undefined);
+  await page.screenshot({ path: join(out, '9-avoid-refused.png') });
+  check('a no-go area the core refuses: its one line, named, and no stale result',
+    oneLine(coreErr, 'everything_nogo.geojson') && /covers the whole survey area/.test(coreErr) && legsLeft && await page.locator('#stats-section').isHidden(), coreErr);
+  await page.click('#avoid-list li:nth-child(2) button.remove');
+  await page.click('#run-plan');
+  await page.waitForSelector('#stats-section:not([hidden]) #safety tr.avoid', { timeout: 300_000 });
+  check('after removing it the plan runs again', (await page.textContent('#error')) === '' && JSON.parse(await page.textContent('#summary-json')).avoid.length === 1);
+  // The no-go areas survive a reload too.
+  await page.reload();
+  await page.waitForSelector('body[data-ready="1"]', { timeout: 60_000 });
+  await page.waitForFunction(() => document.querySelectorAll('#avoid-list li').length === 1, null, { timeout: 60_000 });
+  check('reload restores the no-go areas and their settings', (await page.textContent('#avoid-list li .name')) === 'channel_nogo.geojson' && (await page.inputValue('#opt-avoidBufferM')) === '2' && (await page.inputValue('#opt-clearanceM')) === '1');
+
   check('no network request (only file:, data:, blob:)', offending.length === 0, offending.join(', '));
   check('no errors in the page console', consoleErrors.length === 0, consoleErrors.join(' | '));
 } catch (e) {
