@@ -113,7 +113,7 @@ function avoidStyle(f: any) {
   return new Style({
     stroke: new Stroke({ color: '#d71920', width: 2 }),
     fill: avoidFill,
-    text: new Text({ text: `⛔ ${f.get('name') ?? ''}`, font: 'bold 12px system-ui, sans-serif', fill: new Fill({ color: '#7a0010' }), stroke: new Stroke({ color: 'rgba(255,255,255,0.9)', width: 3 }), overflow: true }),
+    text: new Text({ text: `no-go: ${f.get('name') ?? ''}`, font: 'bold 12px system-ui, sans-serif', fill: new Fill({ color: '#7a0010' }), stroke: new Stroke({ color: 'rgba(255,255,255,0.9)', width: 3 }), overflow: true }),
   });
 }
 const map = new Map({
@@ -625,7 +625,7 @@ async function runPlan() {
     showResult(r, t0);
   } catch (e: any) {
     clearResult();
-    onProgress('failed', 0);
+    if (e.message !== 'cancelled') onProgress('failed', 0);
     setError(e.message === 'cancelled' ? 'Cancelled.' : e.message);
   } finally { busy(false); }
 }
