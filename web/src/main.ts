@@ -535,6 +535,7 @@ function clearResult() {
   $('stats-section').hidden = true;
   legsSource.clear(); gatesSource.clear();
   regionsLayer.setSource(null); coverageLayer.setSource(null);
+  notes(state.raster?.notes ?? []); // the raster's, not the last plan's
   legend();
 }
 
