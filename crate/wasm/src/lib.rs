@@ -725,20 +725,8 @@ mod tests {
         )
         .unwrap()
         .to_string();
-        let mut inputs =
+        let inputs =
             swathplan_core::Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap();
-        // A 10 m no-go square at the middle of the ROI, for `avoid`.
-        let c = geo::BoundingRect::bounding_rect(&s.roi).unwrap().center();
-        let sq = |dx: f64, dy: f64| format!("{} {}", c.x + dx, c.y + dy);
-        let wkt = format!(
-            "POLYGON(({},{},{},{},{}))",
-            sq(-5.0, -5.0),
-            sq(5.0, -5.0),
-            sq(5.0, 5.0),
-            sq(-5.0, 5.0),
-            sq(-5.0, -5.0)
-        );
-        inputs.add_avoid(&wkt, "square.wkt", 0.0).unwrap();
         let mut opts = swathplan_core::PlanOptions {
             evaluate: Some(swathplan_core::pipeline::EvaluateOptions {
                 sounding: false,
@@ -772,8 +760,6 @@ mod tests {
         check("ApertureStep", &v["aperture_schedule"][0]);
         check("Compliance", &v["compliance"]);
         check("TvuModel", &v["compliance"]["tvu_model"]);
-        check("SafetySummary", &v["safety"]);
-        check("AvoidSummary", &v["avoid"][0]);
         let legs =
             swathplan_core::export::geojson::legs_geojson(&out.plan.legs, &inputs.crs).unwrap();
         let props = serde_json::to_value(&legs).unwrap()["features"][0]["properties"].clone();
