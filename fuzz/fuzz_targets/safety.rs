@@ -1,6 +1,8 @@
 //! The safety check (`safety::SafeWater`) on small random seabeds, no-go
-//! rectangles and polylines: it must not panic, `clear` and
-//! `check_polyline` must agree, and a polyline the check passes must be on
+//! rectangles and polylines: it must not panic, a polyline the planning
+//! side accepts (`clear`, `water`) must pass `check_polyline` (the planning
+//! side is the stricter: within 5 mm of a cell edge or centre line it takes
+//! the worst of both sides), and a polyline the check passes must be on
 //! charted water at least the minimum depth deep and outside the no-go
 //! area at every point of an independent resampling (every eighth of a
 //! cell, bilinear on `DepthModel::sample`).
@@ -59,7 +61,7 @@ fuzz_target!(|data: &[u8]| {
     let checked = water.check_polyline(&pts, "mission segment", 1, &mut report);
     let all_clear = pts.windows(2).all(|s| water.clear(s[0], s[1]))
         && (pts.len() > 1 || water.water(pts[0]));
-    assert_eq!(checked.is_ok(), all_clear, "check and clear disagree on {pts:?}");
+    assert!(!all_clear || checked.is_ok(), "clear but refused by the check: {pts:?}");
     if checked.is_err() {
         return;
     }
