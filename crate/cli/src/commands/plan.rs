@@ -52,7 +52,7 @@ fn human_summary(s: &Summary) -> String {
         s.survey_legs,
         s.path_length_m,
         s.path_over_lower_bound
-            .map(|r| format!(" ({r:.2}× the ideal {:.0} m)", s.path_lower_bound_m))
+            .map(|r| format!(" ({r:.2}× the lower bound {:.0} m)", s.path_lower_bound_m))
             .unwrap_or_default(),
         s.survey_time_s / 60.0,
         s.footprint_width_m,

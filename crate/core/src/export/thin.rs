@@ -174,10 +174,9 @@ pub fn fit_mission(
     }
     let tol = extent(legs).max(1.0);
     let t = simplify_legs(legs, tol, water);
+    let n = super::autopilot::mission_len(&t);
     let warning = format!(
-        "the autopilot mission needs at least {} items (leg ends and the vertices that keep it on water), more than --max-waypoints {max}; written with {}: split the plan or raise the limit if the autopilot stores more",
-        super::autopilot::mission_len(&t),
-        super::autopilot::mission_len(&t),
+        "the autopilot mission needs at least {n} items (leg ends and the vertices that keep it on water), more than --max-waypoints {max}; written with {n}: split the plan or raise the limit if the autopilot stores more"
     );
     (tol, t, Some(warning))
 }

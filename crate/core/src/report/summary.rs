@@ -361,7 +361,7 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
 /// The comparison table of `swathplan compare` and the web page's compare
 /// mode (Markdown), one row per planner.
 pub fn compare_table(rows: &[Summary]) -> String {
-    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | path / ideal | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut t = String::from("| planner | coverage % | sounding coverage % | overlap % | path length (m) | path / lower bound | survey time (min) | legs | aperture changes | turns | plan (ms) | evaluate (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for s in rows {
         let c = s.coverage.as_ref();
         let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.2}"));

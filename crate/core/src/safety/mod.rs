@@ -434,32 +434,31 @@ impl<'a> SafeWater<'a> {
                 self.check_point(p, what, id, report)?;
             }
             if let Some((p, hazard)) = self.seabed_crossed_within(w[0], w[1], true) {
-                let q = self.depth.to_projected(p);
-                return Err(SafetyError {
-                    what,
-                    leg_id: id,
-                    hazard,
-                    x: q[0],
-                    y: q[1],
-                });
+                return Err(self.error(what, id, hazard, p));
             }
             if let Some(n) = self.nogo_crossed(w[0], w[1]) {
-                let q = self.depth.to_projected(w[0]);
-                return Err(SafetyError {
-                    what,
-                    leg_id: id,
-                    hazard: Hazard::NoGo {
-                        name: n.name.clone(),
-                    },
-                    x: q[0],
-                    y: q[1],
-                });
+                let hazard = Hazard::NoGo {
+                    name: n.name.clone(),
+                };
+                return Err(self.error(what, id, hazard, w[0]));
             }
         }
         if single {
             self.check_point(pts[0], what, id, report)?;
         }
         Ok(())
+    }
+
+    /// The check's error at local point `p`, placed in projected metres.
+    fn error(&self, what: &'static str, leg_id: u32, hazard: Hazard, p: [f64; 2]) -> SafetyError {
+        let q = self.depth.to_projected(p);
+        SafetyError {
+            what,
+            leg_id,
+            hazard,
+            x: q[0],
+            y: q[1],
+        }
     }
 
     fn check_point(
@@ -471,14 +470,7 @@ impl<'a> SafeWater<'a> {
     ) -> Result<(), SafetyError> {
         report.samples += 1;
         if let Some(hazard) = self.hazard_within(p, true) {
-            let q = self.depth.to_projected(p);
-            return Err(SafetyError {
-                what,
-                leg_id: id,
-                hazard,
-                x: q[0],
-                y: q[1],
-            });
+            return Err(self.error(what, id, hazard, p));
         }
         if let Some(z) = self.depth.sample(p[0], p[1]) {
             report.min_depth_m = report.min_depth_m.min(z + self.tide_m);
