@@ -21,6 +21,13 @@ pub struct Router<'a> {
     water: SafeWater<'a>,
     /// Cells per routing node (grids above ~4 M cells are routed coarser).
     block: usize,
+    /// Which node centres are on safe water, computed at the first route
+    /// (every A* search needs it; a planner may route thousands of joins).
+    node_water: std::sync::OnceLock<Vec<bool>>,
+    /// 8-connected components of the water nodes (a superset of what A*
+    /// steps connect), so a route between different components fails at
+    /// once instead of searching all the water it can reach.
+    node_component: std::sync::OnceLock<Vec<u32>>,
 }
 
 /// A route and whether it had to fall back to a straight line over land or
@@ -60,6 +67,8 @@ impl<'a> Router<'a> {
             depth,
             water,
             block,
+            node_water: std::sync::OnceLock::new(),
+            node_component: std::sync::OnceLock::new(),
         }
     }
 
@@ -146,6 +155,25 @@ impl<'a> Router<'a> {
         out
     }
 
+    /// The water component `p` belongs to (of the routing nodes it can
+    /// enter in a straight safe line): points of different components
+    /// have no route between them. `None` when `p` reaches no node.
+    pub fn component(&self, p: [f64; 2]) -> Option<u32> {
+        let (nw, nh) = self.node_size();
+        let comp = self.components(nw, nh);
+        self.entries(p).first().map(|&(n, _)| comp[n])
+    }
+
+    fn components(&self, nw: usize, nh: usize) -> &Vec<u32> {
+        let water = self.node_water.get_or_init(|| {
+            (0..nw * nh)
+                .map(|i| self.water(self.node_centre(i % nw, i / nw)))
+                .collect()
+        });
+        self.node_component
+            .get_or_init(|| node_components(water, nw, nh))
+    }
+
     /// A* from `a` to `b` over node centres on safe water, each step a safe
     /// straight line; the centres visited, without `a` and `b`.
     fn astar(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
@@ -155,9 +183,14 @@ impl<'a> Router<'a> {
         if starts.is_empty() || goals.is_empty() {
             return None;
         }
-        let water: Vec<bool> = (0..nw * nh)
-            .map(|i| self.water(self.node_centre(i % nw, i / nw)))
-            .collect();
+        let comp = self.components(nw, nh);
+        let water = self.node_water.get().expect("computed with the components");
+        if !starts
+            .iter()
+            .any(|&(s, _)| goals.keys().any(|&g| comp[s] == comp[g]))
+        {
+            return None;
+        }
         let mut g = vec![f64::INFINITY; nw * nh];
         let mut from = vec![usize::MAX; nw * nh];
         let h = |i: usize| {
@@ -235,6 +268,39 @@ impl<'a> Router<'a> {
         }
         out
     }
+}
+
+/// Labels of the 8-connected components of the `true` nodes of a
+/// `nw × nh` grid (`u32::MAX` for the others).
+fn node_components(water: &[bool], nw: usize, nh: usize) -> Vec<u32> {
+    let mut label = vec![u32::MAX; nw * nh];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for s in 0..nw * nh {
+        if !water[s] || label[s] != u32::MAX {
+            continue;
+        }
+        label[s] = next;
+        stack.push(s);
+        while let Some(i) = stack.pop() {
+            let (c, r) = ((i % nw) as i64, (i / nw) as i64);
+            for dr in -1i64..=1 {
+                for dc in -1i64..=1 {
+                    let (nc, nr) = (c + dc, r + dr);
+                    if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
+                        continue;
+                    }
+                    let j = nr as usize * nw + nc as usize;
+                    if water[j] && label[j] == u32::MAX {
+                        label[j] = next;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        next += 1;
+    }
+    label
 }
 
 #[cfg(test)]
