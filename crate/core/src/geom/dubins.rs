@@ -76,6 +76,61 @@ pub fn dubins_csc(
     out
 }
 
+/// Length of the shortest CSC word from `(a, da)` to `(b, db)` with radius
+/// `r` (the words of [`dubins_csc`], measured in closed form without
+/// sampling), `f64::INFINITY` when none exists.
+pub fn dubins_csc_length(a: [f64; 2], da: [f64; 2], b: [f64; 2], db: [f64; 2], r: f64) -> f64 {
+    let left = |d: [f64; 2]| [-d[1], d[0]];
+    let right = |d: [f64; 2]| [d[1], -d[0]];
+    let add = |p: [f64; 2], d: [f64; 2], s: f64| [p[0] + d[0] * s, p[1] + d[1] * s];
+    let (da, db) = (unit(da), unit(db));
+    if r <= 0.0 {
+        return (a[0] - b[0]).hypot(a[1] - b[1]);
+    }
+    // Angle turned on circle `c` from `p` to `q`.
+    let turn = |c: [f64; 2], p: [f64; 2], q: [f64; 2], ccw: bool| {
+        let a0 = (p[1] - c[1]).atan2(p[0] - c[0]);
+        let a1 = (q[1] - c[1]).atan2(q[0] - c[0]);
+        let s = if ccw {
+            (a1 - a0).rem_euclid(2.0 * PI)
+        } else {
+            (a0 - a1).rem_euclid(2.0 * PI)
+        };
+        if s > 2.0 * PI - 1e-9 {
+            0.0
+        } else {
+            s
+        }
+    };
+    let mut best = f64::INFINITY;
+    for (l1, l2) in [(true, true), (false, false), (true, false), (false, true)] {
+        let c1 = add(a, if l1 { left(da) } else { right(da) }, r);
+        let c2 = add(b, if l2 { left(db) } else { right(db) }, r);
+        let d = sub(c2, c1);
+        let dd = d[0].hypot(d[1]);
+        let (s, straight) = if l1 == l2 {
+            if dd < 1e-9 {
+                continue;
+            }
+            (unit(d), dd)
+        } else if dd < 2.0 * r {
+            continue;
+        } else {
+            let beta = (2.0 * r / dd).asin();
+            let th = d[1].atan2(d[0]) + if l1 { beta } else { -beta };
+            (
+                [th.cos(), th.sin()],
+                (dd * dd - 4.0 * r * r).max(0.0).sqrt(),
+            )
+        };
+        let t1 = add(c1, if l1 { right(s) } else { left(s) }, r);
+        let t2 = add(c2, if l2 { right(s) } else { left(s) }, r);
+        let len = r * (turn(c1, a, t1, l1) + turn(c2, t2, b, l2)) + straight;
+        best = best.min(len);
+    }
+    best
+}
+
 /// Points on the circle `(c, r)` from `p` to `q`, counter-clockwise when
 /// `ccw`, every ≤ 10°.
 fn arc(c: [f64; 2], r: f64, p: [f64; 2], q: [f64; 2], ccw: bool) -> Vec<[f64; 2]> {
@@ -159,6 +214,41 @@ mod tests {
             } else {
                 assert!(best > PI * 10.0, "a cramped turn cannot be shorter");
             }
+        }
+    }
+
+    #[test]
+    fn the_closed_form_length_matches_the_sampled_words_and_is_reversible() {
+        // Pseudo-random poses (a fixed LCG, so the test is repeatable).
+        let mut x: u64 = 12345;
+        let mut rnd = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let a = [rnd() * 200.0 - 100.0, rnd() * 200.0 - 100.0];
+            let b = [rnd() * 200.0 - 100.0, rnd() * 200.0 - 100.0];
+            let (ta, tb) = (rnd() * 2.0 * PI, rnd() * 2.0 * PI);
+            let (da, db) = ([ta.cos(), ta.sin()], [tb.cos(), tb.sin()]);
+            let r = 5.0 + rnd() * 20.0;
+            let sampled = dubins_csc(a, da, b, db, r)
+                .iter()
+                .map(|w| polyline_length(w))
+                .fold(f64::INFINITY, f64::min);
+            let exact = dubins_csc_length(a, da, b, db, r);
+            // Chords of ≤ 10° arcs are at most 0.13 % shorter than the arcs.
+            assert!(
+                exact >= sampled - 1e-6 && exact <= sampled * 1.0013 + 1e-6,
+                "{exact} vs {sampled}"
+            );
+            // Sailing a join backwards is a join of the reversed poses.
+            let back = dubins_csc_length(b, [-db[0], -db[1]], a, [-da[0], -da[1]], r);
+            assert!(
+                (back - exact).abs() < 1e-6 * exact.max(1.0),
+                "{back} vs {exact}"
+            );
         }
     }
 }

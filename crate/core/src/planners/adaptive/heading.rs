@@ -119,3 +119,29 @@ fn dominant_isobath_deg(depth: &DepthModel, target: &Target) -> Option<f64> {
     // Heading from grid north, clockwise.
     Some((iso.cos().atan2(iso.sin())).to_degrees().rem_euclid(360.0))
 }
+
+/// Line directions tried for one cell: its dominant isobath and its main
+/// axis, each in both senses (the sweep starts on the left or the right
+/// boundary), without near-duplicates.
+pub(super) fn cell_headings(cell: &super::cells::Cell, target: &Target) -> Vec<f64> {
+    let mut out = Vec::new();
+    let axis = if target.count() < cell.cells {
+        target.axis_deg()
+    } else {
+        cell.axis_deg
+    };
+    for h in cell.isobath_deg.into_iter().chain([axis]) {
+        out.push(h % 360.0);
+        out.push((h + 180.0) % 360.0);
+    }
+    let mut uniq: Vec<f64> = Vec::new();
+    for h in out {
+        if !uniq.iter().any(|&u| {
+            let d = (u - h).rem_euclid(360.0);
+            d.min(360.0 - d) < 2.0
+        }) {
+            uniq.push(h);
+        }
+    }
+    uniq
+}

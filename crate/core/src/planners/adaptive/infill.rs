@@ -3,15 +3,29 @@
 
 use super::order::order_and_join;
 use super::sweep::sweep;
-use super::{AdaptivePlan, Ctx, Segment, Swath, Target, INFILL_ROUNDS, MIN_INFILL_CELLS};
+use super::{
+    AdaptivePlan, CellReport, Ctx, Segment, Swath, Target, INFILL_ROUNDS, MIN_INFILL_CELLS,
+    MISSED_PENALTY,
+};
 use crate::geom::mask::GridSpec;
+use crate::route::path::polyline_length;
 
-/// The main sweep, the infill sweeps, ordering and joins for one heading.
-pub(super) fn plan_heading(ctx: &Ctx, target: &Target, heading_deg: f64) -> AdaptivePlan {
+/// What one cell's sweeps give: the segments, the target cells their
+/// predicted swaths cover, and the cost the heading choice minimises.
+pub(super) struct CellSweep {
+    pub segments: Vec<Segment>,
+    pub covered: Vec<bool>,
+    /// Survey length plus one turn per segment plus the missed area's
+    /// penalty (see [`cell_cost`]).
+    pub cost: f64,
+}
+
+/// The main sweep of `target` at `heading_deg` and the infill sweeps over
+/// what it leaves (first across the main lines, then along them).
+pub(super) fn sweep_cell(ctx: &Ctx, target: &Target, heading_deg: f64) -> CellSweep {
     let mut covered = vec![false; target.need.len()];
     let mut segments: Vec<Segment> = Vec::new();
     let mut t = target.clone();
-    let total = target.count().max(1);
     for round in 0..=INFILL_ROUNDS {
         if round > 0 {
             for (n, c) in t.need.iter_mut().zip(&covered) {
@@ -36,27 +50,72 @@ pub(super) fn plan_heading(ctx: &Ctx, target: &Target, heading_deg: f64) -> Adap
         }
         segments.extend(segs);
     }
-    let hit = target
+    let missed = target
         .need
         .iter()
         .zip(&covered)
+        .filter(|(n, c)| **n && !**c)
+        .count() as u64;
+    let cost = cell_cost(ctx, &segments, missed, target.grid.cell_m);
+    CellSweep {
+        segments,
+        covered,
+        cost,
+    }
+}
+
+/// The cost of a cell's sweep: the survey length, a half-circle turn of
+/// radius `max(turn radius, W/4)` per segment, and for the target left
+/// uncovered [`MISSED_PENALTY`] times the shortest line that could sweep
+/// it (area / W).
+pub(super) fn cell_cost(ctx: &Ctx, segments: &[Segment], missed: u64, cell_m: f64) -> f64 {
+    let len: f64 = segments
+        .iter()
+        .flat_map(|s| &s.chunks)
+        .map(|(p, _)| polyline_length(p))
+        .sum();
+    let turn = std::f64::consts::PI * ctx.cfg.turn_radius_m.max(ctx.w / 4.0);
+    len + turn * segments.len() as f64 + MISSED_PENALTY * missed as f64 * cell_m * cell_m / ctx.w
+}
+
+/// Predicted coverage of `target` by `covered`, %.
+pub(super) fn coverage_pct(target: &Target, covered: &[bool]) -> f64 {
+    let total = target.count().max(1);
+    let hit = target
+        .need
+        .iter()
+        .zip(covered)
         .filter(|(n, c)| **n && **c)
         .count() as u64;
-    let lines = segments.iter().filter(|s| !s.infill).count();
-    let infill_lines = segments.len() - lines;
-    let (path, routed_joins) = order_and_join(ctx, segments);
+    100.0 * hit as f64 / total as f64
+}
+
+/// The main sweep, the infill sweeps, ordering and joins for one heading
+/// over the whole target (no decomposition: `--heading`).
+pub(super) fn plan_heading(ctx: &Ctx, target: &Target, heading_deg: f64) -> AdaptivePlan {
+    let cs = sweep_cell(ctx, target, heading_deg);
+    let lines = cs.segments.iter().filter(|s| !s.infill).count();
+    let infill_lines = cs.segments.len() - lines;
+    let predicted_coverage_pct = coverage_pct(target, &cs.covered);
+    let o = order_and_join(ctx, cs.segments);
     AdaptivePlan {
-        path,
+        path: o.path,
         heading_deg,
         lines,
         infill_lines,
-        routed_joins,
-        predicted_coverage_pct: 100.0 * hit as f64 / total as f64,
+        routed_joins: o.routed,
+        unreachable: (o.unreachable, o.unreachable_m),
+        predicted_coverage_pct,
+        cells: vec![CellReport {
+            heading_deg,
+            area_m2: target.count() as f64 * target.grid.cell_m.powi(2),
+            lines,
+        }],
     }
 }
 
 /// Marks the target cells inside the quads between consecutive stations.
-fn rasterise(grid: &GridSpec, sw: &Swath, covered: &mut [bool]) {
+pub(super) fn rasterise(grid: &GridSpec, sw: &Swath, covered: &mut [bool]) {
     for w in sw.windows(2) {
         let (a, b, c, d) = (w[0].0, w[0].1, w[1].1, w[1].0);
         fill_triangle(grid, a, b, c, covered);

@@ -63,6 +63,7 @@
 //! in [`AdaptivePlan::routed_joins`]. The Dubins words are
 //! [`crate::geom::dubins`].
 
+pub mod cells;
 mod heading;
 mod infill;
 mod order;
@@ -99,6 +100,13 @@ const MIN_INFILL_CELLS: u64 = 4;
 /// A line breaks where neighbouring stations' offsets differ by more than
 /// this many footprints.
 const PIECE_JUMP_FOOTPRINTS: f64 = 3.0;
+/// A missed target cell costs this many times the shortest line that could
+/// sweep it (its area / W) when headings are compared.
+pub const MISSED_PENALTY: f64 = 3.0;
+/// Sweeps over the components left after every cell is swept.
+pub const LEFTOVER_ROUNDS: usize = 2;
+/// Most leftover components swept per round (the largest first).
+const MAX_LEFTOVERS: usize = 80;
 /// Safety cap on lines per sweep.
 const MAX_LINES: usize = 5000;
 
@@ -166,6 +174,12 @@ fn path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
             ap.routed_joins, s.cfg.turn_radius_m
         ));
     }
+    if ap.unreachable.0 > 0 {
+        warnings.push(format!(
+            "{} adaptive line(s) ({:.0} m) lie in water no safe route reaches from where the survey starts and were left out",
+            ap.unreachable.0, ap.unreachable.1
+        ));
+    }
     if ap.path.runs.is_empty() {
         warnings.push(
             "nothing to survey: the target has no cells (no gaps, or no water in the ROI)".into(),
@@ -192,6 +206,23 @@ pub struct AdaptivePlan {
     pub routed_joins: usize,
     /// Share of the target cells inside the predicted swaths, %.
     pub predicted_coverage_pct: f64,
+    /// Segments (and their length, m) left out because no safe water
+    /// reaches them from where the survey starts.
+    pub unreachable: (usize, f64),
+    /// The cells of the decomposition with the heading each was swept at
+    /// (the leftover sweeps not included).
+    pub cells: Vec<CellReport>,
+}
+
+/// One cell of the decomposition as planned.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CellReport {
+    /// Line direction, degrees from grid north.
+    pub heading_deg: f64,
+    /// Target area of the cell, m².
+    pub area_m2: f64,
+    /// Survey segments of the cell (its infill included).
+    pub lines: usize,
 }
 
 /// A survey segment: consecutive chunks of one aperture each.
@@ -199,6 +230,8 @@ pub struct AdaptivePlan {
 struct Segment {
     chunks: Vec<(Vec<[f64; 2]>, f64)>,
     infill: bool,
+    /// The cell (or leftover part) the segment was swept in.
+    group: usize,
 }
 
 impl Segment {
@@ -217,6 +250,7 @@ impl Segment {
                 .map(|(p, a)| (p.iter().rev().copied().collect(), *a))
                 .collect(),
             infill: self.infill,
+            group: self.group,
         }
     }
     /// Unit direction at the start and at the end.
@@ -326,24 +360,156 @@ pub fn plan(
             ..Default::default()
         };
     }
-    let candidates: Vec<f64> = match cfg.heading_deg {
-        Some(h) => vec![h.rem_euclid(360.0)],
-        None => heading::candidate_headings(depth, area, &target),
-    };
-    let mut best: Option<(AdaptivePlan, f64)> = None;
-    for h in candidates {
-        let p = infill::plan_heading(&ctx, &target, h);
-        let len = p.path.length_m();
-        let better = match &best {
-            None => true,
-            Some((b, blen)) => {
-                p.predicted_coverage_pct > b.predicted_coverage_pct + 0.1
-                    || (p.predicted_coverage_pct >= b.predicted_coverage_pct - 0.1 && len < *blen)
-            }
-        };
-        if better {
-            best = Some((p, len));
+    if let Some(h) = cfg.heading_deg {
+        return infill::plan_heading(&ctx, &target, h.rem_euclid(360.0));
+    }
+    // Two designs, the cheaper wins: the whole area at one heading (the best
+    // of the area's candidates), and the decomposition, each cell at its own.
+    let whole = vec![Part {
+        target: target.clone(),
+        headings: Headings::Fixed(heading::candidate_headings(depth, area, &target)),
+        cells: target.count(),
+    }];
+    let mut best = survey(&ctx, &target, &whole);
+    let cells = cells::decompose(depth, &target, w);
+    if cells.len() > 1 {
+        let parts: Vec<Part> = cells
+            .iter()
+            .map(|c| Part {
+                target: c.target.clone(),
+                headings: Headings::Cell(c),
+                cells: c.cells,
+            })
+            .collect();
+        let d = survey(&ctx, &target, &parts);
+        if d.cost < best.cost {
+            best = d;
         }
     }
-    best.map(|b| b.0).unwrap_or_default()
+    let lines = best.segments.iter().filter(|s| !s.infill).count();
+    let infill_lines = best.segments.len() - lines;
+    let o = order::order_and_join(&ctx, best.segments);
+    AdaptivePlan {
+        path: o.path,
+        heading_deg: best.cells.first().map_or(0.0, |r| r.heading_deg),
+        lines,
+        infill_lines,
+        routed_joins: o.routed,
+        unreachable: (o.unreachable, o.unreachable_m),
+        predicted_coverage_pct: best.predicted_coverage_pct,
+        cells: best.cells,
+    }
+}
+
+/// A design before ordering: its segments, its cells and its cost (the
+/// survey and the greedy order's joins, estimated by Dubins lengths, plus
+/// the missed area's penalty as in [`infill::cell_cost`]).
+struct Design {
+    segments: Vec<Segment>,
+    cells: Vec<CellReport>,
+    predicted_coverage_pct: f64,
+    cost: f64,
+}
+
+/// A part of a design: its target and where its heading candidates come
+/// from.
+struct Part<'a> {
+    target: Target,
+    headings: Headings<'a>,
+    /// Target cells of the part before earlier parts took their share.
+    cells: u64,
+}
+
+enum Headings<'a> {
+    Fixed(Vec<f64>),
+    /// The cell's isobath and axis (of what is left of it).
+    Cell(&'a cells::Cell),
+}
+
+/// One design: each part swept at the cheapest of its candidate headings
+/// (what earlier parts covered taken out), then the leftover components,
+/// then the whole survey ordered and joined. Returns the plan and its cost
+/// (path length plus the missed area's penalty, as [`infill::cell_cost`]).
+fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
+    let mut covered = vec![false; target.need.len()];
+    let mut segments: Vec<Segment> = Vec::new();
+    let mut reports = Vec::new();
+    let take = |t: &Target, cands: &[f64], covered: &mut Vec<bool>, segs: &mut Vec<Segment>| {
+        let best = cands
+            .iter()
+            .map(|&h| (h, infill::sweep_cell(ctx, t, h)))
+            .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost).then(a.0.total_cmp(&b.0)))?;
+        for (c, n) in covered.iter_mut().zip(&best.1.covered) {
+            *c |= *n;
+        }
+        let n = best.1.segments.len();
+        let group = segs.last().map_or(0, |s: &Segment| s.group + 1);
+        segs.extend(best.1.segments.into_iter().map(|mut s| {
+            s.group = group;
+            s
+        }));
+        Some((best.0, n))
+    };
+    for part in parts {
+        let mut t = part.target.clone();
+        for (n, c) in t.need.iter_mut().zip(&covered) {
+            *n &= !*c;
+        }
+        t.drop_specks(MIN_INFILL_CELLS);
+        if t.count() == 0 {
+            continue;
+        }
+        let cands = match &part.headings {
+            Headings::Fixed(h) => h.clone(),
+            Headings::Cell(c) => heading::cell_headings(c, &t),
+        };
+        if let Some((h, lines)) = take(&t, &cands, &mut covered, &mut segments) {
+            reports.push(CellReport {
+                heading_deg: h,
+                area_m2: part.cells as f64 * cell_area(target),
+                lines,
+            });
+        }
+    }
+    // What the parts' sweeps left: each component on its own.
+    for _ in 0..LEFTOVER_ROUNDS {
+        let mut rest = target.clone();
+        for (n, c) in rest.need.iter_mut().zip(&covered) {
+            *n &= !*c;
+        }
+        rest.drop_specks(MIN_INFILL_CELLS);
+        let pieces = rest.split(MAX_LEFTOVERS);
+        if pieces.is_empty() {
+            break;
+        }
+        for t in pieces {
+            let axis = t.axis_deg();
+            let cands = [
+                axis,
+                (axis + 90.0) % 360.0,
+                (axis + 180.0) % 360.0,
+                (axis + 270.0) % 360.0,
+            ];
+            take(&t, &cands, &mut covered, &mut segments);
+        }
+    }
+    let predicted_coverage_pct = infill::coverage_pct(target, &covered);
+    let missed = target
+        .need
+        .iter()
+        .zip(&covered)
+        .filter(|(n, c)| **n && !**c)
+        .count() as f64;
+    let cost =
+        order::estimate(ctx, &segments) + MISSED_PENALTY * missed * cell_area(target) / ctx.w;
+    Design {
+        segments,
+        cells: reports,
+        predicted_coverage_pct,
+        cost,
+    }
+}
+
+fn cell_area(t: &Target) -> f64 {
+    t.grid.cell_m * t.grid.cell_m
 }

@@ -448,7 +448,14 @@ impl<'a> Stations<'a> {
             };
             new_e[kk] = new_e[kk].max(r);
         }
-        (Segment { chunks, infill }, sw)
+        (
+            Segment {
+                chunks,
+                infill,
+                group: 0,
+            },
+            sw,
+        )
     }
 
     /// A run cut into chunks of at least [`CHUNK_FOOTPRINTS`] footprints,

@@ -80,4 +80,62 @@ impl Target {
             }
         }
     }
+
+    /// The connected components as targets of their own, the largest
+    /// first, at most `max` of them.
+    pub(super) fn split(&self, max: usize) -> Vec<Target> {
+        let w = self.grid.width;
+        let comp = components(w, self.grid.height, |i| self.need[i]);
+        let mut order: Vec<usize> = (0..comp.sizes.len()).collect();
+        order.sort_by_key(|&l| (std::cmp::Reverse(comp.sizes[l]), l));
+        order.truncate(max);
+        let mut out: Vec<Target> = order
+            .iter()
+            .map(|_| Target {
+                grid: self.grid,
+                need: vec![false; self.need.len()],
+            })
+            .collect();
+        for &(row, a, b, l) in &comp.runs {
+            if let Some(k) = order.iter().position(|&o| o == l as usize) {
+                for c in a..b {
+                    out[k].need[row * w + c] = true;
+                }
+            }
+        }
+        out
+    }
+
+    /// Principal axis of the target cells, degrees from grid north in
+    /// [0, 180).
+    pub fn axis_deg(&self) -> f64 {
+        let g = &self.grid;
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+        for r in 0..g.height {
+            for c in 0..g.width {
+                if self.need[r * g.width + c] {
+                    let p = g.centre(c, r);
+                    sx += p[0];
+                    sy += p[1];
+                    sxx += p[0] * p[0];
+                    sxy += p[0] * p[1];
+                    syy += p[1] * p[1];
+                    n += 1.0;
+                }
+            }
+        }
+        if n < 2.0 {
+            return 0.0;
+        }
+        let (mx, my) = (sx / n, sy / n);
+        let (cxx, cxy, cyy) = (sxx / n - mx * mx, sxy / n - mx * my, syy / n - my * my);
+        let phi = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+        let h = phi.cos().atan2(phi.sin()).to_degrees().rem_euclid(180.0);
+        if h >= 180.0 - 1e-9 {
+            0.0
+        } else {
+            h
+        }
+    }
 }

@@ -190,3 +190,36 @@ fn infill_target_is_the_gaps_only() {
         t.count()
     );
 }
+
+/// Issue 13: a sloping shore around an island in the middle, no fixed
+/// heading. The decomposition's cells follow the isobaths around the
+/// island; the plan covers the water behind it and stays on water.
+#[test]
+fn an_island_on_a_slope_is_covered_all_round() {
+    let d = model(600, 600, 1.0, |x, y| {
+        let r = (x - 300.0).hypot(y - 300.0);
+        if r < 80.0 {
+            f32::NAN
+        } else {
+            (2.0 + (r - 80.0) * 0.12) as f32
+        }
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let c = AdaptiveConfig {
+        heading_deg: None,
+        ..cfg(0.25)
+    };
+    let p = plan(&d, &full_area(&d), &c, &router, None);
+    assert!(
+        p.predicted_coverage_pct > 99.5,
+        "{}",
+        p.predicted_coverage_pct
+    );
+    assert!(!p.cells.is_empty());
+    for run in &p.path.runs {
+        for w in run.points.windows(2) {
+            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+        }
+    }
+    assert_eq!(p.unreachable.0, 0);
+}
