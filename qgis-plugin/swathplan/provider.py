@@ -39,7 +39,7 @@ class SwathPlanProvider(QgsProcessingProvider):
             Setting(
                 self.name(),
                 runner.SETTING_BINARY,
-                "swathplan executable (empty: the one bundled with the plugin, else the one on PATH)",
+                "swathplan executable (empty: swathplan on PATH, else the one bundled with the plugin for this system)",
                 "",
                 valuetype=Setting.FILE,
             )

@@ -81,23 +81,66 @@ def configured_binary():
     return (value or "").strip()
 
 
-def bundled_binary():
-    """A binary shipped inside the plugin zip (``bin/swathplan``), if any."""
-    name = "swathplan.exe" if sys.platform == "win32" else "swathplan"
-    p = os.path.join(PLUGIN_DIR, "bin", name)
+#: The binaries a plugin zip carries (qgis-plugin/build.sh --bundle), by
+#: (sys.platform prefix, machine): static musl Linux and mingw Windows.
+BUNDLED = {
+    ("linux", "x86_64"): os.path.join("bin", "linux-x86_64", "swathplan"),
+    ("win32", "x86_64"): os.path.join("bin", "windows-x86_64", "swathplan.exe"),
+}
+_MACHINES = {"amd64": "x86_64", "x86_64": "x86_64", "x64": "x86_64"}
+
+
+def system_key(platform=None, machine=None):
+    """(system, machine) of the running QGIS, as the keys of BUNDLED."""
+    import platform as _platform
+
+    platform = platform or sys.platform
+    machine = (machine or _platform.machine() or "").lower()
+    system = "linux" if platform.startswith("linux") else platform
+    return system, _MACHINES.get(machine, machine)
+
+
+def install_hint(key=None):
+    """One line: what to install when no swathplan is found."""
+    system, machine = key or system_key()
+    if (system, machine) in BUNDLED:
+        return (
+            "The swathplan executable was not found: reinstall the plugin zip (it carries {}), put swathplan "
+            "on PATH, or set its path in Settings ▸ Options ▸ Processing ▸ Providers ▸ SwathPlan".format(
+                BUNDLED[(system, machine)].replace(os.sep, "/")
+            )
+        )
+    name = {"darwin": "macOS", "linux": "Linux", "win32": "Windows"}.get(system, system)
+    return (
+        "The plugin zip has no swathplan for {} {} (only Linux and Windows on x86-64): build it with Rust, "
+        "'cargo install --path crate/cli' in a SwathPlan source folder (it lands on PATH), or set its path in "
+        "Settings ▸ Options ▸ Processing ▸ Providers ▸ SwathPlan".format(name, machine)
+    )
+
+
+def bundled_binary(key=None):
+    """The binary the plugin zip carries for this system, if any (None on
+    other systems or when the zip has none). Restores its executable bit:
+    QGIS's "Install from ZIP" drops it."""
+    rel = BUNDLED.get(key or system_key())
+    if rel is None:
+        return None
+    p = os.path.join(PLUGIN_DIR, rel)
     if not os.path.isfile(p):
         return None
     if not os.access(p, os.X_OK):
-        # QGIS's "Install from ZIP" does not restore the executable bit.
         try:
-            os.chmod(p, 0o755)
+            os.chmod(p, os.stat(p).st_mode | 0o755)
         except OSError:
+            return None
+        if not os.access(p, os.X_OK):
             return None
     return p
 
 
 def find_binary():
-    """The executable to run: the setting, else the bundled one, else PATH."""
+    """The executable to run: the setting, else ``swathplan`` on PATH, else
+    the one bundled for this system."""
     configured = configured_binary()
     if configured:
         if os.path.isfile(configured) and os.access(configured, os.X_OK):
@@ -105,15 +148,11 @@ def find_binary():
         raise BinaryNotFound(
             "The swathplan executable set in Settings ▸ Options ▸ Processing ▸ Providers ▸ "
             "SwathPlan ({}) does not exist or is not executable; correct the "
-            "path or clear it to use the one on PATH".format(configured)
+            "path or clear it to use the one on PATH or the bundled one".format(configured)
         )
-    found = bundled_binary() or shutil.which("swathplan")
+    found = shutil.which("swathplan") or bundled_binary()
     if not found:
-        raise BinaryNotFound(
-            "The swathplan executable was not found: install it (cargo install "
-            "--path crate/cli, or a release binary) on PATH, or set its path in "
-            "Settings ▸ Options ▸ Processing ▸ Providers ▸ SwathPlan"
-        )
+        raise BinaryNotFound(install_hint())
     return found
 
 

@@ -146,6 +146,12 @@ def test_provider_and_algorithms_are_registered():
     assert p.options() == [x["label"] for x in infos]
     assert infos[p.defaultValue()]["name"] == caps["defaults"]["planner"] == "mdnuc"
     assert all(x["description"] in p.help() for x in caps["planners"])
+    # Every planner the CLI has, adaptive included, has its label and its
+    # description in the help, and the name scripts give it.
+    for x in caps["planners"]:
+        assert x["label"] and x["description"], x
+        assert "<i>{}</i>: {}".format(x["label"], x["description"]) in p.help(), x["name"]
+        assert "{} = {}".format(x["name"], runner.planners().index(x["name"])) in p.help(), x["name"]
     assert plan.parameterDefinition("RESOLUTION").defaultValue() == caps["defaults"]["resolution_m"]
     advanced = [p.name() for p in plan.parameterDefinitions() if p.flags() & p.FlagAdvanced]
     assert "FACE_FACTOR" in advanced and "DEM" not in advanced and "PLANNER" not in advanced
@@ -404,7 +410,7 @@ def test_missing_and_broken_binary(harbour_utm, tmp_path, monkeypatch):
         with pytest.raises(runner.BinaryNotFound, match="was not found"):
             runner.find_binary()
         ok, msg = alg.canExecute()
-        assert not ok and "not found" in msg
+        assert not ok and ("not found" in msg or "no swathplan" in msg)
         # Something that is not swathplan.
         fake = tmp_path / "swathplan"
         fake.write_text("#!/bin/sh\necho nope >&2\nexit 3\n")
@@ -532,54 +538,154 @@ def _same_within(a, b, tol):
             assert x == y
 
 
+def portable_binaries():
+    """The static Linux and the Windows swathplan the zip ships
+    ($SWATHPLAN_LINUX_BIN and $SWATHPLAN_WINDOWS_BIN from tests/suites/qgis,
+    else tests/build-portable builds them)."""
+    linux, windows = os.environ.get("SWATHPLAN_LINUX_BIN"), os.environ.get("SWATHPLAN_WINDOWS_BIN")
+    if not (linux and windows):
+        here = os.path.dirname(os.path.abspath(__file__))
+        out = subprocess.run([os.path.join(os.path.dirname(os.path.dirname(here)), "tests", "build-portable")],
+                             capture_output=True, text=True, check=True).stdout.split()
+        linux, windows = out[0], out[1]
+    return linux, windows
+
+
 def test_qgis_process_runs_the_installed_zip(harbour_utm, tmp_path):
-    """The packaged plugin (zip with the bundled binary), installed into a
-    fresh profile, run by QGIS's own command-line runner."""
+    """The packaged plugin (one zip with the Linux and Windows binaries),
+    installed into a fresh profile, run by QGIS's own command-line runner
+    with the planner given by name: the bundled static Linux binary plans."""
     tif, roi = harbour_utm
     here = os.path.dirname(os.path.abspath(__file__))
     build = os.path.join(os.path.dirname(here), "build.sh")
-    z = subprocess.run([build, "--bundle", cli_binary(), "--out", str(tmp_path / "dist")], capture_output=True,
-                       text=True, check=True).stdout.strip().splitlines()[-1]
+    linux, windows = portable_binaries()
+    z = subprocess.run([build, "--linux", linux, "--windows", windows, "--out", str(tmp_path / "dist")],
+                       capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
     import zipfile
 
     plugins = tmp_path / "plugins"
     with zipfile.ZipFile(z) as zf:
-        assert "swathplan/metadata.txt" in zf.namelist() and "swathplan/bin/swathplan" in zf.namelist()
+        names = zf.namelist()
+        assert "swathplan/metadata.txt" in names
+        assert "swathplan/bin/linux-x86_64/swathplan" in names
+        assert "swathplan/bin/windows-x86_64/swathplan.exe" in names
+        # Only the two binaries: never the test-only bcryptprimitives.dll.
+        assert [n for n in names if n.startswith("swathplan/bin/")] == [
+            "swathplan/bin/linux-x86_64/swathplan", "swathplan/bin/windows-x86_64/swathplan.exe"]
+        assert not [n for n in names if n.lower().endswith(".dll")]
         zf.extractall(plugins)  # like QGIS's installer: no executable bits restored
+    bundled = plugins / "swathplan" / "bin" / "linux-x86_64" / "swathplan"
+    assert not os.access(str(bundled), os.X_OK)
+    assert "statically linked" in subprocess.run(["file", "-b", linux], capture_output=True, text=True).stdout \
+        or "static-pie" in subprocess.run(["file", "-b", linux], capture_output=True, text=True).stdout
+    # No swathplan on PATH and no configured path: only the bundled one fits.
     env = dict(os.environ, QGIS_PLUGINPATH=str(plugins), QGIS_CUSTOM_CONFIG_PATH=str(tmp_path / "profile"),
                QT_QPA_PLATFORM="offscreen", PATH="/usr/bin:/bin")
+    assert subprocess.run(["sh", "-c", "command -v swathplan"], env=env).returncode != 0
     qp = "/usr/bin/qgis_process.bin"
     en = subprocess.run([qp, "plugins", "enable", "swathplan"], env=env, capture_output=True, text=True)
     assert en.returncode == 0, en.stdout + en.stderr
     out_gpkg = str(tmp_path / "lines.gpkg")
     run = subprocess.run([qp, "run", "swathplan:plan", "--json", "--", "DEM=" + tif, "ROI=" + roi,
+                          "PLANNER=adaptive", "VALUES=elevation", "BEAM_MODE=equiangular",
                           "RESOLUTION={}".format(RES), "BANDS={}".format(BANDS), "OUTPUT=" + out_gpkg,
                           "COVERAGE=" + str(tmp_path / "cov.tif")], env=env, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     doc = json.loads(run.stdout[run.stdout.index("{"):])
     results = doc["results"]
+    assert results["planner"] == "adaptive"
+    assert os.access(str(bundled), os.X_OK), "the plugin restored the bundled binary's executable bit"
     ref = subprocess.run([cli_binary(), "plan", "--dem", tif, "--roi", roi, "--resolution", str(RES), "--bands",
-                          str(BANDS), "--json", "--quiet"], capture_output=True, text=True)
+                          str(BANDS), "--planner", "adaptive", "--values", "elevation", "--json", "--quiet"],
+                         capture_output=True, text=True)
     summary = json.loads(ref.stdout)
     assert results["legs"] == summary["legs"]
     assert results["coverage_pct"] == summary["coverage_pct"]
     ds = ogr.Open(out_gpkg)
     assert ds.GetLayer(0).GetFeatureCount() == summary["legs"]
     assert os.path.isfile(str(tmp_path / "cov.tif"))
+    # A name that is no planner: one line naming the parameter and the choices.
+    bad = subprocess.run([qp, "run", "swathplan:plan", "--", "DEM=" + tif, "PLANNER=zigzag",
+                          "OUTPUT=" + str(tmp_path / "bad.gpkg")], env=env, capture_output=True, text=True)
+    assert bad.returncode != 0
+    assert "PLANNER: 'zigzag' is not one of mdnuc, nuc, bf, mdbf, mdnuc+, adaptive" in bad.stdout + bad.stderr
+
+
+def test_enum_parameters_take_names_or_indexes(harbour_utm, tmp_path):
+    """PLANNER=adaptive from Python as well as its index; every enum
+    parameter likewise (VALUES, BEAM_MODE, export FORMATS)."""
+    tif, roi = harbour_utm
+    index = runner.planners().index("adaptive")
+    by_name = processing.run("swathplan:plan", plan_params(tif, roi, PLANNER="adaptive", VALUES="Elevation",
+                                                           BEAM_MODE="equidistant"))
+    by_index = processing.run("swathplan:plan", plan_params(tif, roi, PLANNER=index, VALUES=2, BEAM_MODE=1))
+    by_text = processing.run("swathplan:plan", plan_params(tif, roi, PLANNER=str(index), VALUES="2",
+                                                           BEAM_MODE="1"))
+    for r in (by_name, by_index, by_text):
+        assert r["planner"] == "adaptive"
+    assert by_name["legs"] == by_index["legs"] == by_text["legs"]
+    assert by_name["coverage_pct"] == by_index["coverage_pct"] == by_text["coverage_pct"]
+    msg = failure(plan_params(tif, roi, PLANNER="zigzag"))
+    # processing.run puts "Unable to execute algorithm" above QGIS's one line.
+    assert msg.splitlines()[-1].startswith("PLANNER: 'zigzag' is not one of mdnuc, nuc, bf, mdbf, mdnuc+, adaptive")
+    assert "not one of" in failure(plan_params(tif, roi, PLANNER=len(runner.planners())))
+    assert "BEAM_MODE: 'sideways' is not one of equiangular, equidistant" in failure(
+        plan_params(tif, roi, BEAM_MODE="sideways"))
+    out = tmp_path / "export"
+    r = processing.run("swathplan:export", {"INPUT": by_name["OUTPUT"], "FORMATS": "lnw,kml", "OUTPUT_FOLDER": str(out)})
+    assert sorted(os.listdir(str(out))) == ["plan.kml", "plan.lnw"], r
+    out2 = tmp_path / "export2"
+    processing.run("swathplan:export", {"INPUT": by_name["OUTPUT"], "FORMATS": ["csv", 0], "OUTPUT_FOLDER": str(out2)})
+    assert sorted(os.listdir(str(out2))) == ["legs.csv", "plan.lnw"]
+
+
+def test_the_bundled_binary_for_each_system(tmp_path, monkeypatch):
+    """The zip's binary for the running system, its executable bit restored;
+    one line saying what to install where none fits."""
+    monkeypatch.setattr(runner, "PLUGIN_DIR", str(tmp_path))
+    for rel in runner.BUNDLED.values():
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text("")
+        p.chmod(0o644)  # as QGIS's "Install from ZIP" leaves it
+    assert runner.system_key("linux", "x86_64") == ("linux", "x86_64")
+    assert runner.system_key("win32", "AMD64") == ("win32", "x86_64")
+    linux = runner.bundled_binary(("linux", "x86_64"))
+    assert linux == str(tmp_path / "bin" / "linux-x86_64" / "swathplan") and os.access(linux, os.X_OK)
+    assert runner.bundled_binary(("win32", "x86_64")) == str(tmp_path / "bin" / "windows-x86_64" / "swathplan.exe")
+    for key in (("darwin", "arm64"), ("darwin", "x86_64"), ("linux", "aarch64")):
+        assert runner.bundled_binary(key) is None
+        hint = runner.install_hint(key)
+        assert "\n" not in hint and "cargo install --path crate/cli" in hint, hint
+    assert "macOS arm64" in runner.install_hint(("darwin", "arm64"))
+    # A swathplan on PATH wins over the bundled one.
+    onpath = tmp_path / "path"
+    onpath.mkdir()
+    (onpath / "swathplan").write_text("#!/bin/sh\n")
+    (onpath / "swathplan").chmod(0o755)
+    monkeypatch.setenv("PATH", str(onpath))
+    monkeypatch.setattr(runner, "configured_binary", lambda: "")
+    assert runner.find_binary() == str(onpath / "swathplan")
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    if runner.system_key() == ("linux", "x86_64"):
+        assert runner.find_binary() == linux
 
 
 def test_metadata_is_complete_for_the_plugin_repository():
-    """The fields plugins.qgis.org requires, and what they point at."""
+    """The fields QGIS needs to install the zip, and no invented address:
+    no URL or e-mail (README says what to add when it is published)."""
     import configparser
+    import re
 
     here = os.path.dirname(os.path.abspath(__file__))
     plugin = os.path.join(os.path.dirname(here), "swathplan")
     meta = configparser.ConfigParser()
     meta.read(os.path.join(plugin, "metadata.txt"), encoding="utf-8")
     g = meta["general"]
-    for key in ("name", "qgisMinimumVersion", "description", "about", "version", "author", "email", "repository",
-                "tracker", "homepage", "icon", "tags"):
+    for key in ("name", "qgisMinimumVersion", "description", "about", "version", "author", "icon", "tags"):
         assert g.get(key, "").strip(), key
+    for key in ("homepage", "tracker", "repository", "email"):
+        assert key not in g, key
     assert g["hasProcessingProvider"] == "yes"
     assert tuple(int(x) for x in g["qgisMinimumVersion"].split(".")) >= (3, 22)
     assert os.path.isfile(os.path.join(plugin, g["icon"]))
@@ -587,6 +693,22 @@ def test_metadata_is_complete_for_the_plugin_repository():
     # The plugin version follows the workspace's.
     with open(os.path.join(os.path.dirname(os.path.dirname(here)), "Cargo.toml")) as fh:
         assert 'version = "{}"'.format(g["version"]) in fh.read()
+    # No address anywhere in the plugin's text: metadata, code, help.
+    address = re.compile(r"https?://|www\.|[\w.-]+@[\w-]+\.[a-z]{2,}")
+    for root, _dirs, files in os.walk(plugin):
+        for f in files:
+            if f.endswith((".py", ".txt")) or f == "LICENSE":
+                with open(os.path.join(root, f), encoding="utf-8") as fh:
+                    found = address.findall(fh.read())
+                assert not found, (f, found)
+    reg = QgsApplication.processingRegistry()
+    for name in ("plan", "evaluate", "compare", "export"):
+        alg = reg.algorithmById("swathplan:" + name)
+        assert not alg.helpUrl()
+        assert not address.search(alg.shortHelpString()), name
+    with open(os.path.join(os.path.dirname(os.path.dirname(here)), "README.md"), encoding="utf-8") as fh:
+        readme = fh.read()
+    assert "plugins.qgis.org" in readme and "tracker=" in readme and "homepage=" in readme
 
 
 def fake_binary(tmp_path, caps):

@@ -36,7 +36,6 @@ from qgis.PyQt.QtGui import QIcon
 from .. import inputs, runner, style
 
 PLUGIN_DIR = os.path.dirname(os.path.dirname(__file__))
-HOMEPAGE = "https://github.com/swathplan/swathplan"
 VALUES = ["auto", "depth", "elevation"]
 BEAM_MODES = ["equiangular", "equidistant"]
 _NUM = QgsProcessingParameterNumber
@@ -88,6 +87,40 @@ def planner_items():
     return names, labels, "the planning method. " + text
 
 
+def enum_help(names):
+    """The line every enum's help ends with: names and indexes accepted."""
+    return " By name or index from scripts and qgis_process: {}.".format(
+        ", ".join("{} = {}".format(n, i) for i, n in enumerate(names))
+    )
+
+
+def enum_indexes(value, names, multiple=False):
+    """The indexes of ``value`` (a name, an index, or for ``multiple`` a list
+    of them or a comma-separated string) among ``names``; None for an empty
+    value; raises ValueError naming the bad item."""
+    if value is None or value == "" or value == []:
+        return None
+    if not isinstance(value, (str, int, float, list, tuple)):
+        return None  # e.g. a model's QgsProperty: QGIS's own handling
+    items = value if isinstance(value, (list, tuple)) else [value]
+    if multiple:
+        items = [p for x in items for p in (str(x).split(",") if isinstance(x, str) else [x])]
+    out = []
+    for x in items:
+        text = str(x).strip()
+        if text.lower() in names:
+            out.append(names.index(text.lower()))
+            continue
+        try:
+            i = int(float(text))
+        except ValueError:
+            raise ValueError(text)
+        if not 0 <= i < len(names) or float(text) != i:
+            raise ValueError(text)
+        out.append(i)
+    return out if multiple else out[0]
+
+
 class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     """Base of the provider's algorithms."""
 
@@ -98,6 +131,8 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         super().__init__()
         self._tmpdirs = []
         self._planner_names = []
+        #: Enum parameter → the names its options are given by (index = option).
+        self._enum_names = {}
         #: Temporary file path → the layer's name, for the CLI's messages.
         self._file_labels = {}
 
@@ -106,9 +141,6 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
 
     def icon(self):
         return QIcon(os.path.join(PLUGIN_DIR, "icon.svg"))
-
-    def helpUrl(self):
-        return HOMEPAGE
 
     def canExecute(self):
         return runner.check()
@@ -120,7 +152,47 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         ok, msg = runner.check()
         if not ok:
             return False, msg
-        return super().checkParameterValues(parameters, context)
+        # Enum parameters take their option's name as well as its index
+        # (PLANNER=adaptive); QGIS's own check knows indexes only (3.22; and
+        # static string enums of 3.24+ would refuse indexes), so it sees the
+        # indexes the names stand for.
+        checked = dict(parameters)
+        for name, names in self._enum_names.items():
+            if name not in checked:
+                continue
+            multiple = self.parameterDefinition(name).allowMultiple()
+            try:
+                idx = enum_indexes(checked[name], names, multiple)
+            except ValueError as e:
+                return False, "{}: '{}' is not one of {} (give the name or its index 0–{})".format(
+                    name, e, ", ".join(names), len(names) - 1
+                )
+            if idx is not None:
+                checked[name] = idx
+        return super().checkParameterValues(checked, context)
+
+    def enum_index(self, parameters, name, context):
+        """The chosen option's index of an enum parameter given by name or
+        index (a list of them for multiple-choice ones)."""
+        names = self._enum_names[name]
+        multiple = self.parameterDefinition(name).allowMultiple()
+        try:
+            idx = enum_indexes(parameters.get(name), names, multiple)
+        except ValueError as e:
+            raise QgsProcessingException(
+                "{}: '{}' is not one of {} (give the name or its index)".format(name, e, ", ".join(names))
+            )
+        if idx is None:
+            if multiple:
+                return self.parameterAsEnums(parameters, name, context)
+            return self.parameterAsEnum(parameters, name, context)
+        return idx
+
+    def enum(self, name, label, labels, names, default_index, help_text, advanced=False, multiple=False):
+        """An enum parameter whose options are also accepted by ``names``."""
+        self._enum_names[name] = [n.lower() for n in names]
+        p = QgsProcessingParameterEnum(name, label, labels, allowMultiple=multiple, defaultValue=default_index)
+        return self.add(p, help_text + enum_help(names), advanced)
 
     def shortHelpString(self):
         items = []
@@ -128,8 +200,8 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             text = p.help() if hasattr(p, "help") else ""
             if text:
                 items.append("<li><b>{}</b>: {}</li>".format(p.description(), text))
-        return "<p>{}</p><ul>{}</ul><p>Runs the <code>swathplan</code> command-line planner ({}).</p>".format(
-            self.ABOUT, "".join(items), HOMEPAGE
+        return "<p>{}</p><ul>{}</ul><p>Runs the <code>swathplan</code> command-line planner.</p>".format(
+            self.ABOUT, "".join(items)
         )
 
     # -- parameters ----------------------------------------------------
@@ -160,8 +232,8 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             QgsProcessingParameterBand("BAND", "Band", 1, "DEM", optional=True),
             "the band holding depth; empty: band 1 (BAG: band 1 is elevation, band 2 uncertainty).",
         )
-        self.add(
-            QgsProcessingParameterEnum("VALUES", "Raster values", VALUES, defaultValue=0),
+        self.enum(
+            "VALUES", "Raster values", VALUES, VALUES, 0,
             "auto detects the convention and reports it; depth = positive down, elevation = positive up (water negative).",
         )
 
@@ -232,12 +304,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             names, labels, help_text = planner_items()
             self._planner_names = names
             chosen = default("planner")
-            self.add(
-                QgsProcessingParameterEnum(
-                    "PLANNER", "Planner", labels, defaultValue=names.index(chosen) if chosen in names else 0
-                ),
-                help_text,
-            )
+            self.enum("PLANNER", "Planner", labels, names, names.index(chosen) if chosen in names else 0, help_text)
         self.add(
             QgsProcessingParameterString("DEPTH_BREAKS", "Depth breaks (m)", optional=True),
             "depths in metres, shallow to deep, where the survey is split into regions with their own aperture, "
@@ -298,8 +365,8 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             QgsProcessingParameterBoolean("SOUNDINGS", "Simulate soundings", True),
             "also count individual soundings per cell (slower); off: swath coverage only.", advanced=True,
         )
-        self.add(
-            QgsProcessingParameterEnum("BEAM_MODE", "Beam spacing", BEAM_MODES, defaultValue=0),
+        self.enum(
+            "BEAM_MODE", "Beam spacing", BEAM_MODES, BEAM_MODES, 0,
             "equiangular or equidistant beams of the simulated sonar.", advanced=True,
         )
         self.number(
@@ -425,7 +492,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         layer = self.parameterAsRasterLayer(parameters, "DEM", context)
         band = self.parameterAsInt(parameters, "BAND", context) or 1
         working = inputs.prepare_raster(layer, band, tmp, context, feedback)
-        values = VALUES[self.parameterAsEnum(parameters, "VALUES", context)]
+        values = VALUES[self.enum_index(parameters, "VALUES", context)]
         return working, ["--dem", working.path, "--band", working.band, "--values", values]
 
     def polygon_file(self, parameters, name, what, context, working, tmp, file_name):
@@ -524,7 +591,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
     def survey_args(self, parameters, context, planner=True):
         a = []
         if planner:
-            a += ["--planner", self._planner_names[self.parameterAsEnum(parameters, "PLANNER", context)]]
+            a += ["--planner", self._planner_names[self.enum_index(parameters, "PLANNER", context)]]
         breaks = (self.parameterAsString(parameters, "DEPTH_BREAKS", context) or "").strip()
         bands = self.opt_number(parameters, "BANDS", context, integer=True)
         quantile = self.opt_number(parameters, "QUANTILE_BANDS", context, integer=True)
@@ -560,7 +627,7 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         if switch and not self.parameterAsBoolean(parameters, "EVALUATE", context):
             return ["--no-evaluate"]
         a = [
-            "--beam-mode", BEAM_MODES[self.parameterAsEnum(parameters, "BEAM_MODE", context)],
+            "--beam-mode", BEAM_MODES[self.enum_index(parameters, "BEAM_MODE", context)],
             "--track-error-m", self.parameterAsDouble(parameters, "TRACK_ERROR_M", context),
             "--seed", self.parameterAsInt(parameters, "SEED", context),
         ]

@@ -8,7 +8,6 @@ from qgis.core import (
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingOutputString,
-    QgsProcessingParameterEnum,
     QgsProcessingParameterFolderDestination,
     QgsProcessingParameterNumber,
     QgsProcessingParameterRasterLayer,
@@ -48,10 +47,8 @@ class ExportAlgorithm(SwathPlanAlgorithm):
             "SPEED", "Survey speed (m/s)", QgsProcessingParameterNumber.Double, default("speed_ms"),
             "speed for lines without a speed_ms value, metres per second.", minimum=0.01,
         )
-        self.add(
-            QgsProcessingParameterEnum("FORMATS", "Formats", FORMAT_LABELS, allowMultiple=True, defaultValue=[0, 1, 2]),
-            "the files to write.",
-        )
+        self.enum("FORMATS", "Formats", FORMAT_LABELS, FORMATS, [0, 1, 2], "the files to write (several: FORMATS=lnw,kml).",
+                  multiple=True)
         self.number(
             "MAX_WAYPOINTS", "Most mission items", QgsProcessingParameterNumber.Integer, default("max_waypoints"),
             "autopilot mission limit (home included; ArduPilot Rover stores 700 on many boards); longer paths "
@@ -73,7 +70,7 @@ class ExportAlgorithm(SwathPlanAlgorithm):
     def process(self, parameters, context, feedback):
         tmp = self.temp_dir()
         folder = self.parameterAsString(parameters, "OUTPUT_FOLDER", context)
-        chosen = [FORMATS[i] for i in self.parameterAsEnums(parameters, "FORMATS", context)]
+        chosen = [FORMATS[i] for i in self.enum_index(parameters, "FORMATS", context)]
         if not chosen:
             raise QgsProcessingException("Formats: choose at least one file to write")
         args = []
