@@ -26,6 +26,12 @@ pub use crate::input::avoid::NoGo;
 /// router's tests, metres: the legs are stored in projected coordinates,
 /// and the round trip moves a point by far less than this.
 pub const CHECK_SLACK_M: f64 = 1e-6;
+/// How near (metres) to a line of the sampling rule a point counts as on
+/// it for the safety check, which then takes the worst of both sides: a
+/// point computed on such a line (a corner where two no-data cells touch
+/// diagonally, the grid's outer edge) may land either side by round-off,
+/// so the line itself must never pass where one side is land.
+pub const CHECK_EDGE_M: f64 = 1e-9;
 
 /// How near (metres) to a line of the sampling rule — a cell edge, where
 /// the nearest cell changes, or a line through cell centres, where the
@@ -289,11 +295,10 @@ impl<'a> SafeWater<'a> {
             crate::input::raster::sample_bilinear(&d.depth, d.width, d.height, gx, gy)
                 .map(|z| z + self.tide_m)
         };
-        if !strict {
-            return at(gx, gy);
-        }
-        // Within PLAN_EDGE_M of a line at a multiple of half a cell.
-        let (ex, ey) = (PLAN_EDGE_M / d.dx, PLAN_EDGE_M / d.dy);
+        // Within PLAN_EDGE_M (the planning side) or CHECK_EDGE_M (the check)
+        // of a line at a multiple of half a cell: the worst of both sides.
+        let edge = if strict { PLAN_EDGE_M } else { CHECK_EDGE_M };
+        let (ex, ey) = (edge / d.dx, edge / d.dy);
         let near = |g: f64, e: f64| (2.0 * g - (2.0 * g).round()).abs() < 2.0 * e;
         let (nx, ny) = (near(gx, ex), near(gy, ey));
         if !(nx || ny) {

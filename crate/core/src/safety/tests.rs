@@ -259,3 +259,33 @@ fn a_diagonal_through_a_corner_of_no_data_is_not_clear() {
         }
     }
 }
+
+/// Fuzz input `fuzz/regressions/safety-segment-through-a-checkerboard-corner.bin`:
+/// a segment through the corner where two no-data cells touch diagonally
+/// (water in the other two) was passed by the check, which took the exact
+/// corner's nearest cell (water, by rounding half away from zero), while a
+/// resampling of the same segment put a point 1e-16 m to the side, over
+/// no data. At a line of the sampling rule the check takes the worst side.
+#[test]
+fn a_segment_through_a_checkerboard_corner_is_refused() {
+    // 2 × 2 cells of 1 m: water in the north-west and south-east cells.
+    let d = model(2, 2, 1.0, |x, y| {
+        if (x < 1.0) == (y > 1.0) {
+            10.0
+        } else {
+            f32::NAN
+        }
+    });
+    let water = SafeWater::new(&d, 0.0, 0.0, Vec::new(), 0.0);
+    let mut report = water.report();
+    // From the north-west cell to the south-east one, through the corner.
+    let pts = [at(&d, 0.3, 1.7), at(&d, 1.7, 0.3)];
+    assert!(water
+        .check_polyline(&pts, "transit leg", 1, &mut report)
+        .is_err());
+    // Inside one water cell it passes.
+    let pts = [at(&d, 0.3, 1.7), at(&d, 0.7, 1.3)];
+    assert!(water
+        .check_polyline(&pts, "transit leg", 1, &mut report)
+        .is_ok());
+}
