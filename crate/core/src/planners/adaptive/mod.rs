@@ -47,16 +47,18 @@
 //! [`INFILL_ROUNDS`] times: first across the main lines (the corners their
 //! ends leave along a boundary line up across them), then along them.
 //!
-//! *First line.* Candidates are the direction of the ROI's longest boundary
-//! edge (sweeping away from it), the dominant isobath (the structure
-//! tensor of the depth gradient; both sweep senses) and the ROI's main axis
-//! (both senses); `--heading` fixes it. The candidate with the best
-//! predicted coverage (within 0.1 point) and then the shortest path wins.
+//! *Design.* The target is decomposed into cells of one isobath direction
+//! ([`cells`]); each cell is swept at the cheapest of its dominant isobath
+//! and main axis (both senses), by survey length, turns and a penalty for
+//! what it misses; the components left over are swept on their own. The
+//! whole area at one heading (the ROI's longest boundary edge, the dominant
+//! isobath, the main axis) competes, and the cheaper design is planned;
+//! `--heading` fixes one heading for the whole area.
 //!
-//! *Order and joins.* Segments are taken greedily, the cheapest next among
-//! the nearest few ends by the length of the Dubins turn onto them (the
-//! boustrophedon on simple areas, no loops for a line that starts behind
-//! the vessel). Joins are the shortest Dubins CSC path
+//! *Order and joins.* The whole survey is one sequencing problem over
+//! directed segments: greedy from the launch point (the cheapest Dubins
+//! turn among the nearest few ends, a cell finished before the next), then
+//! 2-opt and Or-opt ([`order`]). Joins are the shortest Dubins CSC path
 //! (LSL, RSR, LSR, RSL) of radius `turn_radius_m` whose samples all lie on
 //! navigable water; when none does (a line ending at a quay), the join is a
 //! routed transit (`transit::Router`, A* on navigable water) and is counted
