@@ -63,16 +63,7 @@ pub(super) fn candidate_headings(
     let m = main_axis_heading_deg(area);
     out.push(m);
     out.push((m + 180.0) % 360.0);
-    let mut uniq: Vec<f64> = Vec::new();
-    for h in out {
-        if !uniq.iter().any(|&u| {
-            let d = (u - h).rem_euclid(360.0);
-            d.min(360.0 - d) < 2.0
-        }) {
-            uniq.push(h);
-        }
-    }
-    uniq
+    distinct(out)
 }
 
 /// Direction of the dominant isobath (perpendicular to the dominant depth
@@ -134,8 +125,13 @@ pub(super) fn cell_headings(cell: &super::cells::Cell, target: &Target) -> Vec<f
         out.push(h % 360.0);
         out.push((h + 180.0) % 360.0);
     }
+    distinct(out)
+}
+
+/// `headings` without those within 2° of an earlier one.
+fn distinct(headings: Vec<f64>) -> Vec<f64> {
     let mut uniq: Vec<f64> = Vec::new();
-    for h in out {
+    for h in headings {
         if !uniq.iter().any(|&u| {
             let d = (u - h).rem_euclid(360.0);
             d.min(360.0 - d) < 2.0

@@ -50,12 +50,7 @@ pub(super) fn sweep_cell(ctx: &Ctx, target: &Target, heading_deg: f64) -> CellSw
         }
         segments.extend(segs);
     }
-    let missed = target
-        .need
-        .iter()
-        .zip(&covered)
-        .filter(|(n, c)| **n && !**c)
-        .count() as u64;
+    let missed = target.uncovered(&covered);
     let cost = cell_cost(ctx, &segments, missed, target.grid.cell_m);
     CellSweep {
         segments,
@@ -81,12 +76,7 @@ pub(super) fn cell_cost(ctx: &Ctx, segments: &[Segment], missed: u64, cell_m: f6
 /// Predicted coverage of `target` by `covered`, %.
 pub(super) fn coverage_pct(target: &Target, covered: &[bool]) -> f64 {
     let total = target.count().max(1);
-    let hit = target
-        .need
-        .iter()
-        .zip(covered)
-        .filter(|(n, c)| **n && **c)
-        .count() as u64;
+    let hit = target.count() - target.uncovered(covered);
     100.0 * hit as f64 / total as f64
 }
 

@@ -496,12 +496,7 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
         }
     }
     let predicted_coverage_pct = infill::coverage_pct(target, &covered);
-    let missed = target
-        .need
-        .iter()
-        .zip(&covered)
-        .filter(|(n, c)| **n && !**c)
-        .count() as f64;
+    let missed = target.uncovered(&covered) as f64;
     let cost =
         order::estimate(ctx, &segments) + MISSED_PENALTY * missed * cell_area(target) / ctx.w;
     Design {

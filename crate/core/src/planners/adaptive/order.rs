@@ -111,16 +111,21 @@ impl<'a> Seq<'a> {
     /// Length of the join as it will be sailed: the shortest Dubins word on
     /// safe water, else the routed transit.
     fn real(&self, a: Visit, b: Visit) -> f64 {
-        // A join and the reversed join have the same length.
-        let key = if (a.0, a.1) <= (b.0, !b.1) {
-            (a, b)
-        } else {
-            ((b.0, !b.1), (a.0, !a.1))
-        };
-        if let Some(&c) = self.memo.borrow().get(&key) {
+        if let Some(c) = self.known(a, b) {
             return c;
         }
-        let c = match self.join(a, b) {
+        self.settle(a, b, self.join(a, b))
+    }
+
+    /// The memoised length of a join, if it was settled.
+    fn known(&self, a: Visit, b: Visit) -> Option<f64> {
+        self.memo.borrow().get(&memo_key(a, b)).copied()
+    }
+
+    /// Length of the join `a → b` as `join` sails it (routing it when
+    /// needed), memoised.
+    fn settle(&self, a: Visit, b: Visit, join: Join) -> f64 {
+        let c = match join {
             Join::Dubins(p) => polyline_length(&p),
             Join::Routed => {
                 let route = self.ctx.router.route(self.exit(a).0, self.entry(b).0);
@@ -131,7 +136,7 @@ impl<'a> Seq<'a> {
                     + if route.unsafe_fallback { 1e9 } else { 0.0 }
             }
         };
-        self.memo.borrow_mut().insert(key, c);
+        self.memo.borrow_mut().insert(memo_key(a, b), c);
         c
     }
 
@@ -139,23 +144,19 @@ impl<'a> Seq<'a> {
     /// cheaply or the routing budget allows it; `INFINITY` (the move is
     /// not made) once the budget is spent.
     fn candidate(&self, a: Visit, b: Visit) -> f64 {
-        let key = if (a.0, a.1) <= (b.0, !b.1) {
-            (a, b)
-        } else {
-            ((b.0, !b.1), (a.0, !a.1))
-        };
-        if let Some(&c) = self.memo.borrow().get(&key) {
+        if let Some(c) = self.known(a, b) {
             return c;
         }
-        let (p, q) = (self.exit(a).0, self.entry(b).0);
-        let cheap = matches!(self.join(a, b), Join::Dubins(_)) || self.ctx.router.clear(p, q);
-        if cheap || self.budget.get() > 0 {
-            if !cheap {
-                self.budget.set(self.budget.get() - 1);
+        let join = self.join(a, b);
+        let cheap = matches!(join, Join::Dubins(_))
+            || self.ctx.router.clear(self.exit(a).0, self.entry(b).0);
+        if !cheap {
+            if self.budget.get() == 0 {
+                return f64::INFINITY;
             }
-            return self.real(a, b);
+            self.budget.set(self.budget.get() - 1);
         }
-        f64::INFINITY
+        self.settle(a, b, join)
     }
 
     fn join(&self, a: Visit, b: Visit) -> Join {
@@ -165,6 +166,16 @@ impl<'a> Seq<'a> {
             Some(points) => Join::Dubins(points),
             None => Join::Routed,
         }
+    }
+}
+
+/// The memo key of a join: a join and the reversed join (from the reversed
+/// `b` to the reversed `a`) have the same length.
+fn memo_key(a: Visit, b: Visit) -> (Visit, Visit) {
+    if (a.0, a.1) <= (b.0, !b.1) {
+        (a, b)
+    } else {
+        ((b.0, !b.1), (a.0, !a.1))
     }
 }
 

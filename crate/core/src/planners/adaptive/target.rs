@@ -51,6 +51,15 @@ impl Target {
         self.need.iter().filter(|&&n| n).count() as u64
     }
 
+    /// Target cells not marked in `covered` (a mask on the same grid).
+    pub(super) fn uncovered(&self, covered: &[bool]) -> u64 {
+        self.need
+            .iter()
+            .zip(covered)
+            .filter(|(n, c)| **n && !**c)
+            .count() as u64
+    }
+
     /// Keeps only the cells that hold at least one gap of `gaps`.
     pub fn restrict_to(&mut self, gaps: &GapRaster) {
         let mut keep = vec![false; self.need.len()];
