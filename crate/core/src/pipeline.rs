@@ -160,6 +160,12 @@ pub fn plan(
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
     summary.aperture_schedule = crate::report::summary::aperture_schedule(&plan.legs, &inputs.crs)
         .map_err(|e| Error::Settings(format!("aperture schedule: {e}")))?;
+    summary.cells = crate::report::summary::cell_summaries(
+        &plan.cells,
+        |p| inputs.depth.to_projected(p),
+        &inputs.crs,
+    )
+    .map_err(|e| Error::Settings(format!("cells: {e}")))?;
     let coverage = match &opts.evaluate {
         Some(e) => {
             let (cov, s) = score(inputs, &plan.legs, &coverage_config(&cfg, e), progress)?;

@@ -89,6 +89,8 @@ export interface SafetySummary {
   clearance_m: number; max_sample_spacing_m: number; runs_cut: number; cut_m: number; reroutes: number; pieces_dropped: number; dropped_m: number;
 }
 export interface AvoidSummary { name: string; area_m2: number; removed_m2: number }
+/** One cell of the adaptive planner's area decomposition (`heading_deg` from grid north). */
+export interface CellSummary { id: number; heading_deg: number; area_m2: number; lines: number; at_lon: number; at_lat: number }
 /** `summary.json` of the CLI (keys as written there); the coverage keys only when evaluated. */
 export interface Summary {
   planner: PlannerName; resolution_m: number; beams: number; footprint_width_m: number; regions: RegionSummary[];
@@ -102,7 +104,7 @@ export interface Summary {
   coverage_pct?: number; sounding_coverage_pct?: number; overlap_pct?: number; soundings_per_cell?: number;
   valid_cells?: number; gap_area_m2?: number; evaluate_ms?: number;
   turns: number; compliance: Compliance | null; infill: InfillSummary | null;
-  safety: SafetySummary; avoid: AvoidSummary[];
+  safety: SafetySummary; avoid: AvoidSummary[]; cells: CellSummary[];
 }
 /** A GeoJSON FeatureCollection (RFC 7946, WGS 84). */
 export interface FeatureCollection<P = Record<string, unknown>> {

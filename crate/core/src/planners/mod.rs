@@ -21,6 +21,7 @@ pub mod bf;
 pub mod nuc;
 pub mod setup;
 
+pub use adaptive::{CellLayout, CellReport};
 pub use setup::Setup;
 
 use crate::config::ConfigError;
@@ -94,6 +95,9 @@ pub struct Plan {
     pub safety: SafetyReport,
     /// What the path repair cut and rerouted before the check.
     pub repair: Repair,
+    /// The cells the area was split into, each with its line heading
+    /// (the adaptive planner; empty for the others).
+    pub cells: CellLayout,
 }
 
 /// A planner's path from the shared [`Setup`].
@@ -142,6 +146,8 @@ pub struct Planned {
     /// Line direction of the plan, degrees from grid north.
     pub heading_deg: f64,
     pub warnings: Vec<String>,
+    /// The cells of an area decomposition (adaptive planner).
+    pub cells: CellLayout,
 }
 
 impl Planned {
@@ -152,6 +158,7 @@ impl Planned {
             gates: Vec::new(),
             heading_deg: setup.heading_deg,
             warnings: Vec::new(),
+            cells: CellLayout::default(),
         }
     }
 }
@@ -218,6 +225,7 @@ fn finish(
         gates,
         heading_deg,
         warnings: planner_warnings,
+        cells,
     } = planned;
     for run in path
         .runs
@@ -294,5 +302,6 @@ fn finish(
         warnings,
         safety,
         repair,
+        cells,
     })
 }

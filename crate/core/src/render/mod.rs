@@ -279,6 +279,7 @@ struct LegendInfo<'a> {
     coverage: bool,
     has_transit: bool,
     has_gates: bool,
+    has_cells: bool,
     has_land: bool,
 }
 
@@ -340,6 +341,7 @@ pub(crate) fn render_canvas(
     });
     let has_transit = opts.show_path && plan.legs.iter().any(|l| !l.logging);
     let has_gates = opts.show_gates && !plan.gates.is_empty();
+    let has_cells = opts.show_regions && plan.cells.cells.len() > 1;
 
     let lay = layout(opts, bb.min().x, bb.max().y, bw, bh);
     let [mx, my, mw, mh] = lay.map;
@@ -517,6 +519,9 @@ pub(crate) fn render_canvas(
         map.polyline(ring, 1.5, NOGO);
     }
     let ts = lay.ts as f64;
+    if has_cells {
+        draw_cells(&mut map, plan, &lay);
+    }
     if opts.show_path {
         let legs: Vec<Vec<[f64; 2]>> = plan
             .legs
@@ -572,6 +577,7 @@ pub(crate) fn render_canvas(
         coverage: coverage.is_some(),
         has_transit,
         has_gates,
+        has_cells,
         has_land,
     };
     let mut lay = lay;
@@ -596,6 +602,31 @@ pub(crate) fn render_canvas(
 /// on deep water.
 fn aperture_colour(deg: f64, lo: f64, hi: f64) -> Rgba {
     viridis(0.3 + 0.7 * (deg - lo) / (hi - lo))
+}
+
+/// The area decomposition: cell boundaries dotted black on a white halo,
+/// each cell labelled `C<id>` on the cell.
+fn draw_cells(map: &mut Canvas, plan: &Plan, lay: &Layout) {
+    for d in &plan.cells.dividers {
+        map.line(lay.px(d[0]), lay.px(d[1]), 4.0, [255, 255, 255, 200]);
+    }
+    for d in &plan.cells.dividers {
+        map.dashed_polyline(&[lay.px(d[0]), lay.px(d[1])], 1.5, 3.0, 3.0, INK);
+    }
+    for (i, c) in plan.cells.cells.iter().enumerate() {
+        let label = format!("C{}", i + 1);
+        let p = lay.px(c.label_at);
+        let (w, h) = (text_width(&label, lay.ts), text_height(lay.ts));
+        draw_text(
+            map,
+            p[0] as i64 - w as i64 / 2,
+            p[1] as i64 - h as i64 / 2,
+            &label,
+            lay.ts,
+            INK,
+            Some(WHITE),
+        );
+    }
 }
 
 fn draw_gates(map: &mut Canvas, plan: &Plan, lay: &Layout) {
@@ -813,6 +844,8 @@ enum Symbol {
     Fill(Rgba),
     Line(Rgba),
     Dashed,
+    /// A cell boundary.
+    Dotted,
     Gate,
     Start,
     End,
@@ -889,6 +922,7 @@ impl Pen<'_> {
                 }
                 Symbol::Line(col) => c.line(a, b, 2.5, col),
                 Symbol::Dashed => c.dashed_polyline(&[a, b], 2.0, 7.0, 5.0, TRANSIT),
+                Symbol::Dotted => c.dashed_polyline(&[a, b], 1.5, 3.0, 3.0, INK),
                 Symbol::Gate => {
                     c.line(a, b, 7.0, INK);
                     c.line(a, b, 4.0, GATE);
@@ -967,6 +1001,29 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
             pen.y += text_height(lay.ts) as i64 + 6;
         }
     }
+    if info.has_cells {
+        pen.heading("Cells (line heading)");
+        const MAX_ROWS: usize = 12;
+        let cells = &info.plan.cells.cells;
+        for (i, c) in cells.iter().enumerate().take(MAX_ROWS) {
+            pen.text(
+                0,
+                &format!(
+                    "C{} {:.0}°, {} lines",
+                    i + 1,
+                    c.heading_deg.rem_euclid(180.0),
+                    c.lines
+                ),
+                INK,
+            );
+            pen.y += text_height(lay.ts) as i64 + 4;
+        }
+        if cells.len() > MAX_ROWS {
+            pen.text(0, &format!("… {} more", cells.len() - MAX_ROWS), INK);
+            pen.y += text_height(lay.ts) as i64 + 4;
+        }
+        pen.y += 2;
+    }
     pen.heading("Symbols");
     if info.opts.show_path {
         if info.aperture_range.is_some() {
@@ -980,6 +1037,9 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
     }
     if info.has_gates {
         pen.row(Symbol::Gate, "gate");
+    }
+    if info.has_cells {
+        pen.row(Symbol::Dotted, "cell boundary");
     }
     pen.row(Symbol::Line(INK), "survey area (ROI)");
     if !info.opts.no_go.is_empty() {

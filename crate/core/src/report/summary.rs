@@ -8,7 +8,7 @@ use crate::config::sensor::SensorConfig;
 use crate::coverage::CoverageStats;
 use crate::input::avoid::AvoidSummary;
 use crate::input::crs::{to_wgs84, Crs, CrsError};
-use crate::planners::Plan;
+use crate::planners::{CellLayout, Plan};
 use crate::report::s44::Compliance;
 use crate::route::legs::Leg;
 use crate::route::repair::Repair;
@@ -97,6 +97,25 @@ pub struct Summary {
     pub safety: SafetySummary,
     /// The no-go areas (`--avoid`) and the survey area each removed.
     pub avoid: Vec<AvoidSummary>,
+    /// The cells the area was split into, each with its line heading
+    /// (the adaptive planner; empty for the others). Filled by
+    /// `pipeline::plan`, which knows the CRS.
+    pub cells: Vec<CellSummary>,
+}
+
+/// `summary.json` → `cells`: one cell of the area decomposition.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CellSummary {
+    pub id: u32,
+    /// Line direction, degrees clockwise from grid north.
+    pub heading_deg: f64,
+    /// Survey area of the cell, m².
+    pub area_m2: f64,
+    /// Survey lines swept in the cell (its infill included).
+    pub lines: usize,
+    /// A point on the cell (WGS 84), where `plan.png` labels it.
+    pub at_lon: f64,
+    pub at_lat: f64,
 }
 
 /// `summary.json` → `safety`: the check's figures ([`SafetyReport`]) and
@@ -323,6 +342,7 @@ impl Summary {
             infill: None,
             safety: SafetySummary::new(&plan.safety, &plan.repair),
             avoid: Vec::new(),
+            cells: Vec::new(),
         }
     }
 }
@@ -356,6 +376,35 @@ pub fn aperture_schedule(legs: &[Leg], crs: &Crs) -> Result<Vec<ApertureStep>, C
         });
     }
     Ok(steps)
+}
+
+/// The cells of `layout` for the summary, their label points in WGS 84
+/// (`to_projected`: local metres → the raster's CRS).
+pub fn cell_summaries(
+    layout: &CellLayout,
+    to_projected: impl Fn([f64; 2]) -> [f64; 2],
+    crs: &Crs,
+) -> Result<Vec<CellSummary>, CrsError> {
+    let mut pts: Vec<[f64; 2]> = layout
+        .cells
+        .iter()
+        .map(|c| to_projected(c.label_at))
+        .collect();
+    to_wgs84(crs, &mut pts)?;
+    Ok(layout
+        .cells
+        .iter()
+        .zip(pts)
+        .enumerate()
+        .map(|(i, (c, p))| CellSummary {
+            id: i as u32 + 1,
+            heading_deg: r3(c.heading_deg.rem_euclid(360.0)),
+            area_m2: c.area_m2.round(),
+            lines: c.lines,
+            at_lon: (p[0] * 1e8).round() / 1e8,
+            at_lat: (p[1] * 1e8).round() / 1e8,
+        })
+        .collect())
 }
 
 /// The comparison table of `swathplan compare` and the web page's compare

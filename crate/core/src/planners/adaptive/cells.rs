@@ -20,6 +20,7 @@
 //! its sweep.
 
 use super::Target;
+use crate::geom::mask::GridSpec;
 use crate::input::depth::DepthModel;
 use std::f64::consts::PI;
 
@@ -293,6 +294,50 @@ pub fn decompose(depth: &DepthModel, target: &Target, w: f64) -> Vec<Cell> {
         .collect()
 }
 
+/// The lines between cells: the edges between neighbouring grid cells
+/// labelled differently in `label` (`usize::MAX` = in no cell), as
+/// segments in local coordinates, collinear edges merged.
+pub fn dividers(grid: &GridSpec, label: &[usize]) -> Vec<[[f64; 2]; 2]> {
+    let (w, h, c) = (grid.width, grid.height, grid.cell_m);
+    let split = |a: usize, b: usize| {
+        label[a] != label[b] && label[a] != usize::MAX && label[b] != usize::MAX
+    };
+    let x = |col: usize| grid.x0 - 0.5 * c + col as f64 * c; // west edge of col
+    let y = |row: usize| grid.y0 + 0.5 * c - row as f64 * c; // north edge of row
+    let mut out = Vec::new();
+    // Horizontal edges: between row r−1 and r, runs along the columns.
+    for r in 1..h {
+        let mut start = None;
+        for col in 0..=w {
+            let on = col < w && split((r - 1) * w + col, r * w + col);
+            match (on, start) {
+                (true, None) => start = Some(col),
+                (false, Some(s)) => {
+                    out.push([[x(s), y(r)], [x(col), y(r)]]);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+    }
+    // Vertical edges: between column k−1 and k, runs along the rows.
+    for k in 1..w {
+        let mut start = None;
+        for r in 0..=h {
+            let on = r < h && split(r * w + k - 1, r * w + k);
+            match (on, start) {
+                (true, None) => start = Some(r),
+                (false, Some(s)) => {
+                    out.push([[x(k), y(s)], [x(k), y(r)]]);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -329,5 +374,33 @@ mod tests {
         assert!(heads.iter().any(|h| h.min(180.0 - h) < 10.0), "{heads:?}");
         let total: u64 = cells.iter().map(|c| c.cells).sum();
         assert_eq!(total, t.count(), "every target cell in exactly one cell");
+    }
+
+    #[test]
+    fn dividers_run_between_cells_only() {
+        // 4 × 3 grid of 1 m cells at x ∈ [0, 4], y ∈ [0, 3]: columns 0–1
+        // cell 0, columns 2–3 cell 1, the bottom-right cell in none.
+        let g = GridSpec {
+            x0: 0.5,
+            y0: 2.5,
+            cell_m: 1.0,
+            width: 4,
+            height: 3,
+        };
+        let n = usize::MAX;
+        #[rustfmt::skip]
+        let label = vec![
+            0, 0, 1, 1,
+            0, 0, 1, 1,
+            0, 0, 1, n,
+        ];
+        let d = dividers(&g, &label);
+        assert_eq!(
+            d,
+            vec![[[2.0, 3.0], [2.0, 0.0]]],
+            "one merged line at x = 2"
+        );
+        let none = dividers(&g, &[0; 12]);
+        assert!(none.is_empty());
     }
 }

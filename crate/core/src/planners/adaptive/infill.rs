@@ -4,8 +4,8 @@
 use super::order::order_and_join;
 use super::sweep::sweep;
 use super::{
-    AdaptivePlan, CellReport, Ctx, Segment, Swath, Target, INFILL_ROUNDS, MIN_INFILL_CELLS,
-    MISSED_PENALTY,
+    AdaptivePlan, CellLayout, CellReport, Ctx, Segment, Swath, Target, INFILL_ROUNDS,
+    MIN_INFILL_CELLS, MISSED_PENALTY,
 };
 use crate::geom::mask::GridSpec;
 use crate::route::path::polyline_length;
@@ -96,11 +96,15 @@ pub(super) fn plan_heading(ctx: &Ctx, target: &Target, heading_deg: f64) -> Adap
         routed_joins: o.routed,
         unreachable: (o.unreachable, o.unreachable_m),
         predicted_coverage_pct,
-        cells: vec![CellReport {
-            heading_deg,
-            area_m2: target.count() as f64 * target.grid.cell_m.powi(2),
-            lines,
-        }],
+        cells: CellLayout {
+            cells: vec![CellReport {
+                heading_deg,
+                area_m2: target.count() as f64 * target.grid.cell_m.powi(2),
+                lines,
+                label_at: target.label_point().unwrap_or_default(),
+            }],
+            dividers: Vec::new(),
+        },
     }
 }
 

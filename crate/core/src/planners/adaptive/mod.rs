@@ -192,6 +192,7 @@ fn path(s: &Setup, progress: &mut dyn Progress) -> Result<Planned, PlanError> {
         gates: Vec::new(),
         heading_deg,
         warnings,
+        cells: ap.cells,
     })
 }
 
@@ -213,7 +214,7 @@ pub struct AdaptivePlan {
     pub unreachable: (usize, f64),
     /// The cells of the decomposition with the heading each was swept at
     /// (the leftover sweeps not included).
-    pub cells: Vec<CellReport>,
+    pub cells: CellLayout,
 }
 
 /// One cell of the decomposition as planned.
@@ -225,6 +226,18 @@ pub struct CellReport {
     pub area_m2: f64,
     /// Survey segments of the cell (its infill included).
     pub lines: usize,
+    /// Where to label the cell (a point on it), local metres.
+    #[serde(skip)]
+    pub label_at: [f64; 2],
+}
+
+/// The decomposition as planned: its cells and the lines between them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellLayout {
+    pub cells: Vec<CellReport>,
+    /// Boundaries between neighbouring cells, local metres (empty for one
+    /// cell).
+    pub dividers: Vec<[[f64; 2]; 2]>,
 }
 
 /// A survey segment: consecutive chunks of one aperture each.
@@ -393,7 +406,7 @@ pub fn plan(
     let o = order::order_and_join(&ctx, best.segments);
     AdaptivePlan {
         path: o.path,
-        heading_deg: best.cells.first().map_or(0.0, |r| r.heading_deg),
+        heading_deg: best.cells.cells.first().map_or(0.0, |r| r.heading_deg),
         lines,
         infill_lines,
         routed_joins: o.routed,
@@ -408,7 +421,7 @@ pub fn plan(
 /// the missed area's penalty as in [`infill::cell_cost`]).
 struct Design {
     segments: Vec<Segment>,
-    cells: Vec<CellReport>,
+    cells: CellLayout,
     predicted_coverage_pct: f64,
     cost: f64,
 }
@@ -436,6 +449,7 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
     let mut covered = vec![false; target.need.len()];
     let mut segments: Vec<Segment> = Vec::new();
     let mut reports = Vec::new();
+    let mut label = vec![usize::MAX; target.need.len()];
     let take = |t: &Target, cands: &[f64], covered: &mut Vec<bool>, segs: &mut Vec<Segment>| {
         let best = cands
             .iter()
@@ -466,10 +480,16 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
             Headings::Cell(c) => heading::cell_headings(c, &t),
         };
         if let Some((h, lines)) = take(&t, &cands, &mut covered, &mut segments) {
+            for (l, &n) in label.iter_mut().zip(&part.target.need) {
+                if n {
+                    *l = reports.len();
+                }
+            }
             reports.push(CellReport {
                 heading_deg: h,
                 area_m2: part.cells as f64 * cell_area(target),
                 lines,
+                label_at: part.target.label_point().unwrap_or_default(),
             });
         }
     }
@@ -499,9 +519,17 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
     let missed = target.uncovered(&covered) as f64;
     let cost =
         order::estimate(ctx, &segments) + MISSED_PENALTY * missed * cell_area(target) / ctx.w;
+    let dividers = if reports.len() > 1 {
+        cells::dividers(&target.grid, &label)
+    } else {
+        Vec::new()
+    };
     Design {
         segments,
-        cells: reports,
+        cells: CellLayout {
+            cells: reports,
+            dividers,
+        },
         predicted_coverage_pct,
         cost,
     }

@@ -115,6 +115,31 @@ impl Target {
         out
     }
 
+    /// A point to label the target at: the centre of its cell nearest the
+    /// mean of its cells (so it lies on the target even when the target is
+    /// not convex); `None` when the target is empty.
+    pub fn label_point(&self) -> Option<[f64; 2]> {
+        let g = &self.grid;
+        let cells = || {
+            (0..g.height).flat_map(move |r| {
+                (0..g.width)
+                    .filter(move |&c| self.need[r * g.width + c])
+                    .map(move |c| g.centre(c, r))
+            })
+        };
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        for p in cells() {
+            sx += p[0];
+            sy += p[1];
+            n += 1.0;
+        }
+        let m = [sx / n, sy / n];
+        cells().min_by(|a, b| {
+            let d = |p: &[f64; 2]| (p[0] - m[0]).hypot(p[1] - m[1]);
+            d(a).total_cmp(&d(b))
+        })
+    }
+
     /// Principal axis of the target cells, degrees from grid north in
     /// [0, 180).
     pub fn axis_deg(&self) -> f64 {

@@ -215,11 +215,59 @@ fn an_island_on_a_slope_is_covered_all_round() {
         "{}",
         p.predicted_coverage_pct
     );
-    assert!(!p.cells.is_empty());
+    assert!(!p.cells.cells.is_empty());
     for run in &p.path.runs {
         for w in run.points.windows(2) {
             assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
         }
     }
     assert_eq!(p.unreachable.0, 0);
+}
+
+#[test]
+fn a_bend_is_planned_as_cells_with_their_own_headings() {
+    // Two reaches (as in cells::tests): the west slopes north–south, the
+    // east east–west; the plan reports a cell per reach, the line between
+    // them, and a label point on each.
+    let d = model(600, 400, 1.0, |x, y| {
+        (if x < 300.0 {
+            10.0 + (200.0 - (y - 200.0).abs()) * 0.1
+        } else {
+            10.0 + (150.0 - (x - 450.0).abs()) * 0.1
+        }) as f32
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let c = AdaptiveConfig {
+        heading_deg: None,
+        ..cfg(0.1)
+    };
+    let p = plan(&d, &full_area(&d), &c, &router, None);
+    let cells = &p.cells.cells;
+    assert!(cells.len() >= 2, "{cells:?}");
+    assert!(!p.cells.dividers.is_empty());
+    let axis = |h: f64| h.rem_euclid(180.0);
+    assert!(
+        cells
+            .iter()
+            .any(|c| (axis(c.heading_deg) - 90.0).abs() < 20.0)
+            && cells.iter().any(|c| {
+                let a = axis(c.heading_deg);
+                a.min(180.0 - a) < 20.0
+            }),
+        "one reach along x, one along y: {cells:?}"
+    );
+    let area: f64 = cells.iter().map(|c| c.area_m2).sum();
+    assert!(
+        (area - 600.0 * 400.0).abs() < 0.02 * 600.0 * 400.0,
+        "{area}"
+    );
+    for c in cells {
+        assert!(c.lines > 0, "{c:?}");
+        let [x, y] = c.label_at;
+        let b = d.bounds();
+        assert!(
+            (b[0]..=b[2]).contains(&x) && (b[1]..=b[3]).contains(&y),
+            "{c:?}"
+        );
+    }
 }
