@@ -33,6 +33,16 @@ pub(super) fn sweep(
     // shore (once per station).
     let mut hugged = vec![false; ns];
     for _ in 0..MAX_LINES {
+        // No target between a station's frontier and its next target cell
+        // (an island, a hole, no-go water): everything up to that cell is
+        // swept, so the frontier skips the gap instead of holding the
+        // next lines against the shore.
+        for (ek, bin) in e.iter_mut().zip(&st.bins) {
+            let i = bin.partition_point(|&v| v <= *ek);
+            if let Some(&v) = bin.get(i) {
+                *ek = ek.max(v - 0.5 * c);
+            }
+        }
         let open: Vec<bool> = (0..ns)
             .map(|k| !st.bins[k].is_empty() && e[k] < st.vmax[k])
             .collect();
@@ -365,20 +375,32 @@ impl<'a> Stations<'a> {
         )
     }
 
-    /// The last point on water from station `from` towards `to`.
+    /// The last point on water from station `from` towards `to`, before
+    /// the first land on the way (the step can graze a shore and leave it
+    /// again), and only if the way there is clear.
     fn shore(&self, line: &Line, from: usize, to: usize) -> Option<[f64; 2]> {
         let (a, b) = (line.pts[from], line.pts[to]);
+        let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+        let n = (((b[0] - a[0]).hypot(b[1] - a[1]) / (0.25 * self.c)).ceil() as usize).max(1);
         let (mut lo, mut hi) = (0.0, 1.0);
+        for i in 1..=n {
+            let t = i as f64 / n as f64;
+            if self.water(at(t)).is_none() {
+                hi = t;
+                break;
+            }
+            lo = t;
+        }
         for _ in 0..20 {
             let m = 0.5 * (lo + hi);
-            let q = [a[0] + m * (b[0] - a[0]), a[1] + m * (b[1] - a[1])];
-            if self.water(q).is_some() {
+            if self.water(at(m)).is_some() {
                 lo = m;
             } else {
                 hi = m;
             }
         }
-        (lo > 1e-3).then(|| [a[0] + lo * (b[0] - a[0]), a[1] + lo * (b[1] - a[1])])
+        let q = at(lo);
+        (lo > 1e-3 && self.ctx.router.clear(a, q)).then_some(q)
     }
 
     /// Runs of at least two sailed stations; a run also ends where the

@@ -122,7 +122,11 @@ fn lines_are_clipped_at_an_island_and_joins_stay_on_water() {
     let p = plan(&d, &full_area(&d), &cfg(0.25), &router, None);
     for run in &p.path.runs {
         for w in run.points.windows(2) {
-            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+            assert!(
+                router.clear(w[0], w[1]),
+                "run (logging {}) crosses the island: {w:?}",
+                run.logging
+            );
         }
     }
     assert!(
@@ -218,7 +222,11 @@ fn an_island_on_a_slope_is_covered_all_round() {
     assert!(!p.cells.cells.is_empty());
     for run in &p.path.runs {
         for w in run.points.windows(2) {
-            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+            assert!(
+                router.clear(w[0], w[1]),
+                "run (logging {}) crosses the island: {w:?}",
+                run.logging
+            );
         }
     }
     assert_eq!(p.unreachable.0, 0);
@@ -268,6 +276,41 @@ fn a_bend_is_planned_as_cells_with_their_own_headings() {
         assert!(
             (b[0]..=b[2]).contains(&x) && (b[1]..=b[3]).contains(&y),
             "{c:?}"
+        );
+    }
+}
+
+#[test]
+fn the_sweep_goes_on_past_an_island_at_every_heading() {
+    // Flat 10 m seabed, one small island: with the lines at a fixed
+    // heading the frontier at the island's stations must skip the island
+    // (no target there), or the lines stay pinned against its shore and
+    // the sweep stops behind it (75 % at 150° before the frontier skipped
+    // gaps).
+    let d = model(300, 300, 1.0, |x, y| {
+        if (x - 90.0).hypot(y - 90.0) < 12.0 {
+            f32::NAN
+        } else {
+            10.0
+        }
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let area = inset(&d, 20.0);
+    for h in [0.0, 60.0, 150.0] {
+        let c = AdaptiveConfig {
+            heading_deg: Some(h),
+            sensor: SensorConfig {
+                resolution_m: 0.25,
+                beams: 64,
+                ..SensorConfig::default()
+            },
+            ..cfg(0.25)
+        };
+        let p = plan(&d, &area, &c, &router, None);
+        assert!(
+            p.predicted_coverage_pct > 99.5,
+            "heading {h}: {:.2} %",
+            p.predicted_coverage_pct
         );
     }
 }
