@@ -1248,19 +1248,22 @@ fn avoid_and_clearance_keep_every_planner_on_safe_water() {
                             !inside,
                             "{planner}: ({x:.2}, {y:.2}) inside the avoid polygon"
                         );
-                        // The GeoJSON's 1e-8° (about 1 mm) rounding can put a
-                        // vertex that ends on a land cell's edge just across
-                        // it: the shallowest of the points 2 mm around counts.
+                        // The GeoJSON's 1e-8° rounding moves a point by up to
+                        // 0.56 mm: the planned point is somewhere within 1 mm
+                        // of the exported one, so the deepest of the points
+                        // 1 mm around counts (a vertex planned on a land
+                        // cell's edge or on the minimum-depth isobath can
+                        // round to just across it).
                         let d = [
                             (0.0, 0.0),
-                            (0.002, 0.0),
-                            (-0.002, 0.0),
-                            (0.0, 0.002),
-                            (0.0, -0.002),
+                            (0.001, 0.0),
+                            (-0.001, 0.0),
+                            (0.0, 0.001),
+                            (0.0, -0.001),
                         ]
                         .iter()
                         .filter_map(|(ex, ey)| harbour_depth(&raster, x + ex, y + ey))
-                        .reduce(f64::min);
+                        .reduce(f64::max);
                         assert!(
                             d.is_some_and(|d| d >= min_depth - 1e-3),
                             "{planner} clearance {clearance}: ({x:.2}, {y:.2}) depth {d:?}"
