@@ -30,12 +30,19 @@ impl Target {
                 need: Vec::new(),
             };
         };
+        // Cell edges on multiples of the cell size (local metres), not on
+        // the area's corner: moving the ROI by millimetres then changes only
+        // the cells its boundary passes over, not every cell of the grid.
+        let (west, north) = (
+            (r.min().x / cell_m).floor() * cell_m,
+            (r.max().y / cell_m).ceil() * cell_m,
+        );
         let grid = GridSpec {
-            x0: r.min().x + 0.5 * cell_m,
-            y0: r.max().y - 0.5 * cell_m,
+            x0: west + 0.5 * cell_m,
+            y0: north - 0.5 * cell_m,
             cell_m,
-            width: ((r.max().x - r.min().x) / cell_m).ceil().max(1.0) as usize,
-            height: ((r.max().y - r.min().y) / cell_m).ceil().max(1.0) as usize,
+            width: ((r.max().x - west) / cell_m).ceil().max(1.0) as usize,
+            height: ((north - r.min().y) / cell_m).ceil().max(1.0) as usize,
         };
         let mut need = vec![false; grid.width * grid.height];
         for_each_span(area, &grid, |row, a, b| {

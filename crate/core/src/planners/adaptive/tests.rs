@@ -235,8 +235,9 @@ fn an_island_on_a_slope_is_covered_all_round() {
 #[test]
 fn a_bend_is_planned_as_cells_with_their_own_headings() {
     // Two reaches (as in cells::tests): the west slopes north–south, the
-    // east east–west; the plan reports a cell per reach, the line between
-    // them, and a label point on each.
+    // east east–west. The decomposition's design (whichever design the
+    // cost then picks) reports a cell per reach with its own heading, the
+    // line between them, and a label point on each.
     let d = model(600, 400, 1.0, |x, y| {
         (if x < 300.0 {
             10.0 + (200.0 - (y - 200.0).abs()) * 0.1
@@ -249,10 +250,27 @@ fn a_bend_is_planned_as_cells_with_their_own_headings() {
         heading_deg: None,
         ..cfg(0.1)
     };
-    let p = plan(&d, &full_area(&d), &c, &router, None);
-    let cells = &p.cells.cells;
+    let w = c.sensor.footprint_width_m();
+    let ctx = Ctx {
+        cfg: &c,
+        caster: EdgeCaster::new(&d, 0.0, 0.0, c.sensor.resolution_m),
+        router: &router,
+        w,
+    };
+    let target = Target::over_area(&d, &full_area(&d), w / 20.0);
+    let cells = cells::decompose(&d, &target, w);
+    let parts: Vec<Part> = cells
+        .iter()
+        .map(|c| Part {
+            target: c.target.clone(),
+            headings: Headings::Cell(c),
+            cells: c.cells,
+        })
+        .collect();
+    let design = survey(&ctx, &target, &parts);
+    let cells = &design.cells.cells;
     assert!(cells.len() >= 2, "{cells:?}");
-    assert!(!p.cells.dividers.is_empty());
+    assert!(!design.cells.dividers.is_empty());
     let axis = |h: f64| h.rem_euclid(180.0);
     assert!(
         cells
@@ -269,10 +287,10 @@ fn a_bend_is_planned_as_cells_with_their_own_headings() {
         (area - 600.0 * 400.0).abs() < 0.02 * 600.0 * 400.0,
         "{area}"
     );
+    let b = d.bounds();
     for c in cells {
         assert!(c.lines > 0, "{c:?}");
         let [x, y] = c.label_at;
-        let b = d.bounds();
         assert!(
             (b[0]..=b[2]).contains(&x) && (b[1]..=b[3]).contains(&y),
             "{c:?}"
