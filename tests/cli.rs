@@ -154,6 +154,72 @@ fn plan_json_matches_summary_file_and_planners_differ() {
     }
 }
 
+#[test]
+fn progress_json_has_a_timing_line_per_step() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let out = t.path().join("plan");
+    let o = run(&[
+        "plan",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--roi",
+        roi.to_str().unwrap(),
+        "--resolution",
+        "0.25",
+        "--max-waypoints",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut steps = Vec::new();
+    let mut stages = 0;
+    for line in stderr(&o).lines() {
+        let v: Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+        // Every record is one of three kinds; the progress ones unchanged.
+        if let Some(step) = v.get("timing") {
+            assert!(
+                v.get("stage").is_none() && v.get("message").is_none(),
+                "{line}"
+            );
+            assert!(v["ms"].as_f64().is_some_and(|ms| ms >= 0.0), "{line}");
+            steps.push(step.as_str().unwrap().to_string());
+        } else if v.get("stage").is_some() {
+            assert!(v["fraction"].as_f64().is_some(), "{line}");
+            stages += 1;
+        } else {
+            assert!(v["message"].is_string(), "{line}");
+        }
+    }
+    assert!(stages > 0);
+    for step in [
+        "load",
+        "setup",
+        "planning",
+        "repair",
+        "legs",
+        "safety",
+        "coverage",
+        "geojson",
+        "shp",
+        "thinning",
+        "autopilot",
+        "coverage_tif",
+        "plan_png",
+        "write",
+    ] {
+        assert_eq!(
+            steps.iter().filter(|s| *s == step).count(),
+            1,
+            "{step} in {steps:?}"
+        );
+    }
+    assert_eq!(steps.last().map(String::as_str), Some("total"));
+}
+
 /// Runs a bad invocation: exit code 2, one line on stderr naming `needle`,
 /// and nothing written to `out`.
 fn refuses(args: &[&str], needle: &str, out: &Path) {

@@ -392,6 +392,9 @@ def run(args, feedback, rounds=1):
             rec = None
         if isinstance(rec, dict) and "stage" in rec:
             progress.update(rec["stage"], rec.get("fraction", 0.0))
+        elif isinstance(rec, dict) and "timing" in rec:
+            # Wall time of one step of the run: for the debug log only.
+            feedback.pushDebugInfo("SwathPlan {}: {} ms".format(rec["timing"], rec.get("ms")))
         elif isinstance(rec, dict) and "message" in rec:
             msg = str(rec["message"])
             if msg.startswith("warning:"):

@@ -4,10 +4,17 @@
 use crate::args::ProgressArg;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
+use std::time::Instant;
 use swathplan_core::progress::Stage;
 use swathplan_core::Progress;
 
-pub enum Reporter {
+pub struct Reporter {
+    kind: Kind,
+    /// When the command started, for the `total` timing.
+    started: Instant,
+}
+
+enum Kind {
     Bar { bar: ProgressBar, stage: String },
     Json,
     Quiet,
@@ -15,9 +22,40 @@ pub enum Reporter {
 
 impl Reporter {
     pub fn new(kind: ProgressArg, quiet: bool) -> Reporter {
+        Reporter {
+            kind: Kind::new(kind, quiet),
+            started: Instant::now(),
+        }
+    }
+
+    pub fn note(&mut self, text: &str) {
+        match &mut self.kind {
+            Kind::Quiet => {}
+            Kind::Json => {
+                json_line(serde_json::json!({ "message": text }));
+            }
+            Kind::Bar { bar, .. } => bar.suspend(|| eprintln!("{text}")),
+        }
+    }
+
+    /// The whole command's wall time so far, as the `total` timing.
+    pub fn total(&mut self) {
+        let ms = self.started.elapsed().as_secs_f64() * 1e3;
+        self.timing("total", ms);
+    }
+
+    pub fn finish(&mut self) {
+        if let Kind::Bar { bar, .. } = &mut self.kind {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+impl Kind {
+    fn new(kind: ProgressArg, quiet: bool) -> Kind {
         match (kind, quiet) {
-            (_, true) | (ProgressArg::None, _) => Reporter::Quiet,
-            (ProgressArg::Json, _) => Reporter::Json,
+            (_, true) | (ProgressArg::None, _) => Kind::Quiet,
+            (ProgressArg::Json, _) => Kind::Json,
             (ProgressArg::Bar, _) => {
                 let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
                 bar.set_style(
@@ -27,27 +65,11 @@ impl Reporter {
                     .expect("static template")
                     .progress_chars("=> "),
                 );
-                Reporter::Bar {
+                Kind::Bar {
                     bar,
                     stage: String::new(),
                 }
             }
-        }
-    }
-
-    pub fn note(&mut self, text: &str) {
-        match self {
-            Reporter::Quiet => {}
-            Reporter::Json => {
-                json_line(serde_json::json!({ "message": text }));
-            }
-            Reporter::Bar { bar, .. } => bar.suspend(|| eprintln!("{text}")),
-        }
-    }
-
-    pub fn finish(&mut self) {
-        if let Reporter::Bar { bar, .. } = self {
-            bar.finish_and_clear();
         }
     }
 }
@@ -60,14 +82,14 @@ fn json_line(v: serde_json::Value) {
 impl Progress for Reporter {
     fn update(&mut self, stage: Stage, fraction: f64) -> bool {
         let stage = stage.as_str();
-        match self {
-            Reporter::Quiet => {}
-            Reporter::Json => {
+        match &mut self.kind {
+            Kind::Quiet => {}
+            Kind::Json => {
                 json_line(
                     serde_json::json!({ "stage": stage, "fraction": (fraction * 1000.0).round() / 1000.0 }),
                 );
             }
-            Reporter::Bar { bar, stage: cur } => {
+            Kind::Bar { bar, stage: cur } => {
                 if cur != stage {
                     *cur = stage.to_string();
                     bar.set_message(stage.to_string());
@@ -80,5 +102,14 @@ impl Progress for Reporter {
 
     fn message(&mut self, text: &str) {
         self.note(text);
+    }
+
+    /// `--progress json` only: `{"timing": step, "ms": …}` (a record
+    /// without `stage`, so progress readers that look for `stage` or
+    /// `message` skip it).
+    fn timing(&mut self, step: &str, ms: f64) {
+        if let Kind::Json = self.kind {
+            json_line(serde_json::json!({ "timing": step, "ms": (ms * 10.0).round() / 10.0 }));
+        }
     }
 }

@@ -8,7 +8,7 @@ use crate::error::Error;
 use crate::input::gaps::GapRaster;
 use crate::load::Inputs;
 use crate::planners::{plan_area_with, Plan, PlanError};
-use crate::progress::{Progress, Stage};
+use crate::progress::{Progress, Stage, Stopwatch};
 use crate::report::s44::{Order, TvuModel};
 use crate::report::summary::{CoverageSummary, Summary};
 use crate::route::legs::{self, LegConfig};
@@ -126,6 +126,7 @@ pub fn plan(
         &inputs.avoid,
         progress,
     )?;
+    let mut watch = Stopwatch::start();
     if opts.order.is_some_and(|o| o.passes() >= 2) {
         // Two independent passes: a second set of lines across the first.
         let cross = PlanConfig {
@@ -141,6 +142,7 @@ pub fn plan(
             progress,
         )?;
         plan = join_passes(plan, second, &inputs.depth, &inputs.avoid)?;
+        watch.lap(progress, "second_pass");
     }
     let mut summary = Summary::from_plan(&plan);
     let ideal = crate::report::ideal::path_lower_bound_m(
@@ -160,10 +162,12 @@ pub fn plan(
     summary.value_convention = Some(format!("{:?}", inputs.depth.convention).to_lowercase());
     summary.aperture_schedule = crate::report::summary::aperture_schedule(&plan.legs, &inputs.crs)
         .map_err(|e| Error::Settings(format!("aperture schedule: {e}")))?;
+    watch.lap(progress, "summary");
     let coverage = match &opts.evaluate {
         Some(e) => {
             let (cov, s) = score(inputs, &plan.legs, &coverage_config(&cfg, e), progress)?;
             summary.coverage = Some(s);
+            watch.lap(progress, "coverage");
             if let Some(order) = opts.order {
                 summary.compliance = Some(crate::report::s44::compliance(
                     order,
@@ -174,6 +178,7 @@ pub fn plan(
                     cfg.draft_m,
                     cfg.tide_m,
                 ));
+                watch.lap(progress, "compliance");
             }
             Some(cov)
         }

@@ -66,6 +66,7 @@ pub(crate) fn load_plan_inputs(
     avoid: &AvoidArgs,
     rep: &mut Reporter,
 ) -> Result<Inputs, Failure> {
+    let t0 = std::time::Instant::now();
     let b = avoid.avoid_buffer;
     if !(avoid.avoid.is_empty() || b.is_finite() && b >= 0.0) {
         return Err(Failure::input(format!(
@@ -88,6 +89,7 @@ pub(crate) fn load_plan_inputs(
             rep.note(n);
         }
     }
+    swathplan_core::Progress::timing(rep, "load", t0.elapsed().as_secs_f64() * 1e3);
     Ok(inputs)
 }
 

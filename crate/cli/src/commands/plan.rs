@@ -10,7 +10,7 @@ use swathplan_core::export::bundle::{plan_files, BundleOptions};
 use swathplan_core::export::geojson::polygons_geojson;
 use swathplan_core::pipeline::EvaluateOptions;
 use swathplan_core::report::summary::Summary;
-use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput};
+use swathplan_core::{plan, Inputs, PlanOptions, PlanOutput, Progress};
 
 /// Output files: name and bytes.
 type Files = Vec<(String, Vec<u8>)>;
@@ -30,6 +30,7 @@ fn output_files(
     };
     let (mut files, summary) =
         plan_files(out, inputs, &opts, eval, rep).map_err(|e| Failure::internal(e.to_string()))?;
+    let t0 = std::time::Instant::now();
     let png = swathplan_core::export::picture::plan_png(
         out,
         inputs,
@@ -38,6 +39,7 @@ fn output_files(
     )
     .map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
     files.push(("plan.png".into(), png));
+    rep.timing("plan_png", t0.elapsed().as_secs_f64() * 1e3);
     Ok((files, summary))
 }
 
@@ -88,13 +90,16 @@ fn finish(
     if let Some(dir) = &o.out {
         let (files, s) = output_files(out, inputs, o, eval, rep)?;
         summary = s;
+        let t0 = std::time::Instant::now();
         let written = write_atomic(dir, &files)?;
+        rep.timing("write", t0.elapsed().as_secs_f64() * 1e3);
         rep.note(&format!(
             "wrote {} files to {}",
             written.len(),
             dir.display()
         ));
     }
+    rep.total();
     rep.finish();
     if let Some(c) = &out.summary.coverage {
         rep.note(&format!(

@@ -14,7 +14,7 @@ use super::ExportError;
 use crate::input::crs::Crs;
 use crate::load::Inputs;
 use crate::pipeline::{EvaluateOptions, PlanOutput};
-use crate::progress::Progress;
+use crate::progress::{Progress, Stopwatch};
 use crate::report::summary::Summary;
 use crate::route::legs::Leg;
 use thiserror::Error;
@@ -156,7 +156,21 @@ pub fn plan_files(
         depth: Some(&inputs.depth),
     };
     let name = format!("SwathPlan {} plan", out.summary.planner);
-    let mut leg = leg_files(legs, crs, &opts.formats, &extras, &name)?;
+    let mut watch = Stopwatch::start();
+    // One format at a time (in leg_files' order), each timed.
+    let mut leg = Vec::new();
+    for f in [
+        Format::Geojson,
+        Format::Shp,
+        Format::Kml,
+        Format::Lnw,
+        Format::Csv,
+    ] {
+        if want(f) {
+            leg.extend(leg_files(legs, crs, &[f], &extras, &name)?);
+            watch.lap(progress, f.name());
+        }
+    }
     // roi.geojson right after plan.geojson, as it always was.
     let at = usize::from(want(Format::Geojson));
     let roi =
@@ -168,6 +182,7 @@ pub fn plan_files(
             json_bytes(&roi, false, "roi.geojson")?,
         ),
     );
+    watch.lap(progress, "roi");
     files.extend(leg);
     if (want(Format::Waypoints) || want(Format::Plan)) && !legs.is_empty() {
         let what = "the autopilot mission";
@@ -176,6 +191,7 @@ pub fn plan_files(
             ..ThinConfig::default()
         };
         let t = thin_for_autopilot(inputs, out, eval, &cfg, progress).map_err(named(what))?;
+        watch.lap(progress, "thinning");
         if t.waypoints_dropped > 0 {
             progress.message(&format!(
                 "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
@@ -196,15 +212,18 @@ pub fn plan_files(
         summary.thinning_tolerance_m = Some(t.tolerance_m);
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
         files.extend(autopilot_files(&t.legs, crs, &opts.formats)?);
+        watch.lap(progress, "autopilot");
     }
     files.push((
         "summary.json".into(),
         json_bytes(&summary, true, "summary.json")?,
     ));
+    watch.skip();
     if let Some(cov) = &out.coverage {
         let tif = super::coverage_geotiff(cov, &inputs.depth)
             .map_err(|e| named("coverage.tif")(ExportError::Raster(e)))?;
         files.push(("coverage.tif".into(), tif));
+        watch.lap(progress, "coverage_tif");
     }
     Ok((files, summary))
 }

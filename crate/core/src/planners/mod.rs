@@ -30,7 +30,7 @@ use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
 use crate::mesh::regions::{Region, RegionError};
 use crate::mesh::{Mesh, MeshError};
-use crate::progress::{Progress, Stage};
+use crate::progress::{Progress, Stage, Stopwatch};
 use crate::route::aperture::{self, LegApertureConfig};
 use crate::route::legs::{self, Leg, LegConfig};
 use crate::route::path::Path;
@@ -187,10 +187,13 @@ pub fn plan_area_with(
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
+    let mut watch = Stopwatch::start();
     let spec = spec(cfg.planner);
     let setup = Setup::new(depth, area, cfg, gaps, nogo, &spec, progress)?;
+    watch.lap(progress, "setup");
     let planned = (spec.path)(&setup, progress)?;
-    finish(setup, planned, progress, t0)
+    watch.lap(progress, "planning");
+    finish(setup, planned, progress, t0, watch)
 }
 
 /// The shared finish: region labels, per-leg apertures, legs and totals
@@ -200,6 +203,7 @@ fn finish(
     planned: Planned,
     progress: &mut dyn Progress,
     t0: Instant,
+    mut watch: Stopwatch,
 ) -> Result<Plan, PlanError> {
     let Setup {
         depth,
@@ -246,6 +250,7 @@ fn finish(
             repair.pieces_dropped, repair.dropped_m
         ));
     }
+    watch.lap(progress, "repair");
     if cfg.aperture_per == AperturePer::Leg {
         stage(progress, Stage::Apertures, 0.0)?;
         aperture::per_leg(
@@ -270,9 +275,11 @@ fn finish(
             spacing_m: footprint_m,
         });
     }
+    watch.lap(progress, "legs");
     // The last line of defence: a failure here is a bug in the planner or
     // the repair, never a plan file.
     let safety = legs::check_safety(router.safe_water(), &legs)?;
+    watch.lap(progress, "safety");
     let aperture_changes = legs::aperture_changes(&legs);
     let path_length_m = legs.iter().map(|l| l.length_m).sum();
     let survey_time_s = legs.iter().map(|l| l.duration_s).sum();
