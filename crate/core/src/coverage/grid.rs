@@ -41,10 +41,29 @@ impl Bitset {
         self.words[i >> 6] |= 1 << (i & 63);
     }
 
-    /// Sets bits `a..b`.
+    /// Sets bits `a..b`, a word at a time.
     pub(super) fn set_range(&mut self, a: usize, b: usize) {
-        for i in a..b {
-            self.set(i);
+        if a >= b {
+            return;
+        }
+        let (wa, wb) = (a >> 6, (b - 1) >> 6);
+        let lo = u64::MAX << (a & 63);
+        let hi = u64::MAX >> (63 - ((b - 1) & 63));
+        if wa == wb {
+            self.words[wa] |= lo & hi;
+        } else {
+            self.words[wa] |= lo;
+            for w in &mut self.words[wa + 1..wb] {
+                *w = u64::MAX;
+            }
+            self.words[wb] |= hi;
+        }
+    }
+
+    /// Sets every bit set in `other` (of the same length).
+    pub(super) fn or(&mut self, other: &Bitset) {
+        for (a, b) in self.words.iter_mut().zip(&other.words) {
+            *a |= b;
         }
     }
 

@@ -60,6 +60,7 @@
 //! the transducer; the heading is taken from the planned track.
 
 mod grid;
+mod rescore;
 mod soundings;
 mod swath;
 mod track;
@@ -77,6 +78,7 @@ use thiserror::Error;
 use track::{Track, TrackError};
 
 pub use grid::Bitset;
+pub use rescore::{rescore_changed, Rescore};
 
 /// Half-length of the path window whose chord gives a fan's heading, metres.
 pub const HEADING_HALF_WINDOW_M: f64 = 2.5;
@@ -204,6 +206,10 @@ pub struct Coverage {
     /// was not asked for).
     pub sounded: Bitset,
     pub stats: CoverageStats,
+    /// Per leg (in the order given), the largest distance from the track
+    /// to a swath edge, metres (0 for legs without fans): how far the
+    /// leg's footprint reaches, for [`rescore_changed`].
+    pub reach_m: Vec<f64>,
 }
 
 /// Coverage statistics; percentages are of valid cells.
@@ -325,7 +331,9 @@ pub fn evaluate(
 
     // Swath coverage.
     stage.next(0.15 * (1.0 - sounding_share) / 0.6);
-    let fans = swath_fans(&track, legs, &caster, &terr, ds_max, &mut stage)?;
+    let (fans, reach_m) = swath_fans(&track, legs, &caster, &terr, ds_max, &mut stage, &|_, _| {
+        true
+    })?;
     stage.next(1.0 - sounding_share - stage.from);
     let passes = fill_passes(
         &grid,
@@ -379,6 +387,7 @@ pub fn evaluate(
         valid,
         sounded,
         stats,
+        reach_m,
     })
 }
 

@@ -3,7 +3,7 @@
 
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
-use crate::geom::mask::{for_each_span_ring, GridSpec};
+use crate::geom::mask::{for_each_span_ring, for_each_span_ring_by_edge, GridSpec, RowCrossings};
 use crate::route::legs::Leg;
 use crate::seabed::{Cast, Caster};
 
@@ -19,7 +19,23 @@ pub(super) struct Fan {
     pub(super) stretch: u32,
 }
 
-/// Edge points of every fan, in track order.
+/// A fan that stands for fans left out by [`swath_fans`]' `want`: no
+/// seabed at nadir, so no footprint joins across it.
+const SKIPPED: Fan = Fan {
+    port: [f64::NAN; 2],
+    stbd: [f64::NAN; 2],
+    s: f64::NAN,
+    stretch: u32::MAX,
+};
+
+/// Edge points of every fan, in track order, and per leg the largest
+/// distance from a fan's position to its edges (the swath's reach, metres;
+/// 0 for legs without fans).
+///
+/// `want(leg, position)` chooses the fans to cast; a run of fans left out
+/// is one fan without seabed (it breaks the footprint, and costs nothing),
+/// so the fans kept are exactly those of the whole track at the same
+/// places.
 pub(super) fn swath_fans(
     track: &Track,
     legs: &[Leg],
@@ -27,13 +43,98 @@ pub(super) fn swath_fans(
     terr: &TrackError,
     ds_max: f64,
     stage: &mut Stage,
-) -> Result<Vec<Fan>, CoverageError> {
+    want: &dyn Fn(usize, [f64; 2]) -> bool,
+) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
+    let all = 0..track.spans.len();
+    fans_of_spans(track, legs, caster, terr, ds_max, all, 0, Some(stage), want)
+}
+
+/// [`swath_fans`] on up to [`fill_threads`] threads, without progress: the
+/// spans are cut where a footprint breaks anyway (a logging leg that does
+/// not continue the one before), each part numbers its stretches from its
+/// own base, and the parts are joined in order, so the fans are the same.
+pub(super) fn swath_fans_parallel(
+    track: &Track,
+    legs: &[Leg],
+    caster: &Caster,
+    terr: &TrackError,
+    ds_max: f64,
+    want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
+) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
+    // Where a part may start, with the logging length before it.
+    let mut cuts = vec![(0usize, 0.0f64)];
+    let mut prev: Option<(usize, f64)> = None;
+    let mut done = 0.0;
+    for (i, sp) in track.spans.iter().enumerate() {
+        if !legs[sp.leg].logging {
+            continue;
+        }
+        if i > 0 && !prev.is_some_and(|(run, s1)| run == sp.run && s1 == sp.s0) {
+            cuts.push((i, done));
+        }
+        prev = Some((sp.run, sp.s1));
+        done += sp.s1 - sp.s0;
+    }
+    let threads = fill_threads().min(cuts.len()).max(1);
+    let mut starts = vec![0];
+    for k in 1..threads {
+        let goal = done * k as f64 / threads as f64;
+        let at = cuts.partition_point(|c| c.1 < goal).min(cuts.len() - 1);
+        if cuts[at].0 > *starts.last().unwrap_or(&0) {
+            starts.push(cuts[at].0);
+        }
+    }
+    starts.push(track.spans.len());
+    let parts: Vec<_> = std::thread::scope(|sc| {
+        let handles: Vec<_> = starts
+            .windows(2)
+            .enumerate()
+            .map(|(k, w)| {
+                let spans = w[0]..w[1];
+                // Stretch ids of part k start at k·2^28 (u32::MAX is none).
+                let base = (k as u32) << 28;
+                sc.spawn(move || {
+                    fans_of_spans(track, legs, caster, terr, ds_max, spans, base, None, want)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a fan thread panicked"))
+            .collect()
+    });
     let mut fans = Vec::new();
-    let mut stretch = 0u32;
+    let mut reach = vec![0.0f64; legs.len()];
+    for part in parts {
+        let (f, r) = part?;
+        fans.extend(f);
+        for (a, b) in reach.iter_mut().zip(r) {
+            *a = a.max(b);
+        }
+    }
+    Ok((fans, reach))
+}
+
+/// The fans of `spans`, stretches numbered after `stretch0`.
+#[allow(clippy::too_many_arguments)]
+fn fans_of_spans(
+    track: &Track,
+    legs: &[Leg],
+    caster: &Caster,
+    terr: &TrackError,
+    ds_max: f64,
+    spans: std::ops::Range<usize>,
+    stretch0: u32,
+    mut stage: Option<&mut Stage>,
+    want: &dyn Fn(usize, [f64; 2]) -> bool,
+) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
+    let mut fans = Vec::new();
+    let mut reach = vec![0.0f64; legs.len()];
+    let mut stretch = stretch0;
     let mut prev: Option<(usize, f64)> = None; // (run, s1) of the previous logging leg
     let total = track.logging_length_m.max(1e-9);
     let mut done = 0.0;
-    for sp in &track.spans {
+    for sp in &track.spans[spans] {
         let leg = &legs[sp.leg];
         if !leg.logging {
             continue;
@@ -55,6 +156,12 @@ pub(super) fn swath_fans(
             let e = terr.at(sg);
             let c = run.at(s);
             let p = [c[0] + e * stbd_u[0], c[1] + e * stbd_u[1]];
+            if !want(sp.leg, p) {
+                if fans.last().is_none_or(|f: &Fan| f.s.is_finite()) {
+                    fans.push(SKIPPED);
+                }
+                continue;
+            }
             let mut fan = Fan {
                 port: p,
                 stbd: p,
@@ -73,15 +180,19 @@ pub(super) fn swath_fans(
                 fan.port = edge(port_u);
                 fan.stbd = edge(stbd_u);
                 fan.stretch = stretch;
+                let r = &mut reach[sp.leg];
+                for q in [fan.port, fan.stbd] {
+                    *r = r.max((q[0] - p[0]).hypot(q[1] - p[1]));
+                }
             }
             fans.push(fan);
-            if fans.len() % 1024 == 0 {
+            if let Some(stage) = stage.as_deref_mut().filter(|_| fans.len() % 1024 == 0) {
                 stage.at((done + len * i as f64 / n as f64) / total)?;
             }
         }
         done += len;
     }
-    Ok(fans)
+    Ok((fans, reach))
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
@@ -297,4 +408,46 @@ pub(super) fn fill_band(
             }
         });
     }
+}
+
+/// The union of the strips' footprints as a bitset over `grid` (every cell
+/// whose centre a strip covers, valid or not): what swath coverage counts
+/// (≥ 1 pass), without the pass count, a row span at a time. Natively the
+/// strips are shared among [`fill_threads`] threads, each with its own
+/// bitset, OR-ed at the end (a union does not depend on the order).
+pub(super) fn fill_union(grid: &GridSpec, strips: &[Strip]) -> Result<Bitset, CoverageError> {
+    let cells = grid.cells().unwrap_or(0);
+    let fill = |part: &[Strip], swept: &mut Bitset| {
+        let w = grid.width;
+        let mut scratch = RowCrossings::default();
+        for st in part {
+            for_each_span_ring_by_edge(
+                &st.ring,
+                grid,
+                0..grid.height,
+                &mut scratch,
+                |row, c0, c1| swept.set_range(row * w + c0, row * w + c1),
+            );
+        }
+    };
+    let threads = fill_threads().min(strips.len() / 4096).max(1);
+    let mut sets = Vec::with_capacity(threads);
+    for _ in 0..threads {
+        sets.push(Bitset::try_new(cells)?);
+    }
+    if threads == 1 {
+        fill(strips, &mut sets[0]);
+    } else {
+        let chunk = strips.len().div_ceil(threads);
+        std::thread::scope(|sc| {
+            for (part, set) in strips.chunks(chunk).zip(sets.iter_mut()) {
+                sc.spawn(move || fill(part, set));
+            }
+        });
+    }
+    let mut swept = sets.swap_remove(0);
+    for other in &sets {
+        swept.or(other);
+    }
+    Ok(swept)
 }

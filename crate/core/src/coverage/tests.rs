@@ -598,7 +598,10 @@ fn banding_does_not_change_the_result() {
     let track = Track::build(&d, &legs).unwrap();
     let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.25);
     let terr = TrackError::new(&track, &c).unwrap();
-    let fans = swath_fans(&track, &legs, &caster, &terr, 0.125, &mut stage).unwrap();
+    let (fans, _) = swath_fans(&track, &legs, &caster, &terr, 0.125, &mut stage, &|_, _| {
+        true
+    })
+    .unwrap();
     let whole = fill_passes(&grid, &valid, &fans, grid.height, 1.0, &mut stage).unwrap();
     for rows in [1, 3, 77] {
         assert_eq!(
@@ -755,4 +758,84 @@ fn the_last_fans_of_a_line_keep_its_heading() {
         .unwrap();
     let rows: Vec<usize> = (0..g.height).filter(|&r| g.row_y(r).abs() < 19.5).collect();
     assert!(rows.iter().all(|&r| a.passes[r * g.width + col] > 0));
+}
+
+/// Three wiggly east–west lines over a sloping seabed; `straight[k]` drops
+/// the wiggle vertices of line `k` (as thinning would).
+fn wiggly_lines(depth: &DepthModel, straight: [bool; 3]) -> Vec<Leg> {
+    (0..3)
+        .map(|k| {
+            let y = -60.0 + 60.0 * k as f64;
+            let pts: Vec<[f64; 2]> = if straight[k] {
+                vec![[-110.0, y], [110.0, y]]
+            } else {
+                (0..=22)
+                    .map(|i| {
+                        let x = -110.0 + 10.0 * i as f64;
+                        let dy = if i == 0 || i == 22 {
+                            0.0
+                        } else {
+                            3.0 * (0.9 * i as f64).sin()
+                        };
+                        [x, y + dy]
+                    })
+                    .collect()
+            };
+            leg(depth, k as u32 + 1, 120.0, &pts)
+        })
+        .collect()
+}
+
+#[test]
+fn rescoring_a_changed_track_matches_its_full_evaluation() {
+    // 8–20 m deep, sloping east and rippled, so the swath edges move with
+    // the heading and the lost cells depend on the exact footprints.
+    let d = model(|x, y| 14.0 + 0.03 * x + 1.5 * (0.05 * y).sin());
+    let roi = rect(-115.0, -115.0, 115.0, 115.0);
+    let c = cfg(0.5);
+    let original = wiggly_lines(&d, [false, false, false]);
+    let base = run(&d, &roi, &original, &c);
+    assert_eq!(base.reach_m.len(), 3);
+    assert!(base.reach_m.iter().all(|&r| r > 10.0), "{:?}", base.reach_m);
+    for straight in [
+        [false, true, false],
+        [true, false, false],
+        [true, true, true],
+    ] {
+        let changed = wiggly_lines(&d, straight);
+        let full = run(&d, &roi, &changed, &c);
+        let r = rescore_changed(&d, &base, &original, &changed, &c, &mut |_| true).unwrap();
+        let cells = |pct: f64| (pct * base.stats.valid_cells as f64 / 100.0).round();
+        assert_eq!(
+            cells(r.coverage_pct),
+            cells(full.stats.coverage_pct),
+            "{straight:?}: {r:?} vs {}",
+            full.stats.coverage_pct
+        );
+        assert!((r.coverage_pct - full.stats.coverage_pct).abs() < 1e-9);
+        assert!(r.windowed && r.cells_lost > 0, "{straight:?}: {r:?}");
+        if straight == [false, true, false] {
+            // Only the middle line's neighbourhood is looked at.
+            assert!(r.window_cells < base.passes.len() as u64, "{r:?}");
+        }
+    }
+    // Nothing changed: nothing cast, the same coverage.
+    let r = rescore_changed(&d, &base, &original, &original, &c, &mut |_| true).unwrap();
+    assert_eq!((r.fans, r.cells_lost, r.cells_gained), (0, 0, 0));
+    assert_eq!(r.coverage_pct, base.stats.coverage_pct);
+    // With a tracking error every fan is cast and every cell compared.
+    let ce = CoverageConfig {
+        track_error_m: 1.5,
+        seed: 7,
+        ..c.clone()
+    };
+    let base_e = run(&d, &roi, &original, &ce);
+    let changed = wiggly_lines(&d, [false, true, false]);
+    let full = run(&d, &roi, &changed, &ce);
+    let r = rescore_changed(&d, &base_e, &original, &changed, &ce, &mut |_| true).unwrap();
+    assert!(!r.windowed);
+    assert!(
+        (r.coverage_pct - full.stats.coverage_pct).abs() < 1e-9,
+        "{r:?}"
+    );
 }

@@ -13,10 +13,11 @@
 //! goes through the same dense safety check as the plan's legs.
 
 use super::ExportError;
+use crate::coverage::{rescore_changed, Coverage};
 use crate::input::depth::DepthModel;
 use crate::load::Inputs;
-use crate::pipeline::{coverage_config, score, EvaluateOptions, PlanOutput};
-use crate::progress::Progress;
+use crate::pipeline::{coverage_config, EvaluateOptions, PlanOutput};
+use crate::progress::{Progress, Stage};
 use crate::route::legs::Leg;
 use crate::route::transit::Router;
 use crate::safety::{SafeWater, SafetyError, SafetyReport};
@@ -224,19 +225,14 @@ pub fn thin_for_autopilot(
     let (tol, thinned, warning) = fit_mission(legs, cfg.max_waypoints, Some(&water));
     warnings.extend(warning);
     let (mut tol, mut thinned) = (tol, thinned);
-    // Swath coverage is what thinning can lose; soundings are not needed.
+    // Swath coverage is what thinning can lose: scored only where the
+    // thinned legs depart from the plan's, against the plan's evaluation.
     let score_cost = |cand: &[Leg],
                       cov: &crate::coverage::Coverage,
                       e: &EvaluateOptions,
                       progress: &mut dyn Progress|
      -> Result<f64, ExportError> {
-        let e = EvaluateOptions {
-            sounding: false,
-            ..e.clone()
-        };
-        let (tc, _) = score(inputs, cand, &coverage_config(c, &e), progress)
-            .map_err(|e| ExportError::Score(e.to_string()))?;
-        Ok(cov.stats.coverage_pct - tc.stats.coverage_pct)
+        Ok(cov.stats.coverage_pct - thinned_coverage_pct(inputs, out, cov, cand, e, progress)?)
     };
     let mut cost = match (eval, &out.coverage) {
         (Some(e), Some(cov)) if vertices(legs) > vertices(&thinned) => {
@@ -286,6 +282,30 @@ pub fn thin_for_autopilot(
         legs: thinned,
         warnings,
     })
+}
+
+/// Swath coverage % of `thinned` (the plan's legs thinned), from the
+/// plan's evaluation `cov` and the fans where the two depart
+/// ([`rescore_changed`]).
+pub fn thinned_coverage_pct(
+    inputs: &Inputs,
+    out: &PlanOutput,
+    cov: &Coverage,
+    thinned: &[Leg],
+    e: &EvaluateOptions,
+    progress: &mut dyn Progress,
+) -> Result<f64, ExportError> {
+    let cfg = coverage_config(&out.plan.config, e);
+    let r = rescore_changed(
+        &inputs.depth,
+        cov,
+        &out.plan.legs,
+        thinned,
+        &cfg,
+        &mut |f| progress.update(Stage::Coverage, f),
+    )
+    .map_err(|e| ExportError::Score(e.to_string()))?;
+    Ok(r.coverage_pct)
 }
 
 #[cfg(test)]
@@ -373,5 +393,60 @@ mod tests {
             (q[0], q[q.len() - 1]),
             (legs[0].points_proj[0], *legs[0].points_proj.last().unwrap())
         );
+    }
+}
+
+#[cfg(test)]
+mod rescore_tests {
+    use super::*;
+    use crate::config::PlanConfig;
+    use crate::input::scene::{scene, SceneKind};
+    use crate::pipeline::{plan, score, PlanOptions};
+    use crate::progress::NoProgress;
+
+    /// The thinning cost scored where the thinned mission departs from the
+    /// plan equals the cost from a second full evaluation (what thinning
+    /// did before), on a planned harbour at several waypoint budgets.
+    #[test]
+    fn thinning_cost_matches_a_full_rescore() {
+        let s = scene(SceneKind::Harbour, 1.0, None).unwrap();
+        let crs = crate::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
+        let roi =
+            super::super::geojson::polygons_geojson(&geo::MultiPolygon(vec![s.roi.clone()]), &crs)
+                .unwrap()
+                .to_string();
+        let inputs = Inputs::from_raster(s.raster.clone(), Default::default(), Some(&roi)).unwrap();
+        let mut config = PlanConfig::default();
+        config.sensor.resolution_m = 0.5;
+        let e = EvaluateOptions {
+            sounding: false,
+            ..Default::default()
+        };
+        let opts = PlanOptions {
+            config,
+            evaluate: Some(e.clone()),
+            ..Default::default()
+        };
+        let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+        let cov = out.coverage.as_ref().unwrap();
+        let water = Water::on(SafeWater::new(&inputs.depth, 0.0, 0.0, Vec::new(), 0.0));
+        let n = super::super::autopilot::mission_len(&out.plan.legs);
+        let mut costs = Vec::new();
+        for max in [n * 3 / 4, n / 2, n / 4] {
+            let (_, thinned, _) = fit_mission(&out.plan.legs, max, Some(&water));
+            assert!(vertices(&thinned) < vertices(&out.plan.legs));
+            let cfg = coverage_config(&out.plan.config, &e);
+            let (full, _) = score(&inputs, &thinned, &cfg, &mut NoProgress).unwrap();
+            let pct =
+                thinned_coverage_pct(&inputs, &out, cov, &thinned, &e, &mut NoProgress).unwrap();
+            assert!(
+                (pct - full.stats.coverage_pct).abs() < 1e-9,
+                "max {max}: {pct} windowed vs {} full",
+                full.stats.coverage_pct
+            );
+            costs.push(cov.stats.coverage_pct - pct);
+        }
+        // Thinning harder costs coverage here: the comparison is not 0 = 0.
+        assert!(costs[2] > 0.01, "{costs:?}");
     }
 }

@@ -264,6 +264,87 @@ pub(crate) fn for_each_span_ring<const N: usize>(
     }
 }
 
+/// Crossings per row kept by [`for_each_span_ring_by_edge`] before it
+/// falls back to [`for_each_span_ring`].
+const BY_EDGE_CROSSINGS: usize = 4;
+
+/// Scratch rows of [`for_each_span_ring_by_edge`], reused between calls.
+#[derive(Default)]
+pub(crate) struct RowCrossings {
+    xs: Vec<[f64; BY_EDGE_CROSSINGS]>,
+    n: Vec<u8>,
+}
+
+/// [`for_each_span_ring`] edge by edge: each edge that is not horizontal
+/// visits only the rows it spans, with its slope divided once, and the
+/// crossings are collected per row. Much less work per row for tall, thin
+/// rings with many short edges (swath strips across east–west lines). A
+/// ring with more than four crossings on a row (a folded strip) is filled
+/// by [`for_each_span_ring`]. A crossing can differ from
+/// [`for_each_span_ring`]'s in its last bit, so a cell centre exactly on an
+/// edge may fall the other way.
+pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
+    pts: &[[f64; 2]; N],
+    grid: &GridSpec,
+    rows: Range<usize>,
+    scratch: &mut RowCrossings,
+    mut f: impl FnMut(usize, usize, usize),
+) {
+    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in pts {
+        ymin = ymin.min(p[1]);
+        ymax = ymax.max(p[1]);
+    }
+    if !(ymin.is_finite() && ymax.is_finite()) {
+        return;
+    }
+    let span = grid.row_range(ymin, ymax, &rows);
+    if span.is_empty() {
+        return;
+    }
+    let RowCrossings { xs, n } = scratch;
+    n.clear();
+    n.resize(span.len(), 0);
+    if xs.len() < span.len() {
+        xs.resize(span.len(), [0.0; BY_EDGE_CROSSINGS]);
+    }
+    for i in 0..N {
+        let (a, b) = (pts[i], pts[(i + 1) % N]);
+        if a[1] == b[1] {
+            continue;
+        }
+        let k = (b[0] - a[0]) / (b[1] - a[1]);
+        for row in grid.row_range(a[1].min(b[1]), a[1].max(b[1]), &span) {
+            let y = grid.row_y(row);
+            if (a[1] <= y) != (b[1] <= y) {
+                let j = row - span.start;
+                let c = n[j] as usize;
+                if c == BY_EDGE_CROSSINGS {
+                    return for_each_span_ring(pts, grid, rows, f);
+                }
+                xs[j][c] = a[0] + (y - a[1]) * k;
+                n[j] += 1;
+            }
+        }
+    }
+    for (j, &c) in n.iter().enumerate() {
+        let xs = &mut xs[j][..c as usize];
+        for i in 1..xs.len() {
+            let mut j = i;
+            while j > 0 && xs[j - 1] > xs[j] {
+                xs.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        for pair in xs.chunks_exact(2) {
+            let (a, b) = grid.col_range(pair[0], pair[1]);
+            if a < b {
+                f(span.start + j, a, b);
+            }
+        }
+    }
+}
+
 /// Connected components (4-neighbour) of the cells of a `width × height`
 /// row-major grid for which `is_set(index)` holds, found by union–find over
 /// row runs, so memory grows with the number of runs, not of cells (a
@@ -500,5 +581,49 @@ mod tests {
             for_each_span_ring(&q, &grid, 0..grid.height, |r, s, e| b.push((r, s, e)));
             assert_eq!(a, b);
         }
+    }
+
+    #[test]
+    fn spans_by_edge_match_the_ring_spans() {
+        // Random quads and strips (folded ones included), some padded by
+        // repeating the last point, tall and wide.
+        let grid = GridSpec {
+            x0: 0.125,
+            y0: 99.875,
+            cell_m: 0.25,
+            width: 400,
+            height: 400,
+        };
+        let mut rng = SplitMix64(11);
+        let mut scratch = RowCrossings::default();
+        let mut folded = 0;
+        for n in 0..3000 {
+            let mut ring = [[0.0f64; 2]; 16];
+            let (cx, cy) = (100.0 * rng.next_f64(), 100.0 * rng.next_f64());
+            let (sx, sy) = if n % 2 == 0 { (2.0, 60.0) } else { (60.0, 2.0) };
+            let real = 4 + n % 13;
+            for (k, p) in ring.iter_mut().enumerate().take(real) {
+                *p = [
+                    cx + sx * (rng.next_f64() - 0.5),
+                    cy + sy * (rng.next_f64() - 0.5) + 0.5 * k as f64,
+                ];
+            }
+            for k in real..16 {
+                ring[k] = ring[real - 1];
+            }
+            let mut a = Vec::new();
+            for_each_span_ring(&ring, &grid, 0..grid.height, |r, c0, c1| {
+                a.push((r, c0, c1))
+            });
+            let mut b = Vec::new();
+            for_each_span_ring_by_edge(&ring, &grid, 0..grid.height, &mut scratch, |r, c0, c1| {
+                b.push((r, c0, c1))
+            });
+            a.sort_unstable();
+            b.sort_unstable();
+            folded += usize::from(a.windows(2).any(|w| w[0].0 == w[1].0));
+            assert_eq!(a, b, "ring {n}: {ring:?}");
+        }
+        assert!(folded > 100, "{folded} rings with two spans on a row");
     }
 }
