@@ -388,14 +388,7 @@ pub fn plan(
     let mut best = survey(&ctx, &target, &whole);
     let cells = cells::decompose(depth, &target, w);
     if cells.len() > 1 {
-        let parts: Vec<Part> = cells
-            .iter()
-            .map(|c| Part {
-                target: c.target.clone(),
-                headings: Headings::Cell(c),
-                cells: c.cells,
-            })
-            .collect();
+        let parts = cell_parts(&cells);
         let d = survey(&ctx, &target, &parts);
         if d.cost < best.cost {
             best = d;
@@ -433,6 +426,18 @@ struct Part<'a> {
     headings: Headings<'a>,
     /// Target cells of the part before earlier parts took their share.
     cells: u64,
+}
+
+/// The decomposition's cells as parts, each swept at its own headings.
+fn cell_parts(cells: &[cells::Cell]) -> Vec<Part<'_>> {
+    cells
+        .iter()
+        .map(|c| Part {
+            target: c.target.clone(),
+            headings: Headings::Cell(c),
+            cells: c.cells,
+        })
+        .collect()
 }
 
 enum Headings<'a> {

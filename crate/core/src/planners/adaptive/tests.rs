@@ -259,14 +259,7 @@ fn a_bend_is_planned_as_cells_with_their_own_headings() {
     };
     let target = Target::over_area(&d, &full_area(&d), w / 20.0);
     let cells = cells::decompose(&d, &target, w);
-    let parts: Vec<Part> = cells
-        .iter()
-        .map(|c| Part {
-            target: c.target.clone(),
-            headings: Headings::Cell(c),
-            cells: c.cells,
-        })
-        .collect();
+    let parts = cell_parts(&cells);
     let design = survey(&ctx, &target, &parts);
     let cells = &design.cells.cells;
     assert!(cells.len() >= 2, "{cells:?}");
