@@ -32,8 +32,8 @@ pub const MAX_PASSES: usize = 8;
 /// Routed (A*) joins the search may try for the moves it considers, per
 /// segment (plus [`ROUTE_BUDGET_BASE`]); the joins of the tour itself are
 /// always routed.
-const ROUTE_BUDGET_PER_SEGMENT: usize = 1;
-const ROUTE_BUDGET_BASE: usize = 50;
+const ROUTE_BUDGET_PER_SEGMENT: usize = 4;
+const ROUTE_BUDGET_BASE: usize = 1000;
 /// Longest chain an Or-opt move relocates.
 const OR_CHAIN: usize = 3;
 
