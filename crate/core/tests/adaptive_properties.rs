@@ -154,12 +154,7 @@ proptest! {
     /// and the path stays within 3 × the lower bound (the issue's target is
     /// 1.6 ×; these seabeds measure 1.6–2.8 ×: lines bent round the
     /// islands, 10 m Dubins turns between lines 14 m apart).
-    ///
-    /// OPEN, so ignored: two islands can leave 93 % while the planner
-    /// predicts 99.9 % (`two_islands_reach_the_coverage_target` holds the
-    /// case). Run with `-- --ignored`.
     #[test]
-    #[ignore = "open: two islands can leave 93 % (issue 13)"]
     fn adaptive_covers_seabeds_with_islands(
         base in 10.0..14.0f64,
         slope in 0.0..0.03f64,
@@ -232,12 +227,14 @@ fn a_centimetre_of_jitter_past_an_island_regression() {
 }
 
 /// Found by `adaptive_covers_seabeds_with_islands`: two islands on a
-/// gentle slope, 93.27 % swath coverage while the planner predicts
-/// 99.95 % (its predicted swaths claim a strip between two cells that no
-/// line sails). Open (issue 13), so ignored; kept so the case is not lost:
-/// `cargo test --test adaptive_properties -- --ignored`.
+/// gentle slope, 93.27 % swath coverage while the planner predicted
+/// 99.95 %. Lines in 2 m of water on an island's flank open to 150° and
+/// their outer beams land 50 m out; where such a line bends, consecutive
+/// fans cross, and the prediction filled the triangles across the
+/// crossing (no beam reaches them) where the evaluator fills the two
+/// lobes the fan sweeps. So the cells planned next stopped short of a
+/// strip nobody swept. Now 99.90 %.
 #[test]
-#[ignore = "open: 93.3 % < 99.5 % (issue 13)"]
 fn two_islands_reach_the_coverage_target() {
     let d = seabed(
         13.792275049555249,

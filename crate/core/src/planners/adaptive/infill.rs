@@ -108,33 +108,51 @@ pub(super) fn plan_heading(ctx: &Ctx, target: &Target, heading_deg: f64) -> Adap
     }
 }
 
-/// Marks the target cells inside the quads between consecutive stations.
+/// Marks the target cells inside the quads between consecutive stations,
+/// each quad `lo_i, hi_i, hi_{i+1}, lo_{i+1}` filled even-odd as the
+/// coverage evaluator fills a footprint between two fans: where the fans
+/// cross (the line turns under a wide swath) that is the two lobes the fan
+/// sweeps, not the triangles across the crossing, which no beam reaches.
 pub(super) fn rasterise(grid: &GridSpec, sw: &Swath, covered: &mut [bool]) {
     for w in sw.windows(2) {
-        let (a, b, c, d) = (w[0].0, w[0].1, w[1].1, w[1].0);
-        fill_triangle(grid, a, b, c, covered);
-        fill_triangle(grid, a, c, d, covered);
+        fill_quad(grid, [w[0].0, w[0].1, w[1].1, w[1].0], covered);
     }
 }
 
-fn fill_triangle(grid: &GridSpec, a: [f64; 2], b: [f64; 2], c: [f64; 2], out: &mut [bool]) {
-    let cross = |o: [f64; 2], p: [f64; 2], q: [f64; 2]| {
-        (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+/// Even-odd fill of the quad `q` at the cell centres: the parity of the
+/// fan triangles `q0 q1 q2` and `q0 q2 q3` (each triangle's side on the
+/// shared diagonal counted by one of the two only, so a convex quad's
+/// diagonal is not left out).
+fn fill_quad(grid: &GridSpec, q: [[f64; 2]; 4], out: &mut [bool]) {
+    let cross = |o: [f64; 2], p: [f64; 2], r: [f64; 2]| {
+        (p[0] - o[0]) * (r[1] - o[1]) - (p[1] - o[1]) * (r[0] - o[0])
     };
-    let area = cross(a, b, c);
-    if area.abs() < 1e-12 {
+    let [a, b, c, d] = q;
+    // Inside triangle (p0, p1, p2) of signed area `area`; the edge p2 → p0
+    // (the diagonal) inclusive or not.
+    let inside = |p0: [f64; 2], p1: [f64; 2], p2: [f64; 2], area: f64, diag: bool, p: [f64; 2]| {
+        if area.abs() < 1e-12 {
+            return false;
+        }
+        let s = area.signum();
+        let (w0, w1, w2) = (
+            s * cross(p1, p2, p),
+            s * cross(p2, p0, p),
+            s * cross(p0, p1, p),
+        );
+        w0 >= 0.0 && w2 >= 0.0 && if diag { w1 >= 0.0 } else { w1 > 0.0 }
+    };
+    let (t1, t2) = (cross(a, b, c), cross(a, c, d));
+    if t1.abs() < 1e-12 && t2.abs() < 1e-12 {
         return;
     }
-    let xs = [a[0], b[0], c[0]];
-    let ys = [a[1], b[1], c[1]];
-    let (x0, x1) = (
-        xs.iter().copied().fold(f64::MAX, f64::min),
-        xs.iter().copied().fold(f64::MIN, f64::max),
-    );
-    let (y0, y1) = (
-        ys.iter().copied().fold(f64::MAX, f64::min),
-        ys.iter().copied().fold(f64::MIN, f64::max),
-    );
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in q {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
     let cm = grid.cell_m;
     let c0 = (((x0 - grid.x0) / cm).floor().max(0.0)) as usize;
     let c1 = (((x1 - grid.x0) / cm).ceil().max(0.0) as usize).min(grid.width.saturating_sub(1));
@@ -143,15 +161,75 @@ fn fill_triangle(grid: &GridSpec, a: [f64; 2], b: [f64; 2], c: [f64; 2], out: &m
     for r in r0..=r1 {
         for col in c0..=c1 {
             let p = grid.centre(col, r);
-            let (w0, w1, w2) = (cross(b, c, p), cross(c, a, p), cross(a, b, p));
-            let inside = if area > 0.0 {
-                w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0
-            } else {
-                w0 <= 0.0 && w1 <= 0.0 && w2 <= 0.0
-            };
-            if inside {
+            // The diagonal is edge p2 → p0 of both: c → a of a b c (left
+            // out), a → c of c d a (kept).
+            let in1 = inside(a, b, c, t1, false, p);
+            let in2 = inside(c, d, a, t2, true, p);
+            if in1 != in2 {
                 out[r * grid.width + col] = true;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> GridSpec {
+        GridSpec {
+            x0: 0.5,
+            y0: 99.5,
+            cell_m: 1.0,
+            width: 100,
+            height: 100,
+        }
+    }
+
+    fn marked(q: [[f64; 2]; 4]) -> Vec<bool> {
+        let g = grid();
+        let mut out = vec![false; g.width * g.height];
+        fill_quad(&g, q, &mut out);
+        out
+    }
+
+    fn at(out: &[bool], p: [f64; 2]) -> bool {
+        let g = grid();
+        let (c, r) = (p[0].floor() as usize, (100.0 - p[1]).floor() as usize);
+        out[r * g.width + c]
+    }
+
+    /// A square quad marks every cell centre in it, the ones on its
+    /// diagonal (shared by the two triangles) included.
+    #[test]
+    fn a_convex_quad_is_filled_whole() {
+        let out = marked([[10.0, 10.0], [10.0, 30.0], [30.0, 30.0], [30.0, 10.0]]);
+        assert_eq!(out.iter().filter(|&&m| m).count(), 400);
+        for k in 10..30 {
+            let p = [k as f64 + 0.5, k as f64 + 0.5];
+            assert!(at(&out, p), "diagonal cell at {p:?}");
+        }
+    }
+
+    /// A fan of 2 × 40 m turning by 20° about its nadir: the quad between
+    /// the two fans crosses itself, and what it covers is the two lobes
+    /// the fan sweeps (547 m²), not the triangle across the crossing.
+    #[test]
+    fn a_folded_quad_covers_the_lobes_the_fan_sweeps() {
+        let (o, r, t) = ([50.0, 50.0], 40.0, 20f64.to_radians());
+        let lo0 = [o[0], o[1] - r];
+        let hi0 = [o[0], o[1] + r];
+        let hi1 = [o[0] + r * t.sin(), o[1] + r * t.cos()];
+        let lo1 = [o[0] - r * t.sin(), o[1] - r * t.cos()];
+        let out = marked([lo0, hi0, hi1, lo1]);
+        assert!(at(&out, [55.0, 80.0]), "upper lobe");
+        assert!(at(&out, [45.0, 20.0]), "lower lobe");
+        assert!(!at(&out, [52.0, 40.0]), "across the crossing: no beam");
+        let n = out.iter().filter(|&&m| m).count() as f64;
+        let lobes = r * r * t.sin();
+        assert!(
+            (n - lobes).abs() < 0.05 * lobes,
+            "{n} cells, lobes {lobes:.0} m²"
+        );
     }
 }
