@@ -400,6 +400,20 @@ impl Mesh {
         }
     }
 
+    /// Area of each face, m² (all `a²/2` on an unrefined mesh).
+    pub fn face_areas_m2(&self) -> Vec<f64> {
+        self.faces
+            .iter()
+            .map(|v| {
+                let p = v.map(|i| self.vertices[i as usize]);
+                ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                    - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]))
+                    .abs()
+                    / 2.0
+            })
+            .collect()
+    }
+
     /// Local point → mesh (u along the heading, v to its left) coordinates.
     pub fn to_uv(&self, p: [f64; 2]) -> [f64; 2] {
         self.grid.uv_of(p)
@@ -514,7 +528,7 @@ pub(crate) fn face_depth_stats(
 
 /// The centroids of the `n`² sub-triangles of triangle `p` (each edge cut
 /// into `n`).
-fn sample_points(p: &[[f64; 2]; 3], n: usize) -> impl Iterator<Item = [f64; 2]> + '_ {
+pub(crate) fn sample_points(p: &[[f64; 2]; 3], n: usize) -> impl Iterator<Item = [f64; 2]> + '_ {
     (0..n).flat_map(move |si| {
         (0..n - si).flat_map(move |sj| {
             (0..2).filter_map(move |up| {

@@ -125,12 +125,67 @@ pub fn refine(
     max_faces: usize,
     keep: impl Fn([f64; 2]) -> bool,
 ) -> Result<Refinement, MeshError> {
+    refine_where(
+        base,
+        depth,
+        |face| face.generation < target[face.base as usize],
+        max_faces,
+        keep,
+    )
+}
+
+/// A face of the refinement in progress, as [`refine_where`]'s rule sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate {
+    /// The base face it lies in.
+    pub base: u32,
+    /// Bisections from that base face.
+    pub generation: u8,
+    /// Its corners, local metres (`[right angle, b, c]`, counter-clockwise).
+    pub corners: [[f64; 2]; 3],
+}
+
+impl Candidate {
+    /// Leg length (the two short sides), metres.
+    pub fn leg_m(&self) -> f64 {
+        let [a, b, _] = self.corners;
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    }
+
+    /// The centroid, local metres.
+    pub fn centroid(&self) -> [f64; 2] {
+        let p = self.corners;
+        [
+            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+        ]
+    }
+}
+
+/// Refines `base` conformingly, bisecting every face (original or created)
+/// for which `split` says so, up to [`MAX_GENERATION`] bisections of a base
+/// face, then keeps the faces whose centroid passes `keep`. Errors when the refined mesh would exceed `max_faces`.
+pub fn refine_where(
+    base: &Mesh,
+    depth: &DepthModel,
+    split: impl Fn(&Candidate) -> bool,
+    max_faces: usize,
+    keep: impl Fn([f64; 2]) -> bool,
+) -> Result<Refinement, MeshError> {
     let mut b = Bisection::new(base);
     let mut work: Vec<u32> = (0..b.tris.len() as u32).rev().collect();
     let mut out = Vec::new();
     while let Some(t) = work.pop() {
         let tu = t as usize;
-        if !b.alive[tu] || b.gen[tu] >= target[b.base[tu] as usize] {
+        if !b.alive[tu] || b.gen[tu] >= MAX_GENERATION {
+            continue;
+        }
+        let face = Candidate {
+            base: b.base[tu],
+            generation: b.gen[tu],
+            corners: b.tris[tu].map(|i| b.verts[i as usize]),
+        };
+        if !split(&face) {
             continue;
         }
         b.bisect(t, &mut out);
@@ -167,6 +222,60 @@ pub fn refine(
         base_of,
         generation,
     })
+}
+
+/// The rule at the survey area's edge for the planners whose faces are not
+/// sized by depth (NUC, MDNUC). A face *straddles* the edge when some of
+/// its centroid, 16 points spread over it and its corners pushed 5 % out
+/// from the centroid pass `inside` and some do not (so the faces with an
+/// edge on the area's boundary straddle it, robustly to round-off). A straddling face is bisected
+/// while its leg is longer than `edge_leg_m` if its centroid is inside,
+/// and longer than `outside_leg_m` if it is not; faces wholly inside or
+/// wholly outside are left as they are. After `refine_where` keeps the
+/// faces whose centroid is inside, the outermost passes of the tour run on
+/// faces of leg ≤ `edge_leg_m` along the edge, and what is dropped at the
+/// edge lies under sub-faces of leg ≤ `outside_leg_m`.
+pub fn edge_split(
+    inside: impl Fn([f64; 2]) -> bool,
+    edge_leg_m: f64,
+    outside_leg_m: f64,
+) -> impl Fn(&Candidate) -> bool {
+    move |face| {
+        let leg = face.leg_m();
+        if leg <= edge_leg_m.min(outside_leg_m) {
+            return false;
+        }
+        let c = face.centroid();
+        let centroid_in = inside(c);
+        let (mut any_in, mut any_out) = (centroid_in, !centroid_in);
+        // Corners pushed out from the centroid by 5 %, so a face with an
+        // edge on the area's boundary straddles it whichever side round-off
+        // puts the boundary on.
+        let pushed = face
+            .corners
+            .map(|q| [c[0] + (q[0] - c[0]) * 1.05, c[1] + (q[1] - c[1]) * 1.05]);
+        for q in pushed
+            .into_iter()
+            .chain(crate::mesh::sample_points(&face.corners, 4))
+        {
+            if inside(q) {
+                any_in = true;
+            } else {
+                any_out = true;
+            }
+            if any_in && any_out {
+                break;
+            }
+        }
+        any_in
+            && any_out
+            && leg
+                > if centroid_in {
+                    edge_leg_m
+                } else {
+                    outside_leg_m
+                }
+    }
 }
 
 /// The regions of a refined mesh: each face keeps its base face's region
@@ -351,6 +460,7 @@ impl Bisection {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::MeshConfig;
     use crate::testutil::{cfg, full_area, model};
 
     fn flat(n: usize, a: f64) -> (DepthModel, Mesh) {
@@ -486,6 +596,86 @@ mod tests {
             r.mesh.len()
         );
         assert_eq!(regs.regions[1].id, 1);
+    }
+
+    /// The edge rule on a disc: faces straddling its edge end with legs of
+    /// at most `edge` (centroid inside) or `outside` (centroid outside),
+    /// the mesh stays conforming, only faces with their centroid inside are
+    /// kept, interior faces stay whole, and the kept faces cover more of
+    /// the disc than the base faces kept by their centroid.
+    #[test]
+    fn edge_split_refines_only_the_faces_on_the_edge() {
+        let (d, m0) = flat(120, 10.0);
+        // Local coordinates: the model's centre is the origin.
+        let c0 = [0.0, 0.0];
+        let disc = move |p: [f64; 2]| (p[0] - c0[0]).hypot(p[1] - c0[1]) < 47.0;
+        let m = Mesh::build(
+            &d,
+            &full_area(&d),
+            &MeshConfig {
+                keep_partial: true,
+                ..cfg(10.0, 90.0)
+            },
+        )
+        .unwrap();
+        assert_eq!(m.len(), m0.len());
+        let (edge, outside) = (7.2, 3.6);
+        let r = refine_where(&m, &d, edge_split(disc, edge, outside), usize::MAX, disc).unwrap();
+        let mm = &r.mesh;
+        mm.sanity_check().unwrap();
+        let leg = |f: usize| {
+            let p = mm.faces[f].map(|i| mm.vertices[i as usize]);
+            let l = |i: usize, j: usize| (p[i][0] - p[j][0]).hypot(p[i][1] - p[j][1]);
+            l(0, 1).min(l(1, 2)).min(l(2, 0))
+        };
+        let radius = |p: [f64; 2]| (p[0] - c0[0]).hypot(p[1] - c0[1]);
+        for f in 0..mm.len() {
+            assert!(disc(mm.centroids[f]));
+            let corners = mm.faces[f].map(|i| mm.vertices[i as usize]);
+            if !corners.iter().all(|&q| disc(q)) {
+                assert!(
+                    leg(f) <= edge + 1e-9,
+                    "face {f} on the edge is {} m",
+                    leg(f)
+                );
+            }
+            // Faces more than three base legs inside the edge stay whole.
+            if corners.iter().all(|&q| radius(q) < 47.0 - 30.0) {
+                assert_eq!(r.generation[f], 0, "interior face {f} refined");
+            }
+        }
+        // Share of the disc (a 1 m lattice) under the kept faces.
+        let under = |mesh: &Mesh, faces: &[usize]| {
+            let tris: Vec<[[f64; 2]; 3]> = faces
+                .iter()
+                .map(|&f| mesh.faces[f].map(|i| mesh.vertices[i as usize]))
+                .collect();
+            let cross = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| {
+                (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+            };
+            let (mut n, mut hit) = (0, 0);
+            for i in 0..120 {
+                for j in 0..120 {
+                    let p = [i as f64 - 59.5, j as f64 - 59.5];
+                    if disc(p) {
+                        n += 1;
+                        hit += usize::from(tris.iter().any(|t| {
+                            cross(t[0], t[1], p) >= 0.0
+                                && cross(t[1], t[2], p) >= 0.0
+                                && cross(t[2], t[0], p) >= 0.0
+                        }));
+                    }
+                }
+            }
+            hit as f64 / n as f64
+        };
+        let all: Vec<usize> = (0..mm.len()).collect();
+        let base: Vec<usize> = (0..m0.len()).filter(|&f| disc(m0.centroids[f])).collect();
+        let (refined, by_centroid) = (under(mm, &all), under(&m0, &base));
+        // 98.5 % and 95.7 %.
+        assert!(refined > 0.98, "{refined}");
+        assert!(by_centroid < refined - 0.02, "{by_centroid} vs {refined}");
+        assert!(r.generation.iter().any(|&g| g >= 3));
     }
 
     #[test]
