@@ -817,7 +817,9 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
     assert!(out.join("legs.csv").exists() && out.join("plan.plan").exists());
     assert!(!out.join("plan.kml").exists(), "--format chose a subset");
 
-    // Thinning to a small mission: the WPL file has at most that many rows.
+    // Thinning to a small mission: the WPL file has at most that many rows
+    // (the demo's 99 legs need at least 111 items: their ends and the
+    // vertices that keep the mission on water).
     let small = t.path().join("small");
     let o = run(&[
         "export",
@@ -828,7 +830,7 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
         "--format",
         "waypoints",
         "--max-waypoints",
-        "30",
+        "150",
         "--out",
         small.to_str().unwrap(),
         "--json",
@@ -842,7 +844,7 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
         .lines()
         .count()
         - 1;
-    assert!(rows <= 30, "{rows} mission items");
+    assert!(rows <= 150, "{rows} mission items");
     assert!(r["waypoints_dropped"].as_u64().unwrap() > 0);
 
     // A budget too small to stay on water: the smallest safe mission, with

@@ -141,24 +141,29 @@ fn comb_tree_and_per_leg_apertures_run_for_every_planner() {
         let csv =
             std::fs::read_to_string(t.path().join(format!("leg-{planner}/legs.csv"))).unwrap();
         assert_eq!(csv.lines().count(), feats.len() + 1, "{planner}");
-        // Stretches of one aperture between changes are at least 30 m.
+        // Stretches of one aperture between two changes are at least 30 m.
+        // Apertures are grouped within a survey run, so a stretch that
+        // begins or ends at a transit (the path's ends, a repair's detour
+        // round a point on land) is exempt.
         let mut stretch = 0.0;
         let mut prev: Option<f64> = None;
-        let mut stretches = Vec::new();
-        for f in &survey {
-            let a = f["properties"]["aperture_deg"].as_f64().unwrap();
-            if prev.is_some_and(|p| p != a) {
-                stretches.push(stretch);
-                stretch = 0.0;
+        let mut after_transit = true;
+        for f in &feats {
+            let p = &f["properties"];
+            if p["logging"] != true {
+                (stretch, prev, after_transit) = (0.0, None, true);
+                continue;
             }
-            stretch += f["properties"]["length_m"].as_f64().unwrap();
+            let a = p["aperture_deg"].as_f64().unwrap();
+            if prev.is_some_and(|q| q != a) {
+                assert!(
+                    after_transit || stretch >= 30.0 - 0.05,
+                    "{planner}: stretch of {stretch} m"
+                );
+                (stretch, after_transit) = (0.0, false);
+            }
+            stretch += p["length_m"].as_f64().unwrap();
             prev = Some(a);
-        }
-        if stretches.len() > 1 {
-            // The first and last stretches border transits or the ends.
-            for s in &stretches[1..] {
-                assert!(*s >= 30.0 - 0.05, "{planner}: stretch of {s} m");
-            }
         }
     }
 }
@@ -190,5 +195,54 @@ fn bad_new_flags_get_one_line_errors() {
         let e = stderr(&o);
         assert!(e.contains(needle), "{flag}: {e}");
         assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none());
+    }
+}
+
+/// Issue 13, item 5: the paper's saddle at its own 80 m scale, 10 cm, four
+/// bands, planned with MDNUC as the issue's command does (the ROI through
+/// WGS 84 GeoJSON). Faces at the area's edge are kept and refined, so the
+/// boundary strip is swept: 83.9 % before, 99.1 % now (the paper: 99.34 %).
+/// NUC goes from 83.5 % to 98.1 %.
+#[test]
+fn mdnuc_sweeps_the_saddle_edge_at_its_own_scale() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = (t.path().join("s.tif"), t.path().join("s_roi.geojson"));
+    let o = run(&[
+        "scene",
+        "saddle",
+        "--out",
+        dem.to_str().unwrap(),
+        "--roi-out",
+        roi.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (planner, target) in [("mdnuc", 99.0), ("nuc", 97.5)] {
+        let out = t.path().join(planner);
+        let o = run(&[
+            "plan",
+            "--planner",
+            planner,
+            "--dem",
+            dem.to_str().unwrap(),
+            "--roi",
+            roi.to_str().unwrap(),
+            "--bands",
+            "4",
+            "--resolution",
+            "0.1",
+            "--no-soundings",
+            "--format",
+            "geojson",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{planner}: {}", stderr(&o));
+        let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let cov = s["coverage_pct"].as_f64().unwrap();
+        assert!(cov >= target, "{planner} covers {cov} % of the saddle");
+        // The refinement keeps every point of the plan on safe water.
+        assert_eq!(s["safety"]["pieces_dropped"], 0, "{planner}");
     }
 }

@@ -21,6 +21,7 @@ pub const BF: PlannerSpec = PlannerSpec {
     path: bf_path,
     multi_depth: false,
     depth_limited: false,
+    edge_faces: false,
     sizes_for_clamp: false,
     infill: false,
 };

@@ -108,10 +108,13 @@ pub struct PlannerSpec {
     /// otherwise a single depth band and one aperture from the mean depth
     /// of the whole area.
     pub multi_depth: bool,
-    /// Faces refined to the swath each region's depth allows (mdnuc+): the
-    /// mesh keeps faces partly inside the area, and each part is rooted on
-    /// a face at the mesh boundary.
+    /// Faces refined to the swath each region's depth allows (mdnuc+).
     pub depth_limited: bool,
+    /// The mesh keeps the faces partly inside the area and refines them
+    /// there, so the tour reaches its edge (NUC, MDNUC: [`setup`]'s
+    /// `edge_refined`; mdnuc+ by its own rule), and each part is rooted on
+    /// a face at the mesh boundary.
+    pub edge_faces: bool,
     /// Sizes its faces or lines for the real swath of clamped apertures, so
     /// clamped regions give no gap warning.
     pub sizes_for_clamp: bool,

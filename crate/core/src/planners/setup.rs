@@ -67,7 +67,7 @@ impl<'a> Setup<'a> {
         let mesh = build_mesh(depth, area, cfg, spec, heading_deg)?;
         stage(progress, Stage::Regions, 0.0)?;
         let (mesh, regions) = build_regions(depth, area, mesh, cfg, spec, &mut warnings)?;
-        let (parts, roots) = roots(&mesh, cfg.start_local, spec.depth_limited);
+        let (parts, roots) = roots(&mesh, cfg.start_local, spec.edge_faces);
         Ok(Setup {
             depth,
             area,
@@ -114,7 +114,7 @@ fn build_mesh(
             min_depth_m: cfg.min_depth_m,
             tide_m: cfg.tide_m,
             max_faces: cfg.max_faces,
-            keep_partial: spec.depth_limited,
+            keep_partial: spec.edge_faces,
         },
     )?;
     if cfg.check_invariants {
@@ -152,12 +152,22 @@ fn build_regions(
     let regions = regions::partition(&mesh, &cfg.sensor, &rcfg)?;
     let (mesh, mut regions) = if spec.depth_limited {
         depth_limited(depth, area, mesh, regions, cfg, warnings)?
+    } else if spec.edge_faces {
+        edge_refined(depth, area, mesh, regions, cfg)?
     } else {
         (mesh, regions)
     };
     if !spec.multi_depth {
-        // One aperture from the mean depth of the whole area.
-        let mean = mesh.depth_mean_m.iter().sum::<f64>() / mesh.len() as f64;
+        // One aperture from the mean depth of the whole area (weighted by
+        // face area: refined edge faces are smaller).
+        let areas = mesh.face_areas_m2();
+        let mean = mesh
+            .depth_mean_m
+            .iter()
+            .zip(&areas)
+            .map(|(d, a)| d * a)
+            .sum::<f64>()
+            / areas.iter().sum::<f64>();
         let range = mean - cfg.draft_m + cfg.tide_m;
         let ap = cfg.sensor.aperture_for_range(range);
         for r in &mut regions.regions {
@@ -185,7 +195,7 @@ fn build_regions(
 /// The parts of the mesh and one root face each, visited nearest-first
 /// from the launch point (else the first face).
 ///
-/// With `boundary_root` (mdnuc+) each part is rooted on a face with a
+/// With `boundary_root` (the planners that refine the area's edge) each part is rooted on a face with a
 /// boundary edge: an interior root (possible once refinement drops faces
 /// at the ROI edge) has all three neighbours as tree children, the tour
 /// then ends in the child across its entry side, and if that child is
@@ -219,6 +229,46 @@ fn nearest_face(mesh: &Mesh, p: [f64; 2], mut keep: impl FnMut(usize) -> bool) -
         }
     }
     best.1
+}
+
+/// NUC and MDNUC at the area's edge (docs/algorithm.md §3.2): faces
+/// straddling it are bisected down to a leg of `EDGE_LEG_OVER_W·W` (one
+/// bisection of the paper's `1.39·W` faces) ...
+const EDGE_LEG_OVER_W: f64 = 1.0;
+/// ... and those whose centroid is outside it down to `OUTSIDE_LEG_OVER_W·W`
+/// (three bisections).
+const OUTSIDE_LEG_OVER_W: f64 = 0.5;
+
+/// NUC and MDNUC: the base faces at the survey area's edge, including
+/// those only partly in it (kept by `keep_partial`), are bisected by
+/// `refine::edge_split`, and the refined faces whose centroid is inside
+/// are kept, so the tour reaches the edge. Interior faces keep the paper's
+/// size; closure refines a band next to the edge.
+fn edge_refined(
+    depth: &DepthModel,
+    area: &MultiPolygon<f64>,
+    mesh: Mesh,
+    regions: Regions,
+    cfg: &PlanConfig,
+) -> Result<(Mesh, Regions), PlanError> {
+    let inside = |c: [f64; 2]| {
+        matches!(depth.sample(c[0], c[1]), Some(d) if d + cfg.tide_m >= cfg.min_depth_m)
+            && area.contains(&geo::Point::new(c[0], c[1]))
+    };
+    let w = cfg.sensor.footprint_width_m();
+    let split = refine::edge_split(inside, EDGE_LEG_OVER_W * w, OUTSIDE_LEG_OVER_W * w);
+    let refined = refine::refine_where(&mesh, depth, split, cfg.max_faces, inside)?;
+    if cfg.check_invariants {
+        refined
+            .mesh
+            .sanity_check()
+            .map_err(|detail| PlanError::Invariant {
+                stage: "refine",
+                detail,
+            })?;
+    }
+    let regions = refine::refined_regions(&regions, &refined);
+    Ok((refined.mesh, regions))
 }
 
 /// mdnuc+: apertures and face sizes from each region's depth quantile,

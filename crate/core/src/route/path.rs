@@ -65,7 +65,8 @@ pub fn polyline_length(p: &[[f64; 2]]) -> f64 {
         .sum()
 }
 
-/// Path along the tour waypoints, split at region changes.
+/// Path along the tour waypoints, split at region changes, closed back to
+/// the first waypoint when the last is in the same region.
 pub fn from_tour(mesh: &Mesh, regions: &Regions, tour: &Tour, router: &Router) -> Path {
     let mut path = Path::default();
     for part in &tour.parts {
@@ -95,6 +96,14 @@ pub fn from_tour(mesh: &Mesh, regions: &Regions, tour: &Tour, router: &Router) -
                 path.runs.push(std::mem::replace(&mut run, next));
             }
             run.points.push(pb);
+        }
+        // The tour is a closed loop around the face tree (the paper's
+        // skeleton) with one link left out; sail that link too when it
+        // stays in the first region (a root opened on the area's edge), or
+        // the strip along it between the first and the last waypoint is
+        // never swept.
+        if part.len() > 2 && region_of(part[part.len() - 1]) == r0 {
+            run.points.push(first);
         }
         path.runs.push(run);
     }

@@ -150,6 +150,7 @@ pub const SPEC: PlannerSpec = PlannerSpec {
     path,
     multi_depth: false,
     depth_limited: false,
+    edge_faces: false,
     sizes_for_clamp: true,
     infill: true,
 };
