@@ -21,6 +21,7 @@ pub mod bf;
 pub mod nuc;
 pub mod setup;
 
+pub use adaptive::{CellLayout, CellReport};
 pub use setup::Setup;
 
 use crate::config::ConfigError;
@@ -30,7 +31,7 @@ use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
 use crate::mesh::regions::{Region, RegionError};
 use crate::mesh::{Mesh, MeshError};
-use crate::progress::{Progress, Stage};
+use crate::progress::{Progress, Stage, Stopwatch};
 use crate::route::aperture::{self, LegApertureConfig};
 use crate::route::legs::{self, Leg, LegConfig};
 use crate::route::path::Path;
@@ -94,6 +95,9 @@ pub struct Plan {
     pub safety: SafetyReport,
     /// What the path repair cut and rerouted before the check.
     pub repair: Repair,
+    /// The cells the area was split into, each with its line heading
+    /// (the adaptive planner; empty for the others).
+    pub cells: CellLayout,
 }
 
 /// A planner's path from the shared [`Setup`].
@@ -145,6 +149,8 @@ pub struct Planned {
     /// Line direction of the plan, degrees from grid north.
     pub heading_deg: f64,
     pub warnings: Vec<String>,
+    /// The cells of an area decomposition (adaptive planner).
+    pub cells: CellLayout,
 }
 
 impl Planned {
@@ -155,6 +161,7 @@ impl Planned {
             gates: Vec::new(),
             heading_deg: setup.heading_deg,
             warnings: Vec::new(),
+            cells: CellLayout::default(),
         }
     }
 }
@@ -190,10 +197,13 @@ pub fn plan_area_with(
     progress: &mut dyn Progress,
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
+    let mut watch = Stopwatch::start();
     let spec = spec(cfg.planner);
     let setup = Setup::new(depth, area, cfg, gaps, nogo, &spec, progress)?;
+    watch.lap(progress, "setup");
     let planned = (spec.path)(&setup, progress)?;
-    finish(setup, planned, progress, t0)
+    watch.lap(progress, "planning");
+    finish(setup, planned, progress, t0, watch)
 }
 
 /// The shared finish: region labels, per-leg apertures, legs and totals
@@ -203,6 +213,7 @@ fn finish(
     planned: Planned,
     progress: &mut dyn Progress,
     t0: Instant,
+    mut watch: Stopwatch,
 ) -> Result<Plan, PlanError> {
     let Setup {
         depth,
@@ -221,6 +232,7 @@ fn finish(
         gates,
         heading_deg,
         warnings: planner_warnings,
+        cells,
     } = planned;
     for run in path
         .runs
@@ -249,6 +261,7 @@ fn finish(
             repair.pieces_dropped, repair.dropped_m
         ));
     }
+    watch.lap(progress, "repair");
     if cfg.aperture_per == AperturePer::Leg {
         stage(progress, Stage::Apertures, 0.0)?;
         aperture::per_leg(
@@ -273,9 +286,11 @@ fn finish(
             spacing_m: footprint_m,
         });
     }
+    watch.lap(progress, "legs");
     // The last line of defence: a failure here is a bug in the planner or
     // the repair, never a plan file.
     let safety = legs::check_safety(router.safe_water(), &legs)?;
+    watch.lap(progress, "safety");
     let aperture_changes = legs::aperture_changes(&legs);
     let path_length_m = legs.iter().map(|l| l.length_m).sum();
     let survey_time_s = legs.iter().map(|l| l.duration_s).sum();
@@ -297,5 +312,6 @@ fn finish(
         warnings,
         safety,
         repair,
+        cells,
     })
 }

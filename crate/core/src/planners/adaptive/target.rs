@@ -30,12 +30,19 @@ impl Target {
                 need: Vec::new(),
             };
         };
+        // Cell edges on multiples of the cell size (local metres), not on
+        // the area's corner: moving the ROI by millimetres then changes only
+        // the cells its boundary passes over, not every cell of the grid.
+        let (west, north) = (
+            (r.min().x / cell_m).floor() * cell_m,
+            (r.max().y / cell_m).ceil() * cell_m,
+        );
         let grid = GridSpec {
-            x0: r.min().x + 0.5 * cell_m,
-            y0: r.max().y - 0.5 * cell_m,
+            x0: west + 0.5 * cell_m,
+            y0: north - 0.5 * cell_m,
             cell_m,
-            width: ((r.max().x - r.min().x) / cell_m).ceil().max(1.0) as usize,
-            height: ((r.max().y - r.min().y) / cell_m).ceil().max(1.0) as usize,
+            width: ((r.max().x - west) / cell_m).ceil().max(1.0) as usize,
+            height: ((north - r.min().y) / cell_m).ceil().max(1.0) as usize,
         };
         let mut need = vec![false; grid.width * grid.height];
         for_each_span(area, &grid, |row, a, b| {
@@ -113,6 +120,31 @@ impl Target {
             }
         }
         out
+    }
+
+    /// A point to label the target at: the centre of its cell nearest the
+    /// mean of its cells (so it lies on the target even when the target is
+    /// not convex); `None` when the target is empty.
+    pub fn label_point(&self) -> Option<[f64; 2]> {
+        let g = &self.grid;
+        let cells = || {
+            (0..g.height).flat_map(move |r| {
+                (0..g.width)
+                    .filter(move |&c| self.need[r * g.width + c])
+                    .map(move |c| g.centre(c, r))
+            })
+        };
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        for p in cells() {
+            sx += p[0];
+            sy += p[1];
+            n += 1.0;
+        }
+        let m = [sx / n, sy / n];
+        cells().min_by(|a, b| {
+            let d = |p: &[f64; 2]| (p[0] - m[0]).hypot(p[1] - m[1]);
+            d(a).total_cmp(&d(b))
+        })
     }
 
     /// Principal axis of the target cells, degrees from grid north in

@@ -122,7 +122,11 @@ fn lines_are_clipped_at_an_island_and_joins_stay_on_water() {
     let p = plan(&d, &full_area(&d), &cfg(0.25), &router, None);
     for run in &p.path.runs {
         for w in run.points.windows(2) {
-            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+            assert!(
+                router.clear(w[0], w[1]),
+                "run (logging {}) crosses the island: {w:?}",
+                run.logging
+            );
         }
     }
     assert!(
@@ -215,11 +219,109 @@ fn an_island_on_a_slope_is_covered_all_round() {
         "{}",
         p.predicted_coverage_pct
     );
-    assert!(!p.cells.is_empty());
+    assert!(!p.cells.cells.is_empty());
     for run in &p.path.runs {
         for w in run.points.windows(2) {
-            assert!(router.clear(w[0], w[1]), "run crosses the island: {w:?}");
+            assert!(
+                router.clear(w[0], w[1]),
+                "run (logging {}) crosses the island: {w:?}",
+                run.logging
+            );
         }
     }
     assert_eq!(p.unreachable.0, 0);
+}
+
+#[test]
+fn a_bend_is_planned_as_cells_with_their_own_headings() {
+    // Two reaches (as in cells::tests): the west slopes north–south, the
+    // east east–west. The decomposition's design (whichever design the
+    // cost then picks) reports a cell per reach with its own heading, the
+    // line between them, and a label point on each.
+    let d = model(600, 400, 1.0, |x, y| {
+        (if x < 300.0 {
+            10.0 + (200.0 - (y - 200.0).abs()) * 0.1
+        } else {
+            10.0 + (150.0 - (x - 450.0).abs()) * 0.1
+        }) as f32
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let c = AdaptiveConfig {
+        heading_deg: None,
+        ..cfg(0.1)
+    };
+    let w = c.sensor.footprint_width_m();
+    let ctx = Ctx {
+        cfg: &c,
+        caster: EdgeCaster::new(&d, 0.0, 0.0, c.sensor.resolution_m),
+        router: &router,
+        w,
+    };
+    let target = Target::over_area(&d, &full_area(&d), w / 20.0);
+    let cells = cells::decompose(&d, &target, w);
+    let parts = cell_parts(&cells);
+    let design = survey(&ctx, &target, &parts);
+    let cells = &design.cells.cells;
+    assert!(cells.len() >= 2, "{cells:?}");
+    assert!(!design.cells.dividers.is_empty());
+    let axis = |h: f64| h.rem_euclid(180.0);
+    assert!(
+        cells
+            .iter()
+            .any(|c| (axis(c.heading_deg) - 90.0).abs() < 20.0)
+            && cells.iter().any(|c| {
+                let a = axis(c.heading_deg);
+                a.min(180.0 - a) < 20.0
+            }),
+        "one reach along x, one along y: {cells:?}"
+    );
+    let area: f64 = cells.iter().map(|c| c.area_m2).sum();
+    assert!(
+        (area - 600.0 * 400.0).abs() < 0.02 * 600.0 * 400.0,
+        "{area}"
+    );
+    let b = d.bounds();
+    for c in cells {
+        assert!(c.lines > 0, "{c:?}");
+        let [x, y] = c.label_at;
+        assert!(
+            (b[0]..=b[2]).contains(&x) && (b[1]..=b[3]).contains(&y),
+            "{c:?}"
+        );
+    }
+}
+
+#[test]
+fn the_sweep_goes_on_past_an_island_at_every_heading() {
+    // Flat 10 m seabed, one small island: with the lines at a fixed
+    // heading the frontier at the island's stations must skip the island
+    // (no target there), or the lines stay pinned against its shore and
+    // the sweep stops behind it (75 % at 150° before the frontier skipped
+    // gaps).
+    let d = model(300, 300, 1.0, |x, y| {
+        if (x - 90.0).hypot(y - 90.0) < 12.0 {
+            f32::NAN
+        } else {
+            10.0
+        }
+    });
+    let router = Router::new(&d, 0.0, 0.0);
+    let area = inset(&d, 20.0);
+    for h in [0.0, 60.0, 150.0] {
+        let c = AdaptiveConfig {
+            heading_deg: Some(h),
+            sensor: SensorConfig {
+                resolution_m: 0.25,
+                beams: 64,
+                ..SensorConfig::default()
+            },
+            ..cfg(0.25)
+        };
+        let p = plan(&d, &area, &c, &router, None);
+        assert!(
+            p.predicted_coverage_pct > 99.5,
+            "heading {h}: {:.2} %",
+            p.predicted_coverage_pct
+        );
+    }
 }
