@@ -80,6 +80,12 @@ fn demo_writes_a_complete_plan() {
     let g = read_json(&t.path().join("plan.geojson"));
     let feats = g["features"].as_array().unwrap();
     assert_eq!(feats.len() as u64, s["legs"].as_u64().unwrap());
+    // The ECDIS route beside the other exports: RTZ 1.0, named after its
+    // file, a waypoint per vertex (tests/exports.rs checks it in depth).
+    let rtz = std::fs::read_to_string(t.path().join("plan.rtz")).expect("plan.rtz written");
+    assert!(rtz.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<route xmlns=\"http://www.cirm.org/RTZ/1/0\" version=\"1.0\">"));
+    assert!(rtz.contains("<routeInfo routeName=\"plan\""));
+    assert!(rtz.matches("<waypoint ").count() > feats.len());
     let p = &feats[0]["properties"];
     for key in [
         "leg_id",
@@ -205,6 +211,7 @@ fn progress_json_has_a_timing_line_per_step() {
         "coverage",
         "geojson",
         "shp",
+        "rtz",
         "thinning",
         "autopilot",
         "coverage_tif",
@@ -863,7 +870,7 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
         "--crs",
         "EPSG:25830",
         "--format",
-        "lnw,waypoints,plan,csv",
+        "lnw,rtz,waypoints,plan,csv",
         "--out",
         out.to_str().unwrap(),
         "--json",
@@ -882,6 +889,18 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
     }
     assert!(out.join("legs.csv").exists() && out.join("plan.plan").exists());
     assert!(!out.join("plan.kml").exists(), "--format chose a subset");
+    // The route too: the same waypoints (ids and names) as plan's own.
+    let waypoints = |p: &Path| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter(|l| l.contains("<waypoint "))
+            .map(String::from)
+            .collect()
+    };
+    let route = waypoints(&out.join("plan.rtz"));
+    assert!(route.len() > 2);
+    assert_eq!(route, waypoints(&d.join("plan.rtz")));
 
     // Thinning to a small mission: the WPL file has at most that many rows.
     let small = t.path().join("small");
@@ -1156,7 +1175,16 @@ fn capabilities_list_planners_formats_stages_defaults_and_flags() {
         .ends_with('.'));
     assert_eq!(
         names("formats"),
-        ["shp", "kml", "geojson", "lnw", "waypoints", "plan", "csv"]
+        [
+            "shp",
+            "kml",
+            "geojson",
+            "lnw",
+            "rtz",
+            "waypoints",
+            "plan",
+            "csv"
+        ]
     );
     assert_eq!(c["stages"][0], "mesh");
     assert!(c["stages"].as_array().unwrap().contains(&"coverage".into()));

@@ -2,9 +2,12 @@
 //! plans the built-in harbour, then independent judges read what it wrote —
 //! GDAL's `ogrinfo` for the shapefile, KML and GeoJSON, and parsers written
 //! here (not the exporters' code) for the HYPACK line file and the autopilot
-//! missions, checked against `legs.csv` and `plan.geojson`. Golden files in
-//! tests/golden pin `legs.csv` and the LNW (`SWATHPLAN_BLESS=1` rewrites
-//! them).
+//! missions, checked against `legs.csv` and `plan.geojson`; the RTZ route
+//! parsed with `roxmltree` and checked against the structure of the RTZ 1.0
+//! schema (IEC 61174 Ed. 4, written out in `check_rtz_1_0`; with
+//! `SWATHPLAN_RTZ_XSD=path/to/the.xsd` also by `xmllint --schema`). Golden files in
+//! tests/golden pin `legs.csv`, the LNW and the RTZ (`SWATHPLAN_BLESS=1`
+//! rewrites them).
 
 use serde_json::Value;
 use std::collections::HashMap;
@@ -543,7 +546,7 @@ fn unknown_formats_are_refused_with_the_valid_list() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(
-        e.contains("gpx") && e.contains("shp, kml, geojson, lnw, waypoints, plan, csv"),
+        e.contains("gpx") && e.contains("shp, kml, geojson, lnw, rtz, waypoints, plan, csv"),
         "{e}"
     );
 }
@@ -556,8 +559,9 @@ fn same_within_last_digit(got: &str, want: &str) -> Result<(), String> {
         return Err(format!("{} lines, golden has {}", g.len(), w.len()));
     }
     for (i, (gl, wl)) in g.iter().zip(&w).enumerate() {
-        let split =
-            |s: &'_ str| -> Vec<String> { s.split([',', ' ', '=']).map(String::from).collect() };
+        let split = |s: &'_ str| -> Vec<String> {
+            s.split([',', ' ', '=', '"']).map(String::from).collect()
+        };
         let (gt, wt) = (split(gl), split(wl));
         let same = gt.len() == wt.len()
             && gt
@@ -578,14 +582,15 @@ fn same_within_last_digit(got: &str, want: &str) -> Result<(), String> {
 }
 
 #[test]
-fn legs_csv_and_lnw_match_the_golden_files() {
+fn legs_csv_lnw_and_rtz_match_the_golden_files() {
     let t = tempfile::tempdir().unwrap();
-    let out = plan(t.path(), &["--no-evaluate", "--format", "csv,lnw"]);
+    let out = plan(t.path(), &["--no-evaluate", "--format", "csv,lnw,rtz"]);
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden");
     let bless = std::env::var_os("SWATHPLAN_BLESS").is_some();
     for (file, gold) in [
         ("legs.csv", "harbour_legs.csv"),
         ("plan.lnw", "harbour_plan.lnw"),
+        ("plan.rtz", "harbour_plan.rtz"),
     ] {
         let got = read(&out.join(file));
         let g = golden.join(gold);
@@ -608,4 +613,345 @@ fn the_tolerant_comparison_catches_real_differences() {
     assert!(same_within_last_digit("PTS 1.00 2.00", "PTS 1.02 2.00").is_err());
     assert!(same_within_last_digit("LNN L001 AP=120.0", "LNN L002 AP=120.0").is_err());
     assert!(same_within_last_digit("a\nb", "a").is_err());
+    assert!(same_within_last_digit("lat=\"1.01\"/>", "lat=\"1.00\"/>").is_ok());
+    assert!(same_within_last_digit("lat=\"1.03\"/>", "lat=\"1.00\"/>").is_err());
+}
+
+// ---- RTZ (IEC 61174 route exchange) ----
+
+const RTZ_NS: &str = "http://www.cirm.org/RTZ/1/0";
+
+/// An `xsd:decimal` (no exponent, no NaN) within `[lo, hi)` (or `[lo, hi]`).
+fn rtz_decimal(v: &str, lo: f64, hi: f64, hi_inclusive: bool) -> Result<f64, String> {
+    let body = v.strip_prefix(['-', '+']).unwrap_or(v);
+    let (int, frac) = body.split_once('.').unwrap_or((body, ""));
+    let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    if body.is_empty() || !(digits(int) && digits(frac)) || (int.is_empty() && frac.is_empty()) {
+        return Err(format!("{v:?} is not an xsd:decimal"));
+    }
+    let x: f64 = v.parse().map_err(|e| format!("{v:?}: {e}"))?;
+    if x < lo || x > hi || (x == hi && !hi_inclusive) {
+        return Err(format!(
+            "{v} is outside [{lo}, {hi}{}",
+            if hi_inclusive { "]" } else { ")" }
+        ));
+    }
+    Ok(x)
+}
+
+/// An element's attributes against the schema's list: every one allowed,
+/// the required ones present, each value checked by `value`.
+fn rtz_attributes(
+    n: roxmltree::Node,
+    allowed: &[&str],
+    required: &[&str],
+    value: impl Fn(&str, &str) -> Result<(), String>,
+) -> Result<(), String> {
+    let tag = n.tag_name().name();
+    for a in n.attributes() {
+        if a.namespace().is_some() || !allowed.contains(&a.name()) {
+            return Err(format!(
+                "<{tag}> has attribute {} the schema does not define",
+                a.name()
+            ));
+        }
+        value(a.name(), a.value()).map_err(|e| format!("<{tag} {}>: {e}", a.name()))?;
+    }
+    for r in required {
+        if n.attribute(*r).is_none() {
+            return Err(format!("<{tag}> lacks the required attribute {r}"));
+        }
+    }
+    Ok(())
+}
+
+/// An element's child elements against a sequence of (name, min, max):
+/// in the schema's order, in the RTZ namespace, no text content.
+fn rtz_sequence<'a, 'i>(
+    n: roxmltree::Node<'a, 'i>,
+    seq: &[(&str, usize, usize)],
+) -> Result<Vec<roxmltree::Node<'a, 'i>>, String> {
+    let tag = n.tag_name().name();
+    let kids: Vec<_> = n.children().filter(|c| c.is_element()).collect();
+    for c in n.children().filter(|c| c.is_text()) {
+        if !c.text().unwrap_or("").trim().is_empty() {
+            return Err(format!(
+                "<{tag}> has text content; the schema's types are element-only"
+            ));
+        }
+    }
+    let mut i = 0;
+    for &(name, min, max) in seq {
+        let mut k = 0;
+        while i < kids.len() && kids[i].tag_name().name() == name {
+            if kids[i].tag_name().namespace() != Some(RTZ_NS) {
+                return Err(format!("<{name}> is not in the RTZ 1.0 namespace"));
+            }
+            i += 1;
+            k += 1;
+        }
+        if k < min || k > max {
+            return Err(format!(
+                "<{tag}> has {k} <{name}>, the schema wants {min}..{max}"
+            ));
+        }
+    }
+    if i < kids.len() {
+        return Err(format!(
+            "<{tag}> has <{}> where the schema does not allow it",
+            kids[i].tag_name().name()
+        ));
+    }
+    Ok(kids)
+}
+
+const LEG_ATTRIBUTES: [&str; 16] = [
+    "starboardXTD",
+    "portsideXTD",
+    "safetyContour",
+    "safetyDepth",
+    "geometryType",
+    "speedMin",
+    "speedMax",
+    "draughtForward",
+    "draughtAft",
+    "staticUKC",
+    "dynamicUKC",
+    "masthead",
+    "legReport",
+    "legInfo",
+    "legNote1",
+    "legNote2",
+];
+
+fn rtz_leg(l: roxmltree::Node) -> Result<(), String> {
+    rtz_sequence(l, &[])?;
+    rtz_attributes(l, &LEG_ATTRIBUTES, &[], |k, v| match k {
+        "geometryType" => ["Loxodrome", "Orthodrome"]
+            .contains(&v)
+            .then_some(())
+            .ok_or(format!("{v:?} is not Loxodrome or Orthodrome")),
+        "starboardXTD" | "portsideXTD" => rtz_decimal(v, 0.0, 10.0, false).map(|_| ()),
+        "legReport" | "legInfo" | "legNote1" | "legNote2" => Ok(()),
+        _ => rtz_decimal(v, 0.0, f64::INFINITY, true).map(|_| ()),
+    })
+}
+
+/// The structure of the RTZ 1.0 schema (IEC 61174 Ed. 4.0:2015, Annex S;
+/// `RTZ Schema version 1_0.xsd`) for what a plan's route can hold: `route`
+/// (version fixed at 1.0) → `routeInfo` (routeName required) → `waypoints`
+/// (at least two `waypoint`, each `position` then an optional `leg`), the
+/// attributes and value ranges the schema gives them, waypoint ids unique.
+/// Schedules and extensions are refused: a plan writes none, and an XSD
+/// validator would have to check them.
+fn check_rtz_1_0(xml: &str) -> Result<Vec<(u64, String, f64, f64)>, String> {
+    let doc = roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
+    let route = doc.root_element();
+    if !route.has_tag_name((RTZ_NS, "route")) {
+        return Err(format!(
+            "root is {:?}, not RTZ 1.0 <route>",
+            route.tag_name()
+        ));
+    }
+    rtz_attributes(route, &["version"], &["version"], |_, v| {
+        (v == "1.0")
+            .then_some(())
+            .ok_or(format!("version {v:?} is not the fixed 1.0"))
+    })?;
+    let kids = rtz_sequence(route, &[("routeInfo", 1, 1), ("waypoints", 1, 1)])?;
+    let info = kids[0];
+    rtz_sequence(info, &[])?;
+    let info_attributes = [
+        "routeName",
+        "routeAuthor",
+        "routeStatus",
+        "validityPeriodStart",
+        "validityPeriodStop",
+        "vesselName",
+        "vesselMMSI",
+        "vesselIMO",
+        "vesselVoyage",
+        "vesselDisplacement",
+        "vesselCargo",
+        "vesselGM",
+        "optimizationMethod",
+        "vesselMaxRoll",
+        "vesselMaxWave",
+        "vesselMaxWind",
+        "vesselSpeedMax",
+        "vesselServiceMin",
+        "vesselServiceMax",
+        "routeChangesHistory",
+    ];
+    // Only the string-typed ones may be written without a value check.
+    rtz_attributes(info, &info_attributes, &["routeName"], |k, _| {
+        [
+            "routeName",
+            "routeAuthor",
+            "routeStatus",
+            "vesselName",
+            "vesselVoyage",
+            "optimizationMethod",
+        ]
+        .contains(&k)
+        .then_some(())
+        .ok_or(format!("{k} is not checked here"))
+    })?;
+    let wps = rtz_sequence(kids[1], &[("waypoint", 2, usize::MAX)])?;
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::new();
+    for w in wps {
+        rtz_attributes(
+            w,
+            &["id", "revision", "name", "radius"],
+            &["id"],
+            |k, v| match k {
+                "id" | "revision" => (!v.is_empty() && v.bytes().all(|b| b.is_ascii_digit()))
+                    .then_some(())
+                    .ok_or(format!("{v:?} is not a nonNegativeInteger")),
+                "radius" => rtz_decimal(v, 0.0, 10.0, false).map(|_| ()),
+                _ => Ok(()),
+            },
+        )?;
+        let id: u64 = w
+            .attribute("id")
+            .unwrap()
+            .parse()
+            .map_err(|e| format!("id: {e}"))?;
+        if !seen.insert(id) {
+            return Err(format!("waypoint id {id} is not unique"));
+        }
+        let parts = rtz_sequence(w, &[("position", 1, 1), ("leg", 0, 1)])?;
+        let pos = parts[0];
+        rtz_sequence(pos, &[])?;
+        rtz_attributes(pos, &["lat", "lon"], &["lat", "lon"], |k, v| {
+            let r = if k == "lat" {
+                rtz_decimal(v, -90.0, 90.0, true)
+            } else {
+                rtz_decimal(v, -180.0, 180.0, false)
+            };
+            r.map(|_| ())
+        })?;
+        if let Some(l) = parts.get(1) {
+            rtz_leg(*l)?;
+        }
+        out.push((
+            id,
+            w.attribute("name").unwrap_or("").to_string(),
+            pos.attribute("lat").unwrap().parse().unwrap(),
+            pos.attribute("lon").unwrap().parse().unwrap(),
+        ));
+    }
+    Ok(out)
+}
+
+#[test]
+fn the_rtz_check_refuses_what_the_schema_refuses() {
+    let good = format!(
+        "<route xmlns=\"{RTZ_NS}\" version=\"1.0\"><routeInfo routeName=\"r\"/><waypoints>\
+         <waypoint id=\"7\"><position lat=\"1.5\" lon=\"-2\"/></waypoint>\
+         <waypoint id=\"3\" name=\"b\"><position lat=\"-90\" lon=\"179.9\"/><leg geometryType=\"Loxodrome\" speedMax=\"3.5\"/></waypoint>\
+         </waypoints></route>"
+    );
+    assert_eq!(check_rtz_1_0(&good).map(|w| w.len()), Ok(2));
+    for (bad, why) in [
+        (good.replace("id=\"3\"", "id=\"7\""), "not unique"),
+        (good.replace("id=\"3\"", "id=\"-3\""), "nonNegativeInteger"),
+        (good.replace(" routeName=\"r\"", ""), "routeName"),
+        (good.replace("version=\"1.0\"", "version=\"1.1\""), "version"),
+        (good.replace("RTZ/1/0", "RTZ/1/1"), "RTZ 1.0"),
+        (good.replace("lon=\"179.9\"", "lon=\"180\""), "outside"),
+        (good.replace("lat=\"1.5\"", "lat=\"1.5e0\""), "xsd:decimal"),
+        (good.replace("lat=\"-90\"", "lat=\"-90.1\""), "outside"),
+        (good.replace("Loxodrome", "GreatCircle"), "Loxodrome"),
+        (good.replace("speedMax", "speed"), "does not define"),
+        (good.replace("speedMax=\"3.5\"", "speedMax=\"-1\""), "outside"),
+        (
+            good.replace("<position lat=\"1.5\" lon=\"-2\"/>", ""),
+            "position",
+        ),
+        (
+            good.replace(
+                "<position lat=\"-90\" lon=\"179.9\"/><leg geometryType=\"Loxodrome\" speedMax=\"3.5\"/>",
+                "<leg/><position lat=\"-90\" lon=\"179.9\"/>",
+            ),
+            "has 0 <position>",
+        ),
+        (
+            good.replace("<waypoint id=\"7\"><position lat=\"1.5\" lon=\"-2\"/></waypoint>", ""),
+            "1 <waypoint>",
+        ),
+        (good.replace("<waypoints>", "<waypoints>x"), "text content"),
+        (
+            good.replace("</waypoints>", "</waypoints><schedules/>"),
+            "not allow",
+        ),
+        (good.replace("</route>", "</rout>"), "well-formed"),
+    ] {
+        let e = check_rtz_1_0(&bad).expect_err(&bad);
+        assert!(e.contains(why), "{why}: {e}");
+    }
+}
+
+#[test]
+fn rtz_route_is_valid_and_follows_the_legs() {
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(t.path(), &["--no-evaluate", "--format", "geojson,csv,rtz"]);
+    let rtz = out.join("plan.rtz");
+    let wps = check_rtz_1_0(&read(&rtz)).unwrap_or_else(|e| panic!("plan.rtz: {e}"));
+    // The official schema is not in the repository (IEC's text, without a
+    // licence to redistribute it); given its path, xmllint judges too.
+    if let Some(xsd) = std::env::var_os("SWATHPLAN_RTZ_XSD") {
+        let o = Command::new("xmllint")
+            .args(["--noout", "--schema"])
+            .arg(&xsd)
+            .arg(&rtz)
+            .output()
+            .expect("xmllint (libxml2-utils) runs");
+        assert!(
+            o.status.success(),
+            "xmllint: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let legs = csv(&out.join("legs.csv"));
+    let gj = json(&out.join("plan.geojson"));
+    let feats = gj["features"].as_array().unwrap();
+    // The harbour plan is one continuous track: the legs' vertices, each
+    // shared end once, are the route's waypoints in order, ids 1, 2, 3…
+    let mut want: Vec<(String, [f64; 2])> = Vec::new();
+    for (row, feat) in legs.iter().zip(feats) {
+        let kind = if row["logging"] == "true" {
+            format!("survey {:.1}deg", f(row, "set_aperture_deg"))
+        } else {
+            "transit".into()
+        };
+        let id = f(row, "leg_id") as u32;
+        let coords = feat["geometry"]["coordinates"].as_array().unwrap();
+        let n = coords.len();
+        for (i, c) in coords.iter().enumerate() {
+            let p = [c[0].as_f64().unwrap(), c[1].as_f64().unwrap()];
+            let at = if i + 1 == n { "end " } else { "" };
+            if i == 0 {
+                if want.is_empty() {
+                    want.push((format!("L{id:03} start {kind}"), p));
+                }
+                continue;
+            }
+            want.push((format!("L{id:03} {at}{kind}"), p));
+        }
+    }
+    assert_eq!(wps.len(), want.len());
+    assert!(
+        want.iter().any(|(n, _)| n.contains("transit")),
+        "the harbour plan has transits"
+    );
+    for (k, ((id, name, lat, lon), (wname, p))) in wps.iter().zip(&want).enumerate() {
+        assert_eq!(*id, k as u64 + 1);
+        assert_eq!(name, wname);
+        assert!(
+            (lon - p[0]).abs() < 1.5e-8 && (lat - p[1]).abs() < 1.5e-8,
+            "{name}: {lat} {lon} vs {p:?}"
+        );
+    }
 }

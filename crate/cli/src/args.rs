@@ -487,7 +487,7 @@ pub struct OutputArgs {
     #[arg(long)]
     pub png_mesh: bool,
     /// Export formats to write, comma-separated: shp, kml, geojson, lnw,
-    /// waypoints, plan, csv (default: all). summary.json, roi.geojson and
+    /// rtz, waypoints, plan, csv (default: all). summary.json, roi.geojson and
     /// coverage.tif are always written.
     #[arg(long, value_delimiter = ',', value_parser = parse_format)]
     pub format: Option<Vec<Format>>,
@@ -680,7 +680,7 @@ pub struct ExportArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// Formats to write, comma-separated: shp, kml, geojson, lnw, waypoints, plan, csv (default: all).
+    /// Formats to write, comma-separated: shp, kml, geojson, lnw, rtz, waypoints, plan, csv (default: all).
     #[arg(long, value_delimiter = ',', value_parser = parse_format)]
     pub format: Option<Vec<Format>>,
     /// Aperture for features without an aperture_deg property, degrees.

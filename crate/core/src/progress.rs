@@ -78,7 +78,7 @@ impl Stage {
 /// order, no exports without an output directory). `load`, `plan_png`,
 /// `write` and `total` come from the adapter (the CLI), the others from
 /// the core.
-pub const TIMING_STEPS: [&str; 22] = [
+pub const TIMING_STEPS: [&str; 23] = [
     "load",        // reading and resampling the raster, the ROI, no-go areas
     "setup",       // mesh, regions, safe water and router (planners::Setup)
     "planning",    // the planner's path (tour, lanes or swath-edge lines)
@@ -93,6 +93,7 @@ pub const TIMING_STEPS: [&str; 22] = [
     "shp",
     "kml",
     "lnw",
+    "rtz",
     "csv",
     "roi",
     "thinning",  // autopilot thinning and its coverage cost

@@ -234,7 +234,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
     files.push(("harbour_roi.geojson".into(), roi_json.into_bytes()));
     write_atomic(&dir, &files)?;
     rep.note(&format!(
-        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.png, plan.geojson, plan.shp, plan.kml, plan.lnw, plan.waypoints, plan.plan, legs.csv, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
+        "demo: planned the built-in harbour ({}) with MDNUC at 10 cm, 256 beams, bands split at 15 m; files in {}/ (plan.png, plan.geojson, plan.shp, plan.kml, plan.lnw, plan.rtz, plan.waypoints, plan.plan, legs.csv, summary.json, coverage.tif, harbour_depth.tif, harbour_roi.geojson)",
         "350 × 350 m, 3.26–25.96 m deep",
         dir.display()
     ));

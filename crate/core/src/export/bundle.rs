@@ -8,6 +8,7 @@ use super::csv::legs_csv;
 use super::geojson::{legs_geojson, polygons_geojson};
 use super::kml::{plan_kml, KmlExtras};
 use super::lnw::legs_lnw;
+use super::rtz::legs_rtz;
 use super::shapefile::shapefile_files;
 use super::thin::{thin_for_autopilot, ThinConfig};
 use super::ExportError;
@@ -26,17 +27,19 @@ pub enum Format {
     Kml,
     Geojson,
     Lnw,
+    Rtz,
     Waypoints,
     Plan,
     Csv,
 }
 
 impl Format {
-    pub const ALL: [Format; 7] = [
+    pub const ALL: [Format; 8] = [
         Format::Shp,
         Format::Kml,
         Format::Geojson,
         Format::Lnw,
+        Format::Rtz,
         Format::Waypoints,
         Format::Plan,
         Format::Csv,
@@ -48,6 +51,7 @@ impl Format {
             Format::Kml => "kml",
             Format::Geojson => "geojson",
             Format::Lnw => "lnw",
+            Format::Rtz => "rtz",
             Format::Waypoints => "waypoints",
             Format::Plan => "plan",
             Format::Csv => "csv",
@@ -61,6 +65,7 @@ impl Format {
             Format::Kml => "plan.kml",
             Format::Geojson => "plan.geojson",
             Format::Lnw => "plan.lnw",
+            Format::Rtz => "plan.rtz",
             Format::Waypoints => "plan.waypoints",
             Format::Plan => "plan.plan",
             Format::Csv => "legs.csv",
@@ -164,6 +169,7 @@ pub fn plan_files(
         Format::Shp,
         Format::Kml,
         Format::Lnw,
+        Format::Rtz,
         Format::Csv,
     ] {
         if want(f) {
@@ -229,8 +235,8 @@ pub fn plan_files(
 }
 
 /// The files of the chosen formats that need only the legs: GeoJSON,
-/// shapefile, KML, HYPACK LNW and legs.csv (for `plan` and for exporting a
-/// line plan read back).
+/// shapefile, KML, HYPACK LNW, the RTZ route and legs.csv (for `plan` and
+/// for exporting a line plan read back).
 pub fn leg_files(
     legs: &[Leg],
     crs: &Crs,
@@ -261,6 +267,15 @@ pub fn leg_files(
             "plan.lnw".into(),
             legs_lnw(legs).map_err(named("plan.lnw"))?,
         ));
+    }
+    if want(Format::Rtz) {
+        // The route is named after its file, as IEC 61174 asks. A plan
+        // without a drawable leg has no route (as it has no mission).
+        match legs_rtz(legs, crs, "plan") {
+            Ok(b) => files.push(("plan.rtz".into(), b)),
+            Err(ExportError::Empty(_)) => {}
+            Err(e) => return Err(named("plan.rtz")(e)),
+        }
     }
     if want(Format::Csv) {
         files.push((

@@ -3,7 +3,7 @@
 //! downloads from the same code.
 //!
 //! Owns: one module per format (GeoJSON, shapefile, KML, HYPACK LNW, the
-//! autopilot missions, the legs CSV), the zip container for browser
+//! IEC 61174 RTZ route, the autopilot missions, the legs CSV), the zip container for browser
 //! downloads, the aperture schedule, autopilot thinning, the whole set of
 //! files of a plan ([`bundle`]) and [`ExportError`].
 
@@ -14,6 +14,7 @@ pub mod geojson;
 pub mod kml;
 pub mod lnw;
 pub mod picture;
+pub mod rtz;
 pub mod shapefile;
 pub mod thin;
 pub mod zip;
