@@ -596,7 +596,7 @@ function showResult(r: PlanResult, t0: number) {
   map.render();
 }
 
-const FILE_NAMES: Record<string, string> = { shp: 'plan_shp.zip', kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', summary: 'summary.json', roi: 'roi.geojson', coverage: 'coverage.tif', png: 'plan.png' };
+const FILE_NAMES: Record<string, string> = { shp: 'plan_shp.zip', kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', rtz: 'plan.rtz', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', summary: 'summary.json', roi: 'roi.geojson', coverage: 'coverage.tif', png: 'plan.png' };
 
 function save(bytes: Uint8Array, name: string) {
   const a = document.createElement('a');

@@ -33,7 +33,7 @@ const start = [-1.9345, 43.3552];
 const r = wasm.plan(readFileSync(tif), sc.roi, { resolutionM: 0.1, depthBreaks: [15], start, planner: 'mdnuc' });
 const dir = join(out, 'cli');
 execFileSync(cli, ['plan', '--dem', tif, '--roi', roi, '--resolution', '0.1', '--depth-breaks', '15', '--start', start.join(','), '--out', dir, '--quiet']);
-const files = { kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', roi: 'roi.geojson', coverage: 'coverage.tif' };
+const files = { kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', rtz: 'plan.rtz', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', roi: 'roi.geojson', coverage: 'coverage.tif' };
 for (const [f, name] of Object.entries(files)) {
   check(`exportPlan('${f}') equals the CLI's ${name}`, Buffer.from(wasm.exportPlan(f)).equals(readFileSync(join(dir, name))));
 }

@@ -16,7 +16,7 @@ from qgis.core import (
 from .. import inputs, runner
 from .base import SwathPlanAlgorithm, default
 
-FORMATS = ["lnw", "waypoints", "plan", "shp", "kml", "geojson", "csv"]
+FORMATS = ["lnw", "waypoints", "plan", "shp", "kml", "geojson", "csv", "rtz"]
 FORMAT_LABELS = [
     "HYPACK line file (.lnw)",
     "ArduPilot mission (QGC WPL .waypoints)",
@@ -25,6 +25,7 @@ FORMAT_LABELS = [
     "Google Earth (.kml)",
     "GeoJSON (WGS 84)",
     "Legs table (legs.csv)",
+    "ECDIS route (IEC 61174 RTZ, .rtz)",
 ]
 
 
@@ -32,7 +33,8 @@ class ExportAlgorithm(SwathPlanAlgorithm):
     ABOUT = (
         "Writes the files a survey boat needs from a line layer (a SwathPlan plan, possibly edited): HYPACK lines "
         "with the aperture in each line name, ArduPilot/QGroundControl missions thinned to the autopilot's "
-        "waypoint limit (kept on water when a depth raster is given), and shapefile, KML, GeoJSON and CSV."
+        "waypoint limit (kept on water when a depth raster is given), an ECDIS route (IEC 61174 RTZ), and "
+        "shapefile, KML, GeoJSON and CSV."
     )
 
     def name(self):
