@@ -360,6 +360,132 @@ fn bad_inputs_get_one_line_errors_and_no_output() {
     );
 }
 
+/// `--aperture`: a fixed-angle sonar plans with that angle on every leg
+/// (each leg's swath `2·d·tan(60°)` at its mean depth), the summary says
+/// so; bad angles and the angle with the limits are refused in one line
+/// naming the flags, exit 2, nothing written.
+#[test]
+fn fixed_aperture_plans_every_leg_at_its_angle() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    let out = t.path().join("fixed");
+    let common = [
+        "plan",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--resolution",
+        "0.5",
+        "--no-soundings",
+        "--format",
+        "geojson",
+        "--quiet",
+    ];
+    let o = run(&[
+        &common[..],
+        &["--aperture", "120", "--out", out.to_str().unwrap()],
+    ]
+    .concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["aperture_fixed_deg"], 120.0);
+    assert_eq!(
+        (
+            s["aperture_min_deg"].as_f64(),
+            s["aperture_max_deg"].as_f64()
+        ),
+        (Some(120.0), Some(120.0))
+    );
+    assert_eq!(s["aperture_changes"], 0);
+    let legs = read_json(&out.join("plan.geojson"));
+    let features = legs["features"].as_array().unwrap();
+    assert!(!features.is_empty());
+    let tan60 = 60f64.to_radians().tan();
+    for f in features {
+        let p = &f["properties"];
+        assert_eq!(p["aperture_deg"].as_f64(), Some(120.0), "{p}");
+        if let (Some(d), Some(w)) = (p["depth_mean_m"].as_f64(), p["swath_m"].as_f64()) {
+            // Rounded in the export.
+            assert!((w - 2.0 * d * tan60).abs() < 0.01 + 1e-3 * w, "{p}");
+        }
+    }
+    // Without --aperture the same plan sets other angles (clamped at the
+    // 150° limit here), so the check above is not met by chance.
+    let ranged = t.path().join("ranged");
+    let o = run(&[&common[..], &["--out", ranged.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(read_json(&ranged.join("summary.json"))["aperture_fixed_deg"].is_null());
+    let other = read_json(&ranged.join("plan.geojson"))["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["aperture_deg"].as_f64() != Some(120.0))
+        .count();
+    assert!(other > 0);
+
+    let bad = t.path().join("bad");
+    let b = bad.to_str().unwrap();
+    for v in ["0", "180", "-5", "NaN"] {
+        refuses(
+            &["plan", "--dem", dem, "--aperture", v, "--out", b],
+            "--aperture",
+            &bad,
+        );
+    }
+    refuses(
+        &["plan", "--dem", dem, "--aperture", "abc", "--out", b],
+        "'--aperture <DEG>'",
+        &bad,
+    );
+    for limits in [
+        &["--aperture-min", "20"][..],
+        &["--aperture-max", "140"][..],
+        &["--aperture-min", "20", "--aperture-max", "140"][..],
+    ] {
+        let args = [
+            &["plan", "--dem", dem, "--aperture", "120", "--out", b][..],
+            limits,
+        ]
+        .concat();
+        refuses(&args, "--aperture 120", &bad);
+        let e = stderr(&run(&args));
+        for flag in limits.iter().step_by(2) {
+            assert!(e.contains(flag), "{e} lacks {flag}");
+        }
+        assert!(e.contains("give --aperture alone"), "{e}");
+    }
+    // Equal limits are still a range the wrong way; the message points at --aperture.
+    let args = [
+        "plan",
+        "--dem",
+        dem,
+        "--aperture-min",
+        "120",
+        "--aperture-max",
+        "120",
+        "--out",
+        b,
+    ];
+    refuses(&args, "give --aperture 120", &bad);
+    // compare takes it too.
+    let o = run(&[
+        "compare",
+        "--dem",
+        dem,
+        "--roi",
+        roi,
+        "--resolution",
+        "0.5",
+        "--no-soundings",
+        "--aperture",
+        "120",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// The hostile-input catalogue (crate/testkit; the wasm and QGIS
 /// suites run the same manifest): every case gets its one-line error and
 /// leaves no output, or plans with the expected warning.

@@ -25,6 +25,7 @@ const flags = {
   '--beams': ['beams', num],
   '--aperture-min': ['apertureMinDeg', num],
   '--aperture-max': ['apertureMaxDeg', num],
+  '--aperture': ['apertureDeg', num],
   '--depth-breaks': ['depthBreaks', (v) => v.split(',').map(num)],
   '--min-depth': ['minDepthM', num],
   '--values': ['values', String],

@@ -3,7 +3,7 @@
 use crate::failure::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
-use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::sensor::{ApertureSetting, SensorConfig};
 use swathplan_core::config::AperturePer;
 use swathplan_core::config::Banding;
 use swathplan_core::config::PlanConfig;
@@ -217,12 +217,12 @@ pub struct SensorArgs {
     /// Number of beams across the fan.
     #[arg(long, default_value_t = SensorConfig::default().beams)]
     pub beams: u32,
-    /// Smallest settable aperture, degrees.
-    #[arg(long, default_value_t = SensorConfig::default().aperture_min_deg)]
-    pub aperture_min: f64,
+    /// Smallest settable aperture, degrees (the aperture is chosen per depth between the limits).
+    #[arg(long, value_name = "DEG", help = limit_help("Smallest", default_limits().0))]
+    pub aperture_min: Option<f64>,
     /// Largest settable aperture, degrees.
-    #[arg(long, default_value_t = SensorConfig::default().aperture_max_deg)]
-    pub aperture_max: f64,
+    #[arg(long, value_name = "DEG", help = limit_help("Largest", default_limits().1))]
+    pub aperture_max: Option<f64>,
     /// Transducer draft below the surface, metres.
     #[arg(long, default_value_t = PlanConfig::default().draft_m)]
     pub draft: f64,
@@ -244,6 +244,10 @@ pub struct SurveyArgs {
     pub planner: PlannerArg,
     #[command(flatten)]
     pub sensor: SensorArgs,
+    /// Fixed opening angle of a fixed-angle sonar, degrees (0 < DEG < 180): every planner
+    /// sets it at every depth, so the swath is 2·d·tan(DEG/2); not with --aperture-min/--aperture-max.
+    #[arg(long, value_name = "DEG")]
+    pub aperture: Option<f64>,
     /// Transit speed (not logging), m/s; default: the survey speed.
     #[arg(long)]
     pub transit_speed: Option<f64>,
@@ -321,6 +325,7 @@ pub fn flag(s: Setting) -> &'static str {
         Setting::Beams => "--beams",
         Setting::ApertureMin => "--aperture-min",
         Setting::ApertureMax => "--aperture-max",
+        Setting::Aperture => "--aperture",
         Setting::Draft => "--draft",
         Setting::Tide => "--tide",
         Setting::Speed => "--speed",
@@ -552,14 +557,25 @@ impl ValuesArg {
     }
 }
 
+/// The core's default aperture limits, for the help of `--aperture-min/--aperture-max`.
+fn default_limits() -> (f64, f64) {
+    SensorConfig::default().aperture.limits()
+}
+
+fn limit_help(which: &str, default: f64) -> String {
+    format!("{which} settable aperture, degrees; the aperture is chosen per depth between the limits (not with --aperture) [default: {default}]")
+}
+
 impl SensorArgs {
-    pub fn to_sensor(&self) -> SensorConfig {
-        SensorConfig {
+    /// The sonar, with `fixed` the opening angle of a fixed-angle head
+    /// (`--aperture` of `plan`), which excludes `--aperture-min/--aperture-max`.
+    pub fn to_sensor(&self, fixed: Option<f64>) -> Result<SensorConfig, Failure> {
+        Ok(SensorConfig {
             beams: self.beams,
             resolution_m: self.resolution,
-            aperture_min_deg: self.aperture_min,
-            aperture_max_deg: self.aperture_max,
-        }
+            aperture: ApertureSetting::choose(fixed, self.aperture_min, self.aperture_max)
+                .map_err(|e| config_failure(&e))?,
+        })
     }
 }
 
@@ -569,7 +585,7 @@ impl SurveyArgs {
         let banding = Banding::choose(self.depth_breaks.clone(), self.bands, self.quantile_bands);
         let cfg = PlanConfig {
             planner: self.planner.into(),
-            sensor: self.sensor.to_sensor(),
+            sensor: self.sensor.to_sensor(self.aperture)?,
             banding,
             draft_m: self.sensor.draft,
             tide_m: self.sensor.tide,

@@ -57,7 +57,8 @@ pub struct SettingInfo {
 
 /// The default of every setting, keyed by [`Setting::id`] where there is one.
 /// Options without a default (heading, transit speed, longest leg, depth
-/// breaks, S-44 order) are absent: they are unset by default.
+/// breaks, S-44 order, the fixed aperture of a fixed-angle head) are
+/// absent: they are unset by default.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Defaults {
     pub planner: &'static str,
@@ -110,8 +111,8 @@ impl Default for Defaults {
             planner: c.planner.as_str(),
             resolution_m: c.sensor.resolution_m,
             beams: c.sensor.beams,
-            aperture_min_deg: c.sensor.aperture_min_deg,
-            aperture_max_deg: c.sensor.aperture_max_deg,
+            aperture_min_deg: c.sensor.aperture.limits().0,
+            aperture_max_deg: c.sensor.aperture.limits().1,
             draft_m: c.draft_m,
             tide_m: c.tide_m,
             speed_ms: c.speed_ms,
@@ -206,7 +207,7 @@ mod tests {
         for s in Setting::ALL {
             let unset = matches!(
                 s,
-                Setting::TransitSpeed | Setting::DepthBreaks | Setting::Heading
+                Setting::TransitSpeed | Setting::DepthBreaks | Setting::Heading | Setting::Aperture
             );
             assert_eq!(v.get(s.id()).is_some(), !unset, "{}", s.id());
         }

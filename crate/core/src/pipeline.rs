@@ -307,3 +307,134 @@ fn join_passes(
     ));
     Ok(a)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::sensor::{swath_width_m, ApertureSetting, SensorConfig};
+    use crate::config::{AperturePer, Planner};
+    use crate::input::scene::{scene, SceneKind};
+    use crate::progress::NoProgress;
+    use geo::MultiPolygon;
+
+    /// The harbour scene's raster and ROI (GeoJSON), with `depth` replacing
+    /// every water depth when given (a flat seabed).
+    fn harbour(depth: Option<f32>) -> Inputs {
+        let mut s = scene(SceneKind::Harbour, 1.0, None).unwrap();
+        if let Some(d) = depth {
+            for v in s.raster.values.iter_mut().filter(|v| v.is_finite()) {
+                *v = -d;
+            }
+        }
+        let crs = crate::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
+        let roi = crate::export::geojson::polygons_geojson(&MultiPolygon(vec![s.roi]), &crs)
+            .unwrap()
+            .to_string();
+        Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap()
+    }
+
+    fn fixed(deg: f64) -> PlanConfig {
+        let mut c = PlanConfig::default();
+        c.sensor.resolution_m = 0.5;
+        c.sensor.aperture = ApertureSetting::Fixed { deg };
+        c
+    }
+
+    /// A fixed-angle head: every planner (and per-leg apertures) sets that
+    /// angle on every leg and region, each leg's predicted swath is
+    /// `2·d·tan(θ/2)` at its mean depth, and the summary says so.
+    #[test]
+    fn a_fixed_aperture_is_used_by_every_planner_on_every_leg() {
+        let inputs = harbour(None);
+        let tan60 = 60f64.to_radians().tan();
+        let mut cases: Vec<(Planner, AperturePer)> = Planner::ALL
+            .iter()
+            .map(|&p| (p, AperturePer::Region))
+            .collect();
+        cases.push((Planner::Mdnuc, AperturePer::Leg));
+        for (planner, per) in cases {
+            let mut config = fixed(120.0);
+            config.planner = planner;
+            config.aperture_per = per;
+            let opts = PlanOptions {
+                config,
+                evaluate: None,
+                ..Default::default()
+            };
+            let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+            let legs = &out.plan.legs;
+            assert!(
+                legs.iter().any(|l| l.logging),
+                "{planner:?}: no survey legs"
+            );
+            for l in legs {
+                assert_eq!(
+                    l.aperture_deg, 120.0,
+                    "{planner:?} {per:?} leg {}",
+                    l.leg_id
+                );
+                if l.depth_mean_m.is_finite() {
+                    let s = 2.0 * l.depth_mean_m * tan60;
+                    assert!(
+                        (l.swath_m - s).abs() < 1e-9,
+                        "{planner:?}: {} vs {s}",
+                        l.swath_m
+                    );
+                }
+            }
+            for r in &out.plan.regions {
+                assert_eq!(r.aperture_deg, 120.0, "{planner:?} region {}", r.id);
+            }
+            assert_eq!(out.summary.aperture_fixed_deg, Some(120.0));
+            assert_eq!(
+                (out.summary.aperture_min_deg, out.summary.aperture_max_deg),
+                (120.0, 120.0)
+            );
+            assert_eq!(out.summary.aperture_changes, 0, "{planner:?}");
+        }
+    }
+
+    /// The coverage simulation paints the fixed angle's swath: on a flat
+    /// 40 m seabed each survey leg reaches `40·tan(60°)` = 69.3 m either
+    /// side with 120°, where the per-depth aperture for the 32 m half
+    /// footprint (128 beams at 0.5 m) reaches 32 m.
+    #[test]
+    fn coverage_paints_the_fixed_angle_swath() {
+        let inputs = harbour(Some(40.0));
+        let reach = |aperture: ApertureSetting| {
+            let mut config = fixed(120.0);
+            config.sensor.beams = 128;
+            config.sensor.aperture = aperture;
+            config.planner = Planner::Bf;
+            let opts = PlanOptions {
+                config,
+                evaluate: Some(EvaluateOptions {
+                    sounding: false,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
+            let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+            let cov = out.coverage.unwrap();
+            let legs = &out.plan.legs;
+            let survey: Vec<f64> = legs
+                .iter()
+                .zip(&cov.reach_m)
+                .filter(|(l, _)| l.logging && l.length_m > 50.0)
+                .map(|(_, &r)| r)
+                .collect();
+            assert!(!survey.is_empty());
+            survey
+        };
+        let expect = 40.0 * 60f64.to_radians().tan();
+        let fixed_reach = reach(ApertureSetting::Fixed { deg: 120.0 });
+        for r in &fixed_reach {
+            assert!((r - expect).abs() < 0.05 * expect, "reach {r} vs {expect}");
+        }
+        let range_reach = reach(SensorConfig::default().aperture);
+        for r in &range_reach {
+            assert!((r - 32.0).abs() < 0.05 * 32.0, "reach {r} vs 32");
+        }
+        assert!((swath_width_m(40.0, 120.0) - 2.0 * expect).abs() < 1e-9);
+    }
+}

@@ -81,8 +81,7 @@ fn cfg(planner: Planner, banding: Banding) -> PlanConfig {
 }
 
 fn check_legs(p: &Plan) {
-    let lo = p.config.sensor.aperture_min_deg;
-    let hi = p.config.sensor.aperture_max_deg;
+    let (lo, hi) = p.config.sensor.aperture.limits();
     assert!(!p.legs.is_empty());
     for (i, l) in p.legs.iter().enumerate() {
         assert_eq!(l.leg_id as usize, i + 1);

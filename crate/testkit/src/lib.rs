@@ -652,6 +652,24 @@ pub fn write_catalogue(dir: &Path) -> std::io::Result<Vec<Case>> {
             "aperture",
         ),
         (
+            "aperture_fixed_zero",
+            "--aperture 0",
+            &["--aperture", "0"][..],
+            "aperture",
+        ),
+        (
+            "aperture_fixed_180",
+            "--aperture 180",
+            &["--aperture", "180"][..],
+            "aperture",
+        ),
+        (
+            "aperture_fixed_with_limits",
+            "--aperture 120 --aperture-max 140",
+            &["--aperture", "120", "--aperture-max", "140"][..],
+            "aperture",
+        ),
+        (
             "depth_breaks_unsorted",
             "--depth-breaks 20,10",
             &["--depth-breaks", "20,10"][..],

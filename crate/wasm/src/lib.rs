@@ -57,6 +57,9 @@ export interface SwathPlanOptions {
   band?: number; values?: 'auto' | 'depth' | 'elevation'; crs?: string; prj?: string;
   demName?: string; roiName?: string;
   resolutionM?: number; beams?: number; apertureMinDeg?: number; apertureMaxDeg?: number;
+  /** A fixed-angle sonar's one opening angle (0–180°) set on every leg, not with apertureMinDeg/apertureMaxDeg;
+   *  in evaluate(), the aperture of features without aperture_deg. */
+  apertureDeg?: number;
   draftM?: number; tideM?: number; speedMs?: number;
   planner?: PlannerName; transitSpeedMs?: number; depthBreaks?: number[]; bands?: number; quantileBands?: number;
   faceFactor?: number; headingDeg?: number; start?: [number, number]; minDepthM?: number; maxLegM?: number;
@@ -67,7 +70,7 @@ export interface SwathPlanOptions {
   noEvaluate?: boolean; beamMode?: 'equiangular' | 'equidistant'; trackErrorM?: number; seed?: number;
   maxMemoryMb?: number; noSoundings?: boolean;
   formats?: string[]; maxWaypoints?: number;
-  apertureDeg?: number; planName?: string;
+  planName?: string;
 }
 /** Called at each stage step (a name of `capabilities().stages`); returning `false` cancels the run. */
 export type ProgressCallback = (stage: string, fraction: number) => boolean | void;
@@ -97,7 +100,8 @@ export interface Summary {
   gates: number; aperture_changes: number; legs: number; survey_legs: number; path_length_m: number;
   path_lower_bound_m: number; path_over_lower_bound: number | null; path_efficiency: number | null;
   survey_length_m: number; survey_time_s: number; plan_ms: number; face_side_m: number; mesh_faces: number;
-  heading_deg: number; parts: number; aperture_min_deg: number; aperture_max_deg: number; speed_ms: number;
+  heading_deg: number; parts: number; aperture_min_deg: number; aperture_max_deg: number;
+  aperture_fixed_deg: number | null; speed_ms: number;
   draft_m: number; tide_m: number; min_depth_m: number; epsg: number | null; value_convention: string | null;
   warnings: string[]; aperture_schedule: ApertureStep[]; waypoints: number | null; waypoints_dropped: number | null;
   thinning_tolerance_m: number | null; thinning_coverage_cost_pp: number | null;

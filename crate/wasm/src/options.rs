@@ -4,7 +4,7 @@
 //! [`EvaluateOptions::default`], [`BundleOptions::default`]).
 
 use serde::{Deserialize, Serialize};
-use swathplan_core::config::sensor::SensorConfig;
+use swathplan_core::config::sensor::{ApertureSetting, SensorConfig};
 use swathplan_core::config::AperturePer;
 use swathplan_core::config::Banding;
 use swathplan_core::config::PlanConfig;
@@ -76,8 +76,11 @@ pub struct JsOptions {
     // Exports.
     pub formats: Option<Vec<String>>,
     pub max_waypoints: Option<usize>,
-    // evaluate(): aperture of features without aperture_deg; name in the report.
+    /// The one opening angle of a fixed-angle sonar (plan() and compare():
+    /// every leg at that angle; not with apertureMinDeg/apertureMaxDeg);
+    /// evaluate(): the aperture of features without aperture_deg.
     pub aperture_deg: Option<f64>,
+    // evaluate(): name in the report.
     pub plan_name: Option<String>,
 }
 
@@ -206,8 +209,11 @@ impl TryFrom<JsOptions> for Settings {
             sensor: SensorConfig {
                 beams: o.beams.unwrap_or(ds.beams),
                 resolution_m: o.resolution_m.unwrap_or(ds.resolution_m),
-                aperture_min_deg: o.aperture_min_deg.unwrap_or(ds.aperture_min_deg),
-                aperture_max_deg: o.aperture_max_deg.unwrap_or(ds.aperture_max_deg),
+                aperture: ApertureSetting::choose(
+                    o.aperture_deg,
+                    o.aperture_min_deg,
+                    o.aperture_max_deg,
+                )?,
             },
             banding: Banding::choose(o.depth_breaks, o.bands, o.quantile_bands),
             draft_m: o.draft_m.unwrap_or(d.draft_m),
@@ -350,6 +356,8 @@ pub fn defaults() -> JsOptions {
         beams: Some(d.beams),
         aperture_min_deg: Some(d.aperture_min_deg),
         aperture_max_deg: Some(d.aperture_max_deg),
+        // A range by default: no fixed angle (`apertureDeg`), which
+        // excludes the limits.
         draft_m: Some(d.draft_m),
         tide_m: Some(d.tide_m),
         speed_ms: Some(d.speed_ms),
@@ -419,7 +427,7 @@ mod tests {
         assert_eq!(c.planner, Planner::Bf);
         assert_eq!(c.sensor.resolution_m, 0.1);
         assert_eq!(c.sensor.beams, 512);
-        assert_eq!(c.sensor.aperture_max_deg, 140.0);
+        assert_eq!(c.sensor.aperture.limits(), (10.0, 140.0));
         assert_eq!(c.banding, Banding::Breaks(vec![10.0, 20.0]));
         assert_eq!(s.plan.start_lonlat, Some([-1.93, 43.35]));
         assert!(!s.plan.evaluate.unwrap().sounding);
@@ -445,6 +453,33 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("unknown field `resolution`"));
+    }
+
+    /// `apertureDeg` is a fixed-angle head for plan(); with the limits, or
+    /// out of (0, 180), one line naming the option keys.
+    #[test]
+    fn aperture_deg_fixes_the_angle_and_excludes_the_limits() {
+        let o: JsOptions = serde_json::from_str(r#"{"apertureDeg":120}"#).unwrap();
+        let s = Settings::try_from(o).unwrap();
+        assert_eq!(
+            s.plan.config.sensor.aperture,
+            ApertureSetting::Fixed { deg: 120.0 }
+        );
+        assert_eq!(s.aperture_deg, Some(120.0));
+        let bad = |json: &str| {
+            let o: JsOptions = serde_json::from_str(json).unwrap();
+            Settings::try_from(o).unwrap_err().to_string()
+        };
+        let e = bad(r#"{"apertureDeg":120,"apertureMaxDeg":140}"#);
+        assert!(
+            e.starts_with("apertureDeg 120 (a fixed-angle sonar) cannot be combined with apertureMaxDeg 140; give apertureDeg alone"),
+            "{e}"
+        );
+        assert!(!e.contains('\n') && !e.contains("--"), "{e}");
+        for v in ["0", "180", "-3"] {
+            let e = bad(&format!(r#"{{"apertureDeg":{v}}}"#));
+            assert!(e.contains("give apertureDeg as an opening angle"), "{e}");
+        }
     }
 
     #[test]

@@ -11,7 +11,7 @@ pub fn run_evaluate(a: &EvaluateArgs) -> Result<(), Failure> {
     let eval = a.eval.to_options()?.unwrap_or_default();
     // Validated before any reading, like `plan`.
     let cfg = swathplan_core::config::PlanConfig {
-        sensor: a.sensor.to_sensor(),
+        sensor: a.sensor.to_sensor(None)?,
         draft_m: a.sensor.draft,
         tide_m: a.sensor.tide,
         speed_ms: a.sensor.speed,

@@ -7,7 +7,7 @@
 
 pub mod sensor;
 
-use sensor::SensorConfig;
+use sensor::{ApertureSetting, SensorConfig};
 use serde::Serialize;
 
 /// Which planner produced a plan.
@@ -252,6 +252,8 @@ pub enum Setting {
     Beams,
     ApertureMin,
     ApertureMax,
+    /// The one opening angle of a fixed-angle head.
+    Aperture,
     Draft,
     Tide,
     Speed,
@@ -274,12 +276,13 @@ pub enum Setting {
 }
 
 impl Setting {
-    pub const ALL: [Setting; 23] = [
+    pub const ALL: [Setting; 24] = [
         Setting::Planner,
         Setting::Resolution,
         Setting::Beams,
         Setting::ApertureMin,
         Setting::ApertureMax,
+        Setting::Aperture,
         Setting::Draft,
         Setting::Tide,
         Setting::Speed,
@@ -309,6 +312,7 @@ impl Setting {
             Setting::Beams => "beams",
             Setting::ApertureMin => "aperture_min_deg",
             Setting::ApertureMax => "aperture_max_deg",
+            Setting::Aperture => "aperture_deg",
             Setting::Draft => "draft_m",
             Setting::Tide => "tide_m",
             Setting::Speed => "speed_ms",
@@ -338,6 +342,7 @@ impl Setting {
             Setting::Beams => "beam count",
             Setting::ApertureMin => "smallest aperture",
             Setting::ApertureMax => "largest aperture",
+            Setting::Aperture => "fixed aperture",
             Setting::Draft => "draft",
             Setting::Tide => "tide",
             Setting::Speed => "speed",
@@ -370,6 +375,15 @@ pub enum ConfigError {
     Aperture {
         min: f64,
         max: f64,
+    },
+    /// The fixed angle of a fixed-angle head.
+    FixedAperture(f64),
+    /// A fixed angle and aperture limits both given (the limits given, the
+    /// other `None`).
+    ApertureConflict {
+        deg: f64,
+        min: Option<f64>,
+        max: Option<f64>,
     },
     /// Survey or transit speed.
     Speed {
@@ -414,6 +428,9 @@ impl ConfigError {
             ConfigError::Resolution(_) => Setting::Resolution,
             ConfigError::Beams(_) => Setting::Beams,
             ConfigError::Aperture { .. } => Setting::ApertureMin,
+            ConfigError::FixedAperture(_) | ConfigError::ApertureConflict { .. } => {
+                Setting::Aperture
+            }
             ConfigError::Speed { setting, .. }
             | ConfigError::NotFinite { setting, .. }
             | ConfigError::Tvu { setting, .. } => *setting,
@@ -443,11 +460,39 @@ impl ConfigError {
                 "beam count {v} is out of range; set {} between 1 and 10000 (typical: 256 or 512)",
                 name(S::Beams)
             ),
-            ConfigError::Aperture { min, max } => format!(
-                "aperture limits {min}°..{max}° are invalid; need 0 < {} < {} < 180",
-                name(S::ApertureMin),
-                name(S::ApertureMax)
+            ConfigError::Aperture { min, max } => {
+                let m = format!(
+                    "aperture limits {min}°..{max}° are invalid; need 0 < {} < {} < 180",
+                    name(S::ApertureMin),
+                    name(S::ApertureMax)
+                );
+                if min == max {
+                    format!(
+                        "{m}; for a sonar with one opening angle give {} {min}",
+                        name(S::Aperture)
+                    )
+                } else {
+                    m
+                }
+            }
+            ConfigError::FixedAperture(v) => format!(
+                "fixed aperture {v}° is invalid; give {} as an opening angle between 0 and 180 degrees (exclusive), e.g. 120",
+                name(S::Aperture)
             ),
+            ConfigError::ApertureConflict { deg, min, max } => {
+                let given: Vec<String> = [(S::ApertureMin, min), (S::ApertureMax, max)]
+                    .into_iter()
+                    .filter_map(|(s, v)| v.map(|v| format!("{} {v}", name(s))))
+                    .collect();
+                format!(
+                    "{} {deg} (a fixed-angle sonar) cannot be combined with {}; give {} alone for a sonar with one opening angle, or {} and {} for one that opens between two angles",
+                    name(S::Aperture),
+                    given.join(" and "),
+                    name(S::Aperture),
+                    name(S::ApertureMin),
+                    name(S::ApertureMax)
+                )
+            }
             ConfigError::Speed { setting, value } => format!(
                 "speed {value} m/s is not a positive number; set {}, e.g. 2",
                 name(*setting)
@@ -514,14 +559,20 @@ impl PlanConfig {
         if s.beams == 0 || s.beams > 10_000 {
             return Err(ConfigError::Beams(s.beams));
         }
-        if !(s.aperture_min_deg > 0.0
-            && s.aperture_min_deg < s.aperture_max_deg
-            && s.aperture_max_deg < 180.0)
-        {
-            return Err(ConfigError::Aperture {
-                min: s.aperture_min_deg,
-                max: s.aperture_max_deg,
-            });
+        match s.aperture {
+            ApertureSetting::Range { min_deg, max_deg } => {
+                if !(min_deg > 0.0 && min_deg < max_deg && max_deg < 180.0) {
+                    return Err(ConfigError::Aperture {
+                        min: min_deg,
+                        max: max_deg,
+                    });
+                }
+            }
+            ApertureSetting::Fixed { deg } => {
+                if !(deg > 0.0 && deg < 180.0) {
+                    return Err(ConfigError::FixedAperture(deg));
+                }
+            }
         }
         for (setting, value) in [
             (Setting::Speed, self.speed_ms),

@@ -1,7 +1,66 @@
 //! Sensor physics (docs/algorithm.md §1): footprint width, aperture per depth,
 //! flat-bottom swath width and the shallow-water limit.
 
+use super::ConfigError;
 use serde::Serialize;
+
+/// The opening angles the sonar can be set to: the one place the planners,
+/// the coverage model and the reports read them from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ApertureSetting {
+    /// Any angle from `min_deg` to `max_deg`: the angle is chosen per depth
+    /// so the swath matches the footprint (`--aperture-min/--aperture-max`).
+    Range { min_deg: f64, max_deg: f64 },
+    /// One opening angle at every depth, a fixed-angle head (`--aperture`):
+    /// the swath is then `2·d·tan(θ/2)`, wider or narrower than the footprint.
+    Fixed { deg: f64 },
+}
+
+impl ApertureSetting {
+    /// The setting from the adapters' options: a fixed angle, or the limits
+    /// (each unset limit takes its default). Both kinds given is refused.
+    pub fn choose(
+        fixed: Option<f64>,
+        min: Option<f64>,
+        max: Option<f64>,
+    ) -> Result<ApertureSetting, ConfigError> {
+        match (fixed, min, max) {
+            (Some(deg), None, None) => Ok(ApertureSetting::Fixed { deg }),
+            (Some(deg), min, max) => Err(ConfigError::ApertureConflict { deg, min, max }),
+            (None, min, max) => {
+                let (dmin, dmax) = SensorConfig::default().aperture.limits();
+                Ok(ApertureSetting::Range {
+                    min_deg: min.unwrap_or(dmin),
+                    max_deg: max.unwrap_or(dmax),
+                })
+            }
+        }
+    }
+
+    /// The smallest and largest angle the planner may set, degrees (the
+    /// same angle twice for a fixed head).
+    pub fn limits(&self) -> (f64, f64) {
+        match *self {
+            ApertureSetting::Range { min_deg, max_deg } => (min_deg, max_deg),
+            ApertureSetting::Fixed { deg } => (deg, deg),
+        }
+    }
+
+    /// The fixed angle, if the head has one.
+    pub fn fixed_deg(&self) -> Option<f64> {
+        match *self {
+            ApertureSetting::Fixed { deg } => Some(deg),
+            ApertureSetting::Range { .. } => None,
+        }
+    }
+
+    /// `deg` brought within the limits (the fixed angle for a fixed head).
+    pub fn clamp(&self, deg: f64) -> f64 {
+        let (lo, hi) = self.limits();
+        deg.max(lo).min(hi)
+    }
+}
 
 /// Multibeam settings that fix the footprint.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -10,8 +69,8 @@ pub struct SensorConfig {
     pub beams: u32,
     /// Target sounding spacing on the seabed, metres.
     pub resolution_m: f64,
-    pub aperture_min_deg: f64,
-    pub aperture_max_deg: f64,
+    /// The settable opening angles.
+    pub aperture: ApertureSetting,
 }
 
 impl Default for SensorConfig {
@@ -20,8 +79,10 @@ impl Default for SensorConfig {
         SensorConfig {
             beams: 256,
             resolution_m: 0.25,
-            aperture_min_deg: 10.0,
-            aperture_max_deg: 150.0,
+            aperture: ApertureSetting::Range {
+                min_deg: 10.0,
+                max_deg: 150.0,
+            },
         }
     }
 }
@@ -30,8 +91,9 @@ impl Default for SensorConfig {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aperture {
     pub deg: f64,
-    /// True when the angle was clamped at `aperture_max_deg`: the real swath
-    /// is then narrower than the footprint width (shallow-water limit).
+    /// True when the angle was clamped at the largest settable angle (the
+    /// fixed one for a fixed head): the real swath is then narrower than the
+    /// footprint width (shallow-water limit).
     pub clamped_max: bool,
 }
 
@@ -42,22 +104,24 @@ impl SensorConfig {
     }
 
     /// `θ(d) = 2·atan(W / 2d)` clamped to the aperture limits, for the range
-    /// `d` below the transducer (metres).
+    /// `d` below the transducer (metres). A fixed head gets its one angle at
+    /// every depth, clamped where the footprint would need a wider one.
     pub fn aperture_for_range(&self, range_m: f64) -> Aperture {
         let w = self.footprint_width_m();
+        let (lo, hi) = self.aperture.limits();
         let raw = if range_m > 0.0 {
             2.0 * (w / (2.0 * range_m)).atan().to_degrees()
         } else {
             180.0
         };
-        if raw >= self.aperture_max_deg {
+        if raw >= hi {
             Aperture {
-                deg: self.aperture_max_deg,
-                clamped_max: raw > self.aperture_max_deg + 1e-9,
+                deg: hi,
+                clamped_max: raw > hi + 1e-9,
             }
         } else {
             Aperture {
-                deg: raw.max(self.aperture_min_deg),
+                deg: raw.max(lo),
                 clamped_max: false,
             }
         }
@@ -77,8 +141,10 @@ mod tests {
         SensorConfig {
             beams,
             resolution_m: r,
-            aperture_min_deg: 10.0,
-            aperture_max_deg: 160.0,
+            aperture: ApertureSetting::Range {
+                min_deg: 10.0,
+                max_deg: 160.0,
+            },
         }
     }
 
@@ -111,7 +177,10 @@ mod tests {
     #[test]
     fn clamps_in_shallow_water_and_reports_it() {
         let s = SensorConfig {
-            aperture_max_deg: 150.0,
+            aperture: ApertureSetting::Range {
+                min_deg: 10.0,
+                max_deg: 150.0,
+            },
             ..sensor(256, 0.25)
         };
         let a = s.aperture_for_range(7.0);
@@ -130,6 +199,52 @@ mod tests {
         for d in [10.0, 14.6, 40.0] {
             let a = s.aperture_for_range(d);
             assert!((swath_width_m(d, a.deg) - 64.0).abs() < 1e-9);
+        }
+    }
+
+    /// A fixed head gets its angle at every depth: clamped (swath narrower
+    /// than the footprint) where the footprint needs a wider one, and a
+    /// swath of `2·d·tan(θ/2)` everywhere.
+    #[test]
+    fn a_fixed_head_opens_at_its_angle_at_every_depth() {
+        let s = SensorConfig {
+            aperture: ApertureSetting::Fixed { deg: 120.0 },
+            ..sensor(256, 0.25)
+        };
+        let w = s.footprint_width_m();
+        for d in [0.0, 1.0, 5.0, 18.0, 18.475, 19.0, 40.0, 5000.0] {
+            let a = s.aperture_for_range(d);
+            assert_eq!(a.deg, 120.0, "depth {d}");
+            let swath = swath_width_m(d, a.deg);
+            assert!((swath - 2.0 * d * 60f64.to_radians().tan()).abs() < 1e-9);
+            // Clamped exactly where the 120° swath is narrower than W.
+            assert_eq!(a.clamped_max, swath < w - 1e-6, "depth {d}: swath {swath}");
+        }
+        assert_eq!(s.aperture.clamp(150.0), 120.0);
+        assert_eq!(s.aperture.clamp(10.0), 120.0);
+        assert_eq!(s.aperture.fixed_deg(), Some(120.0));
+    }
+
+    #[test]
+    fn choose_refuses_a_fixed_angle_with_limits() {
+        assert_eq!(
+            ApertureSetting::choose(Some(120.0), None, None),
+            Ok(ApertureSetting::Fixed { deg: 120.0 })
+        );
+        assert_eq!(
+            ApertureSetting::choose(None, None, Some(140.0)),
+            Ok(ApertureSetting::Range {
+                min_deg: 10.0,
+                max_deg: 140.0
+            })
+        );
+        for (min, max) in [
+            (Some(10.0), None),
+            (None, Some(140.0)),
+            (Some(1.0), Some(2.0)),
+        ] {
+            let e = ApertureSetting::choose(Some(120.0), min, max).unwrap_err();
+            assert!(matches!(e, ConfigError::ApertureConflict { .. }), "{e:?}");
         }
     }
 }

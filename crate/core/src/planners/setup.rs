@@ -174,10 +174,16 @@ fn build_regions(
         .iter()
         .filter(|r| r.clamped && !spec.sizes_for_clamp)
     {
-        warnings.push(format!(
-            "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
-            r.id, r.depth_mean_m, cfg.sensor.aperture_max_deg, r.swath_mean_m, w
-        ));
+        warnings.push(match cfg.sensor.aperture.fixed_deg() {
+            Some(deg) => format!(
+                "region {} (mean depth {:.1} m) needs more than the sonar's fixed {deg:.0}° aperture: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (plan with mdnuc+ or adaptive, which size for the real swath, or use a finer --resolution)",
+                r.id, r.depth_mean_m, r.swath_mean_m, w
+            ),
+            None => format!(
+                "region {} (mean depth {:.1} m) needs more than the {:.0}° aperture limit: its swath is {:.1} m, narrower than the {:.1} m footprint, so expect gaps there (raise --aperture-max if the sonar allows, or use a finer --resolution)",
+                r.id, r.depth_mean_m, cfg.sensor.aperture.limits().1, r.swath_mean_m, w
+            ),
+        });
     }
     Ok((mesh, regions))
 }

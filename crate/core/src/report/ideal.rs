@@ -51,7 +51,8 @@ pub fn path_lower_bound_m(
             if let Some(z) = depth.sample(x, y) {
                 let range = z - draft_m + tide_m;
                 if range > 0.0 {
-                    sum += cell * cell / widest.min(swath_width_m(range, sensor.aperture_max_deg));
+                    sum +=
+                        cell * cell / widest.min(swath_width_m(range, sensor.aperture.limits().1));
                 }
             }
         }

@@ -59,8 +59,13 @@ pub struct Summary {
     pub mesh_faces: usize,
     pub heading_deg: f64,
     pub parts: usize,
+    /// The smallest and largest angle the planner could set (both the fixed
+    /// angle for a fixed-angle head).
     pub aperture_min_deg: f64,
     pub aperture_max_deg: f64,
+    /// The one opening angle of a fixed-angle head (`--aperture`); `null`
+    /// when the aperture was chosen per depth between the limits.
+    pub aperture_fixed_deg: Option<f64>,
     pub speed_ms: f64,
     pub draft_m: f64,
     pub tide_m: f64,
@@ -322,8 +327,9 @@ impl Summary {
             mesh_faces: plan.mesh.len(),
             heading_deg: r3(plan.heading_deg),
             parts: plan.parts,
-            aperture_min_deg: c.sensor.aperture_min_deg,
-            aperture_max_deg: c.sensor.aperture_max_deg,
+            aperture_min_deg: c.sensor.aperture.limits().0,
+            aperture_max_deg: c.sensor.aperture.limits().1,
+            aperture_fixed_deg: c.sensor.aperture.fixed_deg(),
             speed_ms: c.speed_ms,
             draft_m: c.draft_m,
             tide_m: c.tide_m,

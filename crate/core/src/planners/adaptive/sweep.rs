@@ -499,8 +499,9 @@ impl<'a> Stations<'a> {
                 j
             };
             let ap = line.ideal[i..j].iter().copied().fold(0.0, f64::max);
-            let ap = ((ap / APERTURE_STEP_DEG).ceil() * APERTURE_STEP_DEG)
-                .clamp(sensor.aperture_min_deg, sensor.aperture_max_deg);
+            let ap = sensor
+                .aperture
+                .clamp((ap / APERTURE_STEP_DEG).ceil() * APERTURE_STEP_DEG);
             let merge = chunks.last().is_some_and(|l| (l.1 - ap).abs() < 1e-9);
             if merge {
                 let last = chunks.last_mut().expect("chunk");
