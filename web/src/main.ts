@@ -158,12 +158,29 @@ function onProgress(stage: string, f: number) {
 // Inputs `opt-<key>`, key the option name; their defaults come from the core (`defaults()`).
 const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'bands', 'avoidBufferM', 'clearanceM'] as const;
 
+/** A fixed-angle sonar chosen: `apertureDeg` is sent instead of the limits (the core refuses both). */
+function apertureFixed(): boolean {
+  return ($('opt-apertureMode') as HTMLSelectElement).value === 'fixed';
+}
+
+/** Only the inputs of the chosen aperture kind are editable. */
+function showApertureMode() {
+  const fixed = apertureFixed();
+  ($('opt-apertureDeg') as HTMLInputElement).disabled = !fixed;
+  ($('opt-apertureMinDeg') as HTMLInputElement).disabled = fixed;
+  ($('opt-apertureMaxDeg') as HTMLInputElement).disabled = fixed;
+}
+
 function readOptions(): SwathPlanOptions {
   const o: SwathPlanOptions = { planner: ($('opt-planner') as HTMLSelectElement).value as SwathPlanOptions['planner'] };
+  const fixed = apertureFixed();
   for (const k of NUM_OPTS) {
+    if (fixed && (k === 'apertureMinDeg' || k === 'apertureMaxDeg')) continue;
     const v = ($(`opt-${k}`) as HTMLInputElement).value.trim();
     if (v !== '') o[k] = Number(v);
   }
+  // An empty fixed angle is sent as 0, which the core refuses naming apertureDeg.
+  if (fixed) o.apertureDeg = Number(($('opt-apertureDeg') as HTMLInputElement).value.trim());
   const br = ($('opt-depthBreaks') as HTMLInputElement).value.trim();
   if (br !== '') { o.depthBreaks = br.split(/[,\s]+/).filter(Boolean).map(Number); delete o.bands; }
   if (state.start) o.start = state.start;
@@ -173,6 +190,10 @@ function readOptions(): SwathPlanOptions {
 function writeOptions(o: SwathPlanOptions) {
   if (o.planner) ($('opt-planner') as HTMLSelectElement).value = o.planner;
   for (const k of NUM_OPTS) if (o[k] !== undefined && o[k] !== null) ($(`opt-${k}`) as HTMLInputElement).value = String(o[k]);
+  const fixed = o.apertureDeg !== undefined && o.apertureDeg !== null;
+  ($('opt-apertureMode') as HTMLSelectElement).value = fixed ? 'fixed' : 'range';
+  ($('opt-apertureDeg') as HTMLInputElement).value = fixed ? String(o.apertureDeg) : '';
+  showApertureMode();
   ($('opt-depthBreaks') as HTMLInputElement).value = o.depthBreaks ? o.depthBreaks.join(',') : '';
 }
 
@@ -344,7 +365,9 @@ function legend() {
   const areas = new Set(avoidSource.getFeatures().map((f) => f.get('area'))).size;
   if (areas) html += `<div><span class="sw" style="background:repeating-linear-gradient(45deg,#d71920 0 2px,rgba(215,25,32,.2) 2px 5px);border:1px solid #d71920"></span>no-go area${areas > 1 ? `s (${areas})` : ''}</div>`;
   if (s) {
-    html += `<div><b>Path aperture</b> (${s.aperture_min_deg}°–${s.aperture_max_deg}°)</div>`;
+    html += s.aperture_fixed_deg !== null
+      ? `<div><b>Path aperture</b> (fixed ${s.aperture_fixed_deg}°)</div>`
+      : `<div><b>Path aperture</b> (${s.aperture_min_deg}°–${s.aperture_max_deg}°)</div>`;
     for (const reg of s.regions) {
       html += `<div><span class="sw" style="background:${REGION_COLOURS[reg.id % REGION_COLOURS.length]};opacity:.5"></span>region ${reg.id}: ${reg.depth_min_m.toFixed(1)}–${reg.depth_max_m.toFixed(1)} m, <span style="color:${apertureColour(reg.aperture_deg, s.aperture_min_deg, s.aperture_max_deg)}">■</span> ${reg.aperture_deg.toFixed(1)}°</div>`;
     }
@@ -497,6 +520,7 @@ const STATS: [keyof Summary, string, (v: any) => string][] = [
   ['legs', 'legs', String],
   ['survey_legs', 'survey legs', String],
   ['aperture_changes', 'aperture changes', String],
+  ['aperture_fixed_deg', 'fixed aperture', (v) => (v === null ? 'none (per depth)' : `${fmt(v, 1)}°`)],
   ['gates', 'gates', String],
   ['footprint_width_m', 'footprint W', (v) => `${fmt(v, 1)} m`],
   ['waypoints', 'autopilot items', (v) => fmt(v, 0)],
@@ -652,6 +676,7 @@ $('run-compare').onclick = runCompare;
 // The worker is stopped and a fresh one started; the last result lived in
 // the old one, so its panel (and downloads) go too.
 $('cancel').onclick = () => { cancelAll(); busy(false); onProgress('cancelled', 0); clearResult(); };
+$('opt-apertureMode').addEventListener('change', showApertureMode);
 for (const el of document.querySelectorAll('#side input, #side select')) el.addEventListener('change', () => saveSession({ options: readOptions() }));
 
 // ---------------------------------------------------------------- start

@@ -167,6 +167,22 @@ try {
   check('compare table equals swathplan compare (timings aside)', JSON.stringify(noTimes(md)) === JSON.stringify(noTimes(cliMd)), `${md}\nvs\n${cliMd}`);
   check('compare shows every planner', (await page.$$('#compare tr')).length === planners.length + 1);
 
+  // 5b. A fixed-angle sonar: every leg at 120°, the summary as the CLI's with --aperture 120.
+  await page.selectOption('#opt-apertureMode', 'fixed');
+  check('fixed aperture disables the limits', await page.isDisabled('#opt-apertureMinDeg') && await page.isDisabled('#opt-apertureMaxDeg') && !(await page.isDisabled('#opt-apertureDeg')));
+  await page.fill('#opt-apertureDeg', '120');
+  await page.click('#run-plan');
+  await page.waitForFunction(() => { try { return JSON.parse(document.getElementById('summary-json').textContent).aperture_fixed_deg === 120; } catch { return false; } }, null, { timeout: 300_000 });
+  const fixedSummary = JSON.parse(await page.textContent('#summary-json'));
+  const cliFixed = join(out, 'cli-fixed');
+  run(cli, ['plan', '--dem', tif, '--roi', roiInput, '--planner', 'mdnuc', '--resolution', '0.1', '--depth-breaks', '15', '--aperture', '120', '--out', cliFixed, '--quiet']);
+  const cliFixedSummary = JSON.parse(readFileSync(join(cliFixed, 'summary.json'), 'utf8'));
+  check('fixed aperture: page summary equals the CLI with --aperture 120 (timings aside)', JSON.stringify(strip(fixedSummary)) === JSON.stringify(strip(cliFixedSummary)),
+    `page ${JSON.stringify(strip(fixedSummary)).slice(0, 300)} vs cli ${JSON.stringify(strip(cliFixedSummary)).slice(0, 300)}`);
+  const legApertures = await page.$$eval('#legs tr td:nth-child(4)', (tds) => tds.map((t) => t.textContent));
+  check('fixed aperture: every leg is set to 120°', legApertures.length === fixedSummary.legs && legApertures.every((a) => a === '120.0°'), JSON.stringify(legApertures.slice(0, 5)));
+  await page.selectOption('#opt-apertureMode', 'range');
+
   // 6. A broken TIFF: one readable line, and the app keeps working.
   await page.setInputFiles('#dem-file', broken);
   await page.waitForFunction(() => document.getElementById('error').textContent.length > 0, null, { timeout: 60_000 });
