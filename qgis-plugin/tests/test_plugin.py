@@ -794,6 +794,22 @@ def test_parameters_reach_the_cli(harbour_utm, tmp_path):
     assert ref["heading_deg"] == 30 and ref["draft_m"] == 0.5 and ref["tide_m"] == 1.0
 
 
+def test_fixed_aperture_reaches_the_cli(harbour_utm, tmp_path):
+    """A fixed-angle sonar (APERTURE): every line at that angle, the figures
+    of the CLI's --aperture; with a changed limit too, the CLI's refusal
+    naming both parameters."""
+    tif, roi = harbour_utm
+    r = processing.run("swathplan:plan", plan_params(tif, roi, APERTURE=120, SOUNDINGS=False))
+    assert set(apertures(as_layer(r["OUTPUT"]))) == {120.0}
+    ref = cli_plan_with(tif, roi, str(tmp_path / "cli"), "--aperture", "120", "--no-soundings")
+    assert ref["aperture_fixed_deg"] == 120
+    for key in ("legs", "path_length_m", "coverage_pct", "aperture_changes"):
+        assert r[key] == ref[key], key
+    msg = failure(plan_params(tif, roi, APERTURE=120, APERTURE_MAX=140))
+    assert msg.startswith("SwathPlan refused the input:") and "\n" not in msg, msg
+    assert "(APERTURE)" in msg and "(APERTURE_MAX)" in msg and "--aperture" not in msg, msg
+
+
 def cli_plan_with(dem, roi, out, *flags):
     """The CLI's summary.json for a plan with these flags."""
     cli("plan", "--dem", dem, "--roi", roi, "--resolution", RES, "--out", out, "--quiet", *flags)
@@ -810,6 +826,7 @@ HOSTILE_PARAMS = {
     "--beams": ("BEAMS", int),
     "--aperture-min": ("APERTURE_MIN", float),
     "--aperture-max": ("APERTURE_MAX", float),
+    "--aperture": ("APERTURE", float),
     "--depth-breaks": ("DEPTH_BREAKS", str),
     "--min-depth": ("MIN_DEPTH", float),
     "--values": ("VALUES", lambda v: ["auto", "depth", "elevation"].index(v)),

@@ -46,6 +46,9 @@ PARAM_SETTINGS = {
     "BEAMS": "beams",
     "APERTURE_MIN": "aperture_min_deg",
     "APERTURE_MAX": "aperture_max_deg",
+    # Plan and Compare: a fixed-angle sonar's angle; Evaluate and Export:
+    # the aperture of lines without one (both are the CLI's --aperture).
+    "APERTURE": "aperture_deg",
     "DRAFT": "draft_m",
     "TIDE": "tide_m",
     "SPEED": "speed_ms",
@@ -267,7 +270,9 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             minimum=0.0,
         )
 
-    def add_sensor_params(self):
+    def add_sensor_params(self, fixed_aperture=True):
+        """The sonar and vessel; with ``fixed_aperture`` (Plan, Compare) the
+        optional fixed angle of a fixed-angle head too."""
         self.number(
             "RESOLUTION", "Target sounding spacing (m)", _NUM.Double, default("resolution_m"),
             "spacing of soundings on the seabed, metres; with the beam count it fixes the footprint W = beams × spacing "
@@ -286,6 +291,14 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "widest settable opening angle, degrees; shallow water where even this is narrower than W is "
             "flagged as clamped.", minimum=0.1,
         )
+        if fixed_aperture:
+            self.number(
+                "APERTURE", "Fixed aperture (°)", _NUM.Double, None,
+                "for a sonar with one opening angle: that angle in degrees (between 0 and 180), set on every "
+                "line at every depth, so the swath is 2·depth·tan(angle/2); the smallest and largest aperture "
+                "then stay at their defaults (changing them as well is refused). Empty: the aperture is chosen "
+                "per depth between the smallest and largest aperture.", minimum=0.0, optional=True,
+            )
         self.number(
             "DRAFT", "Transducer draft (m)", _NUM.Double, default("draft_m"),
             "depth of the transducer below the surface, metres (reduces the water under it).",
@@ -577,16 +590,25 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
             "avoid": "; ".join(self.name_files(str(x.get("name"))) for x in areas),
         }
 
-    def sensor_args(self, parameters, context):
-        return [
+    def sensor_args(self, parameters, context, fixed_aperture=True):
+        """The sonar's flags. With a Fixed aperture (``fixed_aperture``:
+        Plan, Compare) ``--aperture``, and the limits only where they differ
+        from their defaults, so the CLI refuses the two kinds together."""
+        a = [
             "--resolution", self.parameterAsDouble(parameters, "RESOLUTION", context),
             "--beams", self.parameterAsInt(parameters, "BEAMS", context),
             "--draft", self.parameterAsDouble(parameters, "DRAFT", context),
             "--tide", self.parameterAsDouble(parameters, "TIDE", context),
             "--speed", self.parameterAsDouble(parameters, "SPEED", context),
-            "--aperture-min", self.parameterAsDouble(parameters, "APERTURE_MIN", context),
-            "--aperture-max", self.parameterAsDouble(parameters, "APERTURE_MAX", context),
         ]
+        fixed = self.opt_number(parameters, "APERTURE", context) if fixed_aperture else None
+        if fixed is not None:
+            a += ["--aperture", fixed]
+        for name, flag in (("APERTURE_MIN", "--aperture-min"), ("APERTURE_MAX", "--aperture-max")):
+            v = self.parameterAsDouble(parameters, name, context)
+            if fixed is None or v != self.parameterDefinition(name).defaultValue():
+                a += [flag, v]
+        return a
 
     def survey_args(self, parameters, context, planner=True):
         a = []

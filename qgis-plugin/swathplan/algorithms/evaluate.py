@@ -33,7 +33,7 @@ class EvaluateAlgorithm(SwathPlanAlgorithm):
         self.add_lines_params()
         self.add_dem_params()
         self.add_roi_param()
-        self.add_sensor_params()
+        self.add_sensor_params(fixed_aperture=False)
         self.add_eval_params(switch=False)
         self.add_coverage_output()
         self.add_json_output("REPORT", "Evaluation (JSON)", "the figures as JSON.")
@@ -48,7 +48,7 @@ class EvaluateAlgorithm(SwathPlanAlgorithm):
         args += self.roi_args(parameters, context, working, tmp)
         lines = os.path.join(tmp, "lines.geojson")
         args += self.lines_file(parameters, context, working.epsg, lines)
-        args += self.sensor_args(parameters, context)
+        args += self.sensor_args(parameters, context, fixed_aperture=False)
         args += self.eval_args(parameters, context, switch=False)
         out = os.path.join(tmp, "out")
         report = runner.run_json(
