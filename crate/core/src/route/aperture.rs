@@ -12,9 +12,10 @@
 //! 3. Consecutive survey pieces (across region boundaries too, but never
 //!    across a transit) are grouped: a group takes the next piece while it
 //!    is shorter than `min_leg_m` or the apertures differ by at most
-//!    [`SAME_APERTURE_DEG`]; a short last group joins the one before. A
-//!    group's aperture is the widest of its pieces, so merging never
-//!    narrows a swath below what a piece needs.
+//!    [`SAME_APERTURE_DEG`]; a short last group joins the one before, and
+//!    neighbouring groups whose apertures end up within
+//!    [`SAME_APERTURE_DEG`] merge. A group's aperture is the widest of its
+//!    pieces, so merging never narrows a swath below what a piece needs.
 //! 4. Pieces of one region with one aperture are joined back into runs;
 //!    transits take the aperture of the survey run after them.
 //!
@@ -124,6 +125,21 @@ fn group(pieces: &mut [Piece], min_leg_m: f64) {
         g.1 += last.1;
         g.2 = g.2.max(last.2);
     }
+    // A group's widest piece can come after the one that opened the next
+    // group, so neighbours can end up within SAME_APERTURE_DEG of each other
+    // (0.005° apart on the harbour): one setting, merged.
+    let mut k = 1;
+    while k < groups.len() {
+        if (groups[k - 1].2 - groups[k].2).abs() <= SAME_APERTURE_DEG {
+            let g = groups.remove(k);
+            let prev = &mut groups[k - 1];
+            prev.1 += g.1;
+            prev.2 = prev.2.max(g.2);
+            k = k.saturating_sub(1).max(1);
+        } else {
+            k += 1;
+        }
+    }
     for (k, g) in groups.iter().enumerate() {
         let end = groups.get(k + 1).map_or(pieces.len(), |n| n.0);
         for p in &mut pieces[g.0..end] {
@@ -214,6 +230,23 @@ mod tests {
         group(&mut q, 20.0);
         assert_eq!(q[0].aperture_deg, 100.0);
         assert_eq!(q[1].aperture_deg, 60.0);
+    }
+
+    /// A group's widest piece can come after the next group opened: here
+    /// 139.8° opens a group (1.2° off 141°), which then widens to 141.5°,
+    /// half a degree from the group before. They are one setting.
+    #[test]
+    fn neighbouring_groups_within_a_degree_merge() {
+        let mut p = vec![
+            piece(40.0, 141.0),
+            piece(40.0, 139.8),
+            piece(40.0, 140.7),
+            piece(40.0, 141.5),
+            piece(40.0, 100.0),
+        ];
+        group(&mut p, 30.0);
+        let ap: Vec<f64> = p.iter().map(|x| x.aperture_deg).collect();
+        assert_eq!(ap, vec![141.5, 141.5, 141.5, 141.5, 100.0]);
     }
 
     #[test]
