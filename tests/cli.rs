@@ -1029,8 +1029,8 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
     assert_eq!(route, waypoints(&d.join("plan.rtz")));
 
     // Thinning to a small mission: the WPL file has at most that many rows
-    // (the demo's 99 legs need at least 111 items: their ends and the
-    // vertices that keep the mission on water).
+    // (the demo's 13 legs need 54 items: their ends and the vertices that
+    // keep the mission on water).
     let small = t.path().join("small");
     let o = run(&[
         "export",
@@ -1041,7 +1041,7 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
         "--format",
         "waypoints",
         "--max-waypoints",
-        "150",
+        "60",
         "--out",
         small.to_str().unwrap(),
         "--json",
@@ -1055,7 +1055,7 @@ fn export_rewrites_a_plan_geojson_into_the_same_navigation_files() {
         .lines()
         .count()
         - 1;
-    assert!(rows <= 150, "{rows} mission items");
+    assert!(rows <= 60, "{rows} mission items");
     assert!(r["waypoints_dropped"].as_u64().unwrap() > 0);
 
     // A budget too small to stay on water: the smallest safe mission, with

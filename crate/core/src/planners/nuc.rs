@@ -223,4 +223,38 @@ mod tests {
             );
         }
     }
+
+    /// The built-in harbour as the demo plans it (MDNUC, 10 cm, bands split
+    /// at 15 m): the tour's waypoints at the area's edge are pulled onto
+    /// safe water, so the safety repair cuts little. With the waypoints of
+    /// the edge faces left where they fall (often past the area's edge),
+    /// the repair cut 298 m of track out of this path in 48 places (the
+    /// demo: 99 legs); now under 60 m (the demo: 17 m, 13 legs).
+    #[test]
+    fn the_tour_at_the_area_edge_stays_on_safe_water() {
+        let s = scene(SceneKind::Harbour, 1.0, None).unwrap();
+        let d = DepthModel::from_raster(&s.raster, ValueConvention::Elevation).unwrap();
+        let o = d.origin;
+        let roi = MultiPolygon(vec![s.roi.map_coords(|c| Coord {
+            x: c.x - o[0],
+            y: c.y - o[1],
+        })]);
+        let cfg = PlanConfig {
+            planner: Planner::Mdnuc,
+            banding: Banding::Breaks(vec![15.0]),
+            sensor: SensorConfig {
+                resolution_m: 0.1,
+                ..SensorConfig::default()
+            },
+            ..PlanConfig::default()
+        };
+        let plan = plan_area(&d, &roi, &cfg, &mut NoProgress).unwrap();
+        let r = &plan.repair;
+        assert!(
+            r.cut_m < 60.0 && r.reroutes <= 10,
+            "the repair cut {:.0} m in {} places",
+            r.cut_m,
+            r.reroutes
+        );
+    }
 }

@@ -65,9 +65,35 @@ pub fn polyline_length(p: &[[f64; 2]]) -> f64 {
         .sum()
 }
 
-/// Path along the tour waypoints, split at region changes, closed back to
-/// the first waypoint when the last is in the same region.
+/// The waypoint of quad `q`, pulled towards its face's centroid onto safe
+/// water when it is not (a face at the area's edge is kept when its
+/// centroid is inside, so a waypoint near its outer corner can lie on the
+/// shallows or outside the area; sailed there, the repair would cut the
+/// track and rejoin it by a transit of a metre).
+fn waypoint_on_water(mesh: &Mesh, q: u32, router: &Router) -> [f64; 2] {
+    let p = waypoint(mesh, q);
+    let c = mesh.centroids[(q / 3) as usize];
+    if router.water(p) || !router.water(c) {
+        return p;
+    }
+    // Bisect between the centroid (on water) and the waypoint (not).
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..16 {
+        let m = 0.5 * (lo + hi);
+        if router.water([c[0] + m * (p[0] - c[0]), c[1] + m * (p[1] - c[1])]) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    [c[0] + lo * (p[0] - c[0]), c[1] + lo * (p[1] - c[1])]
+}
+
+/// Path along the tour waypoints (each on safe water where its face's
+/// centroid is), split at region changes, closed back to the first
+/// waypoint when the last is in the same region.
 pub fn from_tour(mesh: &Mesh, regions: &Regions, tour: &Tour, router: &Router) -> Path {
+    let waypoint = |mesh: &Mesh, q: u32| waypoint_on_water(mesh, q, router);
     let mut path = Path::default();
     for part in &tour.parts {
         let region_of = |q: u32| regions.face_region[(q / 3) as usize];
