@@ -33,19 +33,14 @@ pub(super) fn sweep(
     // shore (once per station).
     let mut hugged = vec![false; ns];
     for _ in 0..MAX_LINES {
-        // Land (an island, no-go water, no data) between a station's
-        // frontier and its next target cell: everything up to that cell is
+        // No target between a station's frontier and its next target cell
+        // (an island, a hole, no-go water): everything up to that cell is
         // swept, so the frontier skips the gap instead of holding the
-        // next lines against the shore. Water of another cell or already
-        // covered is not skipped: the line runs on across it, unbroken
-        // (skipping it too broke the lines round the shaft into pieces).
-        for (k, (ek, bin)) in e.iter_mut().zip(&st.bins).enumerate() {
+        // next lines against the shore.
+        for (ek, bin) in e.iter_mut().zip(&st.bins) {
             let i = bin.partition_point(|&v| v <= *ek);
             if let Some(&v) = bin.get(i) {
-                let to = v - 0.5 * c;
-                if to > *ek && st.land_between(k, *ek, to) {
-                    *ek = to;
-                }
+                *ek = ek.max(v - 0.5 * c);
             }
         }
         let open: Vec<bool> = (0..ns)
@@ -188,16 +183,6 @@ impl<'a> Stations<'a> {
         let b = &self.bins[k];
         let i = b.partition_point(|&v| v < lo);
         i < b.len() && b[i] <= hi
-    }
-
-    /// Whether station `k` crosses land or unnavigable water between
-    /// `v = lo` and `v = hi` (sampled every target cell).
-    fn land_between(&self, k: usize, lo: f64, hi: f64) -> bool {
-        let n = ((hi - lo) / self.c).ceil().max(1.0) as usize;
-        (0..=n).any(|i| {
-            let v = lo + (hi - lo) * i as f64 / n as f64;
-            self.water(self.f.xy([self.us[k], v])).is_none()
-        })
     }
 
     /// Nadir range at `p` when it is on navigable water.
