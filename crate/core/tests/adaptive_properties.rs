@@ -263,3 +263,45 @@ fn two_islands_reach_the_coverage_target() {
     let cov = coverage(&d, &area, &p);
     assert!(cov >= 99.5, "swath coverage {cov:.3} %");
 }
+
+/// Found by `adaptive_covers_seabeds_with_islands` when the sweep's
+/// frontier skipped only land (not water other cells took): 98.99 % while
+/// the planner predicted 99.94 %, a wedge left on an island's north-west
+/// shore. That skip was reverted (it had shortened the shaft at 10 cm from
+/// 1.75 to 1.28 × the bound); the prediction error it exposed is open
+/// (issue 13). Now 99.90 %.
+#[test]
+fn two_islands_on_a_flat_seabed_regression() {
+    let d = seabed(
+        11.583384440581273,
+        0.0,
+        &[
+            (
+                124.49403854544852,
+                178.3840025528917,
+                21.71284779991956,
+                19.95388094244299,
+            ),
+            (
+                185.85413082555593,
+                94.22172114249392,
+                17.36729803905708,
+                15.027678085468551,
+            ),
+        ],
+    );
+    let area = roi(
+        &d,
+        &[
+            0.8821602535169278,
+            0.9861183476080119,
+            0.8521057097337865,
+            0.9562352105744977,
+            0.9059972309493881,
+            0.9608294308104808,
+        ],
+    );
+    let p = plan_area(&d, &area, &cfg(), &mut NoProgress).unwrap();
+    let cov = coverage(&d, &area, &p);
+    assert!(cov >= 99.5, "swath coverage {cov:.3} %");
+}
