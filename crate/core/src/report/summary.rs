@@ -188,6 +188,12 @@ pub const TURN_SETTLE_M: f64 = 10.0;
 /// Heading wobble that still counts as settled, degrees.
 pub const TURN_SETTLE_DEG: f64 = 10.0;
 
+/// Heading changes within this of a threshold count as on it: a mesh
+/// tour's zigzag along a straight edge turns by exactly 45°, and the last
+/// bits of `atan2` differ between the Linux and Windows builds, which made
+/// their turn counts differ.
+const ANGLE_EPS_DEG: f64 = 1e-6;
+
 /// Turns of the path: the heading (of each path segment, all legs in
 /// order, transits included) leaving its settled direction by more than
 /// 45°. The settled direction is the last heading held within
@@ -222,12 +228,12 @@ pub fn turn_count(legs: &[Leg]) -> usize {
             (anchor, held) = (h, len);
             continue;
         };
-        if diff(h, anchor) <= TURN_SETTLE_DEG {
+        if diff(h, anchor) <= TURN_SETTLE_DEG + ANGLE_EPS_DEG {
             held += len;
         } else {
             (anchor, held) = (h, len);
         }
-        if !turning && diff(h, r) > 45.0 {
+        if !turning && diff(h, r) > 45.0 + ANGLE_EPS_DEG {
             turns += 1;
             turning = true;
         }
