@@ -86,8 +86,21 @@ fn waypoint_on_water(mesh: &Mesh, q: u32, router: &Router) -> [f64; 2] {
             hi = m;
         }
     }
-    [c[0] + lo * (p[0] - c[0]), c[1] + lo * (p[1] - c[1])]
+    // Half a metre back from the edge of safe water (the bisection ends on
+    // it, and a run between two such points would follow the edge of a
+    // no-go area to within a millimetre, in and out of it).
+    let len = (p[0] - c[0]).hypot(p[1] - c[1]);
+    let t = lo - (EDGE_MARGIN_M / len.max(1e-9)).min(0.5 * lo);
+    let q = [c[0] + t * (p[0] - c[0]), c[1] + t * (p[1] - c[1])];
+    if router.water(q) {
+        q
+    } else {
+        c
+    }
 }
+
+/// How far inside safe water a pulled waypoint stays, metres.
+const EDGE_MARGIN_M: f64 = 0.5;
 
 /// Path along the tour waypoints (each on safe water where its face's
 /// centroid is), split at region changes, closed back to the first
