@@ -732,3 +732,59 @@ proptest! {
         every_planner_on_safe_water(&bumps, &radii, hole, min_depth, clearance.unwrap_or(0.0), &avoid);
     }
 }
+
+/// Regression (every_planner_stays_on_safe_water, seed 14, shrunk): after
+/// the adaptive sweep cast its predicted swaths square to each run, an
+/// adaptive transit crossed the no-go area 'avoid 0' and the plan was
+/// refused by the safety check.
+#[test]
+fn adaptive_transit_outside_a_no_go_area_regression() {
+    every_planner_on_safe_water(
+        &[
+            (
+                29.739452581734206,
+                25.03231210522903,
+                2.4034292401424437,
+                10.102107570060301,
+            ),
+            (
+                36.155191416848176,
+                46.678401305102525,
+                -9.4391834809039,
+                7.0631270828303006,
+            ),
+            (
+                10.897758601393692,
+                40.545232476629494,
+                -4.483632579836023,
+                6.4468949282677945,
+            ),
+        ],
+        &[
+            0.7099041160378987,
+            0.8584064433886731,
+            0.8257151272832134,
+            0.6469586699293636,
+            0.6864562195667911,
+            0.6064890273421182,
+            0.5822254204893178,
+        ],
+        Some(0.19843960416775133),
+        4.358983920137114,
+        0.0,
+        &[
+            (
+                0.0,
+                26.136638084963927,
+                19.13210634407083,
+                3.6544119302203715,
+            ),
+            (
+                23.195966195597546,
+                13.836405064461275,
+                14.549552910371778,
+                7.099121042550514,
+            ),
+        ],
+    );
+}

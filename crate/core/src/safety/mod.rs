@@ -46,7 +46,7 @@ pub const CHECK_EDGE_M: f64 = 1e-9;
 /// 5 mm is more than both and far below a DEM cell.
 const PLAN_EDGE_M: f64 = 0.005;
 use crate::input::depth::DepthModel;
-use geo::{BoundingRect, Contains, Intersects, Line, Point, Rect};
+use geo::{BoundingRect, Contains, Distance, Euclidean, Intersects, Line, Point, Rect};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -159,7 +159,7 @@ impl<'a> SafeWater<'a> {
                     let p = depth.cell_centre(c, r);
                     src[(r + 1) * pw + c + 1] = !(d.is_finite()
                         && d as f64 + self.tide_m >= self.min_depth_m)
-                        || self.in_nogo(p).is_some();
+                        || self.in_nogo(p, 0.0).is_some();
                 }
             }
             let padded = edt::distance(&src, pw, ph, depth.dx, depth.dy);
@@ -172,11 +172,16 @@ impl<'a> SafeWater<'a> {
         })
     }
 
-    fn in_nogo(&self, p: [f64; 2]) -> Option<&NoGo> {
+    /// The no-go area `p` lies in, or within `margin` metres of.
+    fn in_nogo(&self, p: [f64; 2], margin: f64) -> Option<&NoGo> {
         let pt = Point::new(p[0], p[1]);
         self.nogo
             .iter()
-            .find(|(b, n)| in_rect(b, p) && n.area.contains(&pt))
+            .find(|(b, n)| {
+                in_rect_within(b, p, margin)
+                    && (n.area.contains(&pt)
+                        || (margin > 0.0 && Euclidean.distance(&pt, &n.area) <= margin))
+            })
             .map(|(_, n)| n)
     }
 
@@ -239,7 +244,11 @@ impl<'a> SafeWater<'a> {
         if depth < self.min_depth_m - slack {
             return Some(Hazard::Shallow { depth_m: depth });
         }
-        if let Some(n) = self.in_nogo(p) {
+        // The planning side keeps PLAN_EDGE_M off a no-go area: a point
+        // computed on its edge (a line hugging it) may fall inside after
+        // the round trip through projected coordinates.
+        let margin = if check { 0.0 } else { PLAN_EDGE_M };
+        if let Some(n) = self.in_nogo(p, margin) {
             return Some(Hazard::NoGo {
                 name: n.name.clone(),
             });
@@ -268,7 +277,7 @@ impl<'a> SafeWater<'a> {
     /// [`step_m`](Self::step_m))?
     pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
         samples(a, b, self.step_m()).all(|p| self.water(p))
-            && self.nogo_crossed(a, b).is_none()
+            && self.nogo_near(a, b, PLAN_EDGE_M).is_none()
             && self.seabed_crossed(a, b).is_none()
     }
 
@@ -406,6 +415,26 @@ impl<'a> SafeWater<'a> {
             .map(|(_, n)| n)
     }
 
+    /// The first no-go area the segment passes within `margin` metres of
+    /// (the planning side's [`Self::nogo_crossed`]).
+    fn nogo_near(&self, a: [f64; 2], b: [f64; 2], margin: f64) -> Option<&NoGo> {
+        let line = Line::new(
+            geo::coord! { x: a[0], y: a[1] },
+            geo::coord! { x: b[0], y: b[1] },
+        );
+        let lb = line.bounding_rect();
+        self.nogo
+            .iter()
+            .find(|(r, n)| {
+                r.min().x - margin <= lb.max().x
+                    && lb.min().x <= r.max().x + margin
+                    && r.min().y - margin <= lb.max().y
+                    && lb.min().y <= r.max().y + margin
+                    && (n.area.intersects(&line) || Euclidean.distance(&line, &n.area) <= margin)
+            })
+            .map(|(_, n)| n)
+    }
+
     /// An empty report to add polylines to with [`Self::check_polyline`].
     pub fn report(&self) -> SafetyReport {
         SafetyReport {
@@ -485,8 +514,11 @@ impl<'a> SafeWater<'a> {
     }
 }
 
-fn in_rect(r: &Rect<f64>, p: [f64; 2]) -> bool {
-    p[0] >= r.min().x && p[0] <= r.max().x && p[1] >= r.min().y && p[1] <= r.max().y
+fn in_rect_within(r: &Rect<f64>, p: [f64; 2], margin: f64) -> bool {
+    p[0] >= r.min().x - margin
+        && p[0] <= r.max().x + margin
+        && p[1] >= r.min().y - margin
+        && p[1] <= r.max().y + margin
 }
 
 /// Points from `a` to `b` inclusive, at most `step` apart.

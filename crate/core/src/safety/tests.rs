@@ -163,6 +163,32 @@ fn no_go_areas_block_segments_that_only_cut_a_corner() {
     assert!(w.clear(at(&d, 40.0, 81.0), at(&d, 60.0, 81.0)));
 }
 
+/// The planner keeps 5 mm off a no-go area: a line laid on its edge (a
+/// sweep hugging it) fell inside after the round trip through projected
+/// coordinates and the check refused the plan (plan_invariants,
+/// adaptive_transit_outside_a_no_go_area_regression). The check itself
+/// stays exact.
+#[test]
+fn the_planner_keeps_off_a_no_go_edge_the_check_does_not() {
+    let d = sea();
+    let nogo = NoGo {
+        name: "farm".into(),
+        area: shift(
+            &d,
+            polygon![(x: 10.0, y: 80.0), (x: 20.0, y: 80.0), (x: 20.0, y: 85.0), (x: 10.0, y: 85.0)],
+        ),
+    };
+    let w = SafeWater::new(&d, 0.0, 0.0, vec![nogo], 0.0);
+    let near = at(&d, 15.0, 80.0 - 0.001);
+    assert!(!w.water(near), "1 mm off the edge is not safe to plan on");
+    assert!(w.water(at(&d, 15.0, 80.0 - 0.01)));
+    assert!(!w.clear(at(&d, 5.0, 79.999), at(&d, 25.0, 79.999)));
+    assert!(w.clear(at(&d, 5.0, 79.99), at(&d, 25.0, 79.99)));
+    // The check accepts a leg 1 mm off it.
+    let l = leg(1, true, &[at(&d, 5.0, 79.999), at(&d, 25.0, 79.999)], &d);
+    assert!(crate::route::legs::check_safety(&w, &[l]).is_ok());
+}
+
 /// Regression (every_planner_stays_on_safe_water): a B&F transit through
 /// the corner of a land cell, between two samples half a cell apart.
 #[test]
