@@ -720,6 +720,46 @@ mod tests {
         Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap()
     }
 
+    /// The adaptive lines round the shaft (a 5 m plain with a 30 m shaft)
+    /// at 10 cm run on unbroken across it. A run's predicted swath once took
+    /// its first normal from the line's station before the run, which past
+    /// a break in the line lies on another stretch: the swath was turned
+    /// along the line, claimed water nobody swept, and the lines planned
+    /// next broke into pieces round it (202 legs, 1.75 × the lower bound;
+    /// now about 70 and 1.28).
+    #[test]
+    fn adaptive_lines_round_the_shaft_stay_whole() {
+        let inputs = scene_inputs(SceneKind::Shaft, 1.0, 1.0);
+        let mut config = PlanConfig {
+            planner: Planner::Adaptive,
+            ..Default::default()
+        };
+        config.sensor.resolution_m = 0.1;
+        let opts = PlanOptions {
+            config,
+            evaluate: Some(EvaluateOptions {
+                sounding: false,
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+        let ratio = out.summary.path_over_lower_bound.expect("lower bound");
+        let cov = out
+            .summary
+            .coverage
+            .as_ref()
+            .expect("evaluated")
+            .coverage_pct;
+        assert!(cov >= 99.5, "coverage {cov:.2} %");
+        assert!(
+            ratio <= 1.4,
+            "path {:.0} m = {ratio:.2} × the lower bound, {} legs",
+            out.plan.path_length_m,
+            out.plan.legs.len()
+        );
+    }
+
     fn crossline_plan(inputs: &Inputs, planner: Planner, pct: f64) -> PlanOutput {
         let mut config = PlanConfig {
             planner,

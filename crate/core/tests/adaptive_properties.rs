@@ -267,9 +267,12 @@ fn two_islands_reach_the_coverage_target() {
 /// Found by `adaptive_covers_seabeds_with_islands` when the sweep's
 /// frontier skipped only land (not water other cells took): 98.99 % while
 /// the planner predicted 99.94 %, a wedge left on an island's north-west
-/// shore. That skip was reverted (it had shortened the shaft at 10 cm from
-/// 1.75 to 1.28 × the bound); the prediction error it exposed is open
-/// (issue 13). Now 99.90 %.
+/// shore. The prediction error was a run's first predicted edge cast
+/// across the line's previous station past a break (behind the island):
+/// the swath turned along the line and claimed a 30 × 25 m wedge. Edges
+/// are now cast square to the run itself; with that fix the land-only skip
+/// leaves 99.89 % here but costs the Medes islands at 25 cm 0.45 points, so
+/// it stays out. Now 99.90 %.
 #[test]
 fn two_islands_on_a_flat_seabed_regression() {
     let d = seabed(

@@ -15,6 +15,12 @@ use super::{
 };
 use std::ops::Range;
 
+/// The left normal of the chord from `pts[a]` to `pts[b]`.
+fn normal(pts: &[[f64; 2]], a: usize, b: usize) -> [f64; 2] {
+    let d = unit(sub(pts[b], pts[a]));
+    [-d[1], d[0]]
+}
+
 /// One sweep over `target`: survey segments and their predicted swaths.
 pub(super) fn sweep(
     ctx: &Ctx,
@@ -107,8 +113,6 @@ struct Line {
     piece: Vec<usize>,
     vline: Vec<f64>,
     pts: Vec<[f64; 2]>,
-    /// Local normals (left of the line = +v side).
-    normals: Vec<[f64; 2]>,
     /// Nadir range where the station is on navigable water.
     water: Vec<Option<f64>>,
     /// The aperture each station needs by itself.
@@ -317,10 +321,27 @@ impl<'a> Stations<'a> {
     fn lay(&self, vline: Vec<f64>, piece: Vec<usize>, e: &[f64]) -> Line {
         let (ns, f, c) = (self.us.len(), self.f, self.c);
         let pts: Vec<[f64; 2]> = (0..ns).map(|k| f.xy([self.us[k], vline[k]])).collect();
+        // Normals from the neighbours on the same piece: across a break the
+        // neighbour lies on another stretch and would turn the swath along
+        // the line.
         let normals: Vec<[f64; 2]> = (0..ns)
             .map(|k| {
-                let d = unit(sub(pts[(k + 1).min(ns - 1)], pts[k.saturating_sub(1)]));
-                [-d[1], d[0]]
+                let a = if k > 0 && piece[k - 1] == piece[k] {
+                    k - 1
+                } else {
+                    k
+                };
+                let b = if k + 1 < ns && piece[k + 1] == piece[k] {
+                    k + 1
+                } else {
+                    k
+                };
+                if a == b {
+                    // A piece of one station: square to the sweep.
+                    f.dir([0.0, 1.0])
+                } else {
+                    normal(&pts, a, b)
+                }
             })
             .collect();
         let water: Vec<Option<f64>> = pts.iter().map(|&p| self.water(p)).collect();
@@ -356,7 +377,6 @@ impl<'a> Stations<'a> {
             piece,
             vline,
             pts,
-            normals,
             water,
             ideal,
             needed,
@@ -442,23 +462,35 @@ impl<'a> Stations<'a> {
         let ns = self.us.len();
         let mut chunks = self.chunks(line, run.clone());
         let st_ap = station_apertures(&chunks, run.clone());
+        // The swath's normals come from the run's own stations, as the
+        // coverage evaluator takes a fan's heading from its logging leg
+        // only: at a run's ends the line's neighbour is not sailed (land, a
+        // break, nothing needed) and may turn away.
+        let normals: Vec<[f64; 2]> = run
+            .clone()
+            .map(|kk| {
+                let a = kk.saturating_sub(1).max(run.start);
+                let b = (kk + 1).min(run.end - 1);
+                normal(&line.pts, a, b)
+            })
+            .collect();
         let mut sw: Swath = Vec::with_capacity(run.len() + 2);
         for (s, kk) in run.clone().enumerate() {
-            sw.push(self.edges_at(line.pts[kk], line.normals[kk], st_ap[s]));
+            sw.push(self.edges_at(line.pts[kk], normals[s], st_ap[s]));
         }
         // Where the run stops at the shore (or the grid's edge), sail on to
         // the last point on water.
         if run.start > 0 && line.water[run.start - 1].is_none() {
             if let Some(q) = self.shore(line, run.start, run.start - 1) {
                 chunks[0].0.insert(0, q);
-                sw.insert(0, self.edges_at(q, line.normals[run.start], chunks[0].1));
+                sw.insert(0, self.edges_at(q, normals[0], chunks[0].1));
             }
         }
         if run.end < ns && line.water[run.end].is_none() {
             if let Some(q) = self.shore(line, run.end - 1, run.end) {
                 let last = chunks.last_mut().expect("chunk");
                 last.0.push(q);
-                sw.push(self.edges_at(q, line.normals[run.end - 1], last.1));
+                sw.push(self.edges_at(q, normals[normals.len() - 1], last.1));
             }
         }
         let raised = self.upper_edge(&sw);
