@@ -328,6 +328,27 @@ pub struct SurveyArgs {
     /// E.g. 4 or 8 (see docs/algorithm.md §3.11 on specifications).
     #[arg(long, value_name = "PCT", default_value_t = PlanConfig::default().crosslines_pct)]
     pub crosslines: f64,
+    /// Sorties: the most a sortie may last, minutes, reserve included (e.g. 90 for
+    /// a battery USV). The plan is cut into sorties that each leave the launch point
+    /// (--launch), sail whole survey lines and come back, transits routed on safe
+    /// water, within the endurance less --reserve: fewest sorties, then least time.
+    #[arg(long, value_name = "MIN", allow_hyphen_values = true)]
+    pub endurance: Option<f64>,
+    /// Sorties by distance: the most a sortie may sail, kilometres, reserve
+    /// included (with --endurance both hold).
+    #[arg(long, value_name = "KM", allow_hyphen_values = true)]
+    pub endurance_km: Option<f64>,
+    /// Share of --endurance / --endurance-km kept back, % (0-90).
+    #[arg(long, value_name = "PCT", default_value_t = PlanConfig::default().reserve_pct, allow_hyphen_values = true)]
+    pub reserve: f64,
+    /// Fleet: share the survey between N vessels in contiguous parts of balanced
+    /// duration (each then cut into sorties with --endurance).
+    #[arg(long, value_name = "N", default_value_t = i64::from(PlanConfig::default().vessels), allow_hyphen_values = true)]
+    pub vessels: i64,
+    /// Sortie launch point "lon,lat" (WGS 84), on safe water; once for every vessel
+    /// or once per vessel (repeat the flag). Default: --start, else the plan's first point.
+    #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
+    pub launch: Vec<[f64; 2]>,
     /// Split legs longer than this, metres.
     #[arg(long)]
     pub max_leg: Option<f64>,
@@ -406,6 +427,11 @@ pub fn flag(s: Setting) -> &'static str {
         Setting::ResumeFrom => "--resume-from",
         Setting::SkipLanes => "--skip-lanes",
         Setting::Crosslines => "--crosslines",
+        Setting::Endurance => "--endurance",
+        Setting::EnduranceKm => "--endurance-km",
+        Setting::Reserve => "--reserve",
+        Setting::Vessels => "--vessels",
+        Setting::Launch => "--launch",
     }
 }
 
@@ -649,6 +675,10 @@ impl SurveyArgs {
     /// Validated core settings.
     pub fn to_config(&self) -> Result<PlanConfig, Failure> {
         let banding = Banding::choose(self.depth_breaks.clone(), self.bands, self.quantile_bands);
+        let vessels = u32::try_from(self.vessels)
+            .ok()
+            .filter(|&v| v >= 1 && i64::from(v) <= swathplan_core::config::MAX_VESSELS)
+            .ok_or_else(|| config_failure(&ConfigError::Vessels(self.vessels)))?;
         let cfg = PlanConfig {
             planner: self.planner.into(),
             sensor: self.sensor.to_sensor(self.aperture)?,
@@ -679,6 +709,13 @@ impl SurveyArgs {
             resume_from: self.resume_from,
             skip_lanes: self.skip_lanes,
             crosslines_pct: self.crosslines,
+            endurance_min: self.endurance,
+            endurance_km: self.endurance_km,
+            reserve_pct: self.reserve,
+            vessels,
+            // Converted from lon/lat with the inputs (PlanOptions::launch_lonlat);
+            // here only their number is checked.
+            launch_local: vec![[0.0; 2]; self.launch.len()],
             ..PlanConfig::default()
         };
         cfg.validate_with_start(self.start.is_some())

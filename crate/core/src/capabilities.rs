@@ -83,6 +83,10 @@ pub struct Defaults {
     pub run_out_m: f64,
     /// Crossline length, % of the main scheme (0 = no crosslines).
     pub crosslines_pct: f64,
+    /// Share of the sortie endurance kept back, % (`--reserve`).
+    pub reserve_pct: f64,
+    /// Vessels sharing the survey (`--vessels`).
+    pub vessels: u32,
     /// Growth of every no-go area, metres ([`crate::config::AVOID_BUFFER_M`]).
     pub avoid_buffer_m: f64,
     /// Equal-width depth bands when no breaks are given.
@@ -140,6 +144,8 @@ impl Default for Defaults {
             run_in_m: c.run_in_m,
             run_out_m: c.run_out_m,
             crosslines_pct: c.crosslines_pct,
+            reserve_pct: c.reserve_pct,
+            vessels: c.vessels,
             avoid_buffer_m: crate::config::AVOID_BUFFER_M,
             bands: match c.banding {
                 Banding::Equal(k) => k,
@@ -236,6 +242,9 @@ mod tests {
                     | Setting::Start
                     | Setting::FirstLine
                     | Setting::ResumeFrom
+                    | Setting::Endurance
+                    | Setting::EnduranceKm
+                    | Setting::Launch
             );
             assert_eq!(v.get(s.id()).is_some(), !unset, "{}", s.id());
         }

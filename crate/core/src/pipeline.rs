@@ -58,6 +58,9 @@ pub struct PlanOptions {
     pub config: PlanConfig,
     /// Launch point in WGS 84 (lon, lat); overrides `config.start_local`.
     pub start_lonlat: Option<[f64; 2]>,
+    /// Sortie launch points in WGS 84 (lon, lat); override
+    /// `config.launch_local` when given.
+    pub launch_lonlat: Vec<[f64; 2]>,
     /// Score the plan (`None` skips the evaluation).
     pub evaluate: Option<EvaluateOptions>,
     /// IHO S-44 order: its coverage target (Exclusive: a second, crossing
@@ -117,7 +120,17 @@ pub fn plan(
     if let Some([lon, lat]) = opts.start_lonlat {
         cfg.start_local = Some(inputs.lonlat_to_local(lon, lat)?);
     }
+    if !opts.launch_lonlat.is_empty() {
+        cfg.launch_local = opts
+            .launch_lonlat
+            .iter()
+            .map(|&[lon, lat]| inputs.lonlat_to_local(lon, lat))
+            .collect::<Result<_, _>>()?;
+    }
     cfg.validate_with_start(false).map_err(PlanError::Config)?;
+    if cfg.sorties_active() {
+        check_launches(inputs, &cfg)?;
+    }
     if let Some(s) = cfg
         .line_order_setting()
         .filter(|_| opts.order.is_some_and(|o| o.passes() >= 2))
@@ -159,11 +172,19 @@ pub fn plan(
         crosslines = Some(s);
         watch.lap(progress, "crosslines");
     }
+    let mut sorties = None;
+    if cfg.sorties_active() {
+        let (split, report) = split_sorties(plan, inputs)?;
+        plan = split;
+        sorties = Some(report);
+        watch.lap(progress, "sorties");
+    }
     if let Some(w) = legs::slowed_warning(&plan.legs, &LegConfig::from(&cfg)) {
         plan.warnings.push(w);
     }
     let mut summary = Summary::from_plan(&plan);
     summary.crosslines = crosslines;
+    summary.sorties = sorties;
     let ideal = crate::report::ideal::path_lower_bound_m(
         &inputs.depth,
         &inputs.roi_local,
@@ -324,6 +345,84 @@ fn join_passes(
         b.heading_deg
     ));
     Ok(a)
+}
+
+/// The plan's safe water (its no-go areas and clearance).
+fn plan_water<'a>(cfg: &PlanConfig, inputs: &'a Inputs) -> SafeWater<'a> {
+    SafeWater::new(
+        &inputs.depth,
+        cfg.min_depth_m,
+        cfg.tide_m,
+        inputs.avoid.clone(),
+        cfg.clearance_m,
+    )
+}
+
+/// Every launch point on the raster's data and on safe water, before any
+/// planning (a bad one is refused naming its number).
+fn check_launches(inputs: &Inputs, cfg: &PlanConfig) -> Result<(), Error> {
+    let water = plan_water(cfg, inputs);
+    for (i, &p) in cfg.launch_local.iter().enumerate() {
+        let outside = inputs.depth.sample(p[0], p[1]).is_none();
+        if outside || !water.water(p) {
+            return Err(PlanError::Config(crate::config::ConfigError::Launch {
+                index: i + 1,
+                outside,
+                unreachable: false,
+            })
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// Sorties and fleets (docs/algorithm.md §3.12, [`crate::route::sorties`]):
+/// the plan's legs cut into sorties from the launch points (the given
+/// ones, else the launch point `--start`, else the plan's first point),
+/// the trips to and from them routed on the plan's safe water; the split
+/// plan is checked again and its totals recomputed.
+fn split_sorties(
+    mut plan: Plan,
+    inputs: &Inputs,
+) -> Result<(Plan, crate::route::sorties::SortieReport), Error> {
+    use crate::route::sorties::{self, SortieConfig, SortieError};
+    let cfg = plan.config.clone();
+    let depth = &inputs.depth;
+    let mut launches = cfg.launch_local.clone();
+    if launches.is_empty() {
+        let first = cfg.start_local.or_else(|| {
+            plan.legs
+                .first()
+                .and_then(|l| l.points_proj.first())
+                .map(|p| depth.to_local(p[0], p[1]))
+        });
+        launches.extend(first);
+    }
+    if launches.is_empty() {
+        return Err(Error::from(PlanError::Invariant {
+            stage: "sorties",
+            detail: "no legs to split".into(),
+        }));
+    }
+    let router = Router::on(plan_water(&cfg, inputs));
+    let split = sorties::split(
+        &plan.legs,
+        &SortieConfig::new(&cfg, launches),
+        &router,
+        depth,
+        &LegConfig::from(&cfg),
+        cfg.planner,
+    )
+    .map_err(|e| match e {
+        SortieError::Config(c) => Error::from(PlanError::Config(c)),
+    })?;
+    plan.legs = split.legs;
+    plan.warnings.extend(split.warnings);
+    plan.aperture_changes = legs::aperture_changes(&plan.legs);
+    plan.path_length_m = plan.legs.iter().map(|l| l.length_m).sum();
+    plan.survey_time_s = plan.legs.iter().map(|l| l.duration_s).sum();
+    plan.safety = legs::check_safety(router.safe_water(), &plan.legs).map_err(PlanError::from)?;
+    Ok((plan, split.report))
 }
 
 /// Crosslines (docs/algorithm.md §3.11): check lines across the main

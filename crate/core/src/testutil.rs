@@ -76,6 +76,7 @@ pub fn legs() -> Vec<Leg> {
         duration_s: 10.0,
         logging,
         kind: crate::route::path::LegKind::plain(logging),
+        sortie: None,
         points_proj: pts
             .iter()
             .map(|p| [p[0] + base[0], p[1] + base[1]])

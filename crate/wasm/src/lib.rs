@@ -80,6 +80,14 @@ export interface SwathPlanOptions {
   clearanceM?: number; runInM?: number; runOutM?: number; avoid?: (string | { name: string; text: string })[]; avoidBufferM?: number;
   /** Crosslines across the main scheme totalling at least this % of its survey length (0–100; default 0 = none). */
   crosslinesPct?: number;
+  /** Sorties: the most a sortie may last (minutes) and/or sail (km), reserve included; off by default. */
+  enduranceMin?: number; enduranceKm?: number;
+  /** Share of the endurance kept back, % (default 20). */
+  reservePct?: number;
+  /** Vessels sharing the survey (default 1). */
+  vessels?: number;
+  /** Launch points [lon, lat]: one for every vessel or one per vessel (default: `start`, else the plan's first point). */
+  launch?: [number, number][];
   order?: 'exclusive' | 'special' | '1a' | '1b' | '2';
   noEvaluate?: boolean; beamMode?: 'equiangular' | 'equidistant'; trackErrorM?: number; seed?: number;
   maxMemoryMb?: number; noSoundings?: boolean;

@@ -80,6 +80,17 @@ pub struct JsOptions {
     pub skip_lanes: Option<bool>,
     /// Crossline length, % of the main scheme (`--crosslines`).
     pub crosslines_pct: Option<f64>,
+    /// Sorties: the most a sortie may last, minutes, reserve included
+    /// (`--endurance`), and/or kilometres (`--endurance-km`).
+    pub endurance_min: Option<f64>,
+    pub endurance_km: Option<f64>,
+    /// Share of the endurance kept back, % (`--reserve`).
+    pub reserve_pct: Option<f64>,
+    /// Vessels sharing the survey (`--vessels`).
+    pub vessels: Option<i64>,
+    /// Launch points `[lon, lat]`: one for every vessel or one per vessel
+    /// (`--launch`).
+    pub launch: Option<Vec<[f64; 2]>>,
     /// No-go areas: GeoJSON or WKT texts, or `{ name, text }` (`name` for
     /// messages and the summary, like a file name).
     pub avoid: Option<Vec<AvoidText>>,
@@ -288,6 +299,17 @@ impl TryFrom<JsOptions> for Settings {
             resume_from: o.resume_from,
             skip_lanes: o.skip_lanes.unwrap_or(d.skip_lanes),
             crosslines_pct: o.crosslines_pct.unwrap_or(d.crosslines_pct),
+            endurance_min: o.endurance_min,
+            endurance_km: o.endurance_km,
+            reserve_pct: o.reserve_pct.unwrap_or(d.reserve_pct),
+            vessels: match o.vessels {
+                None => d.vessels,
+                Some(v) => u32::try_from(v)
+                    .ok()
+                    .filter(|&n| n >= 1 && i64::from(n) <= swathplan_core::config::MAX_VESSELS)
+                    .ok_or(ConfigError::Vessels(v))?,
+            },
+            launch_local: vec![[0.0; 2]; o.launch.as_ref().map_or(0, Vec::len)],
             ..d
         };
         let avoid_buffer_m = o
@@ -370,6 +392,7 @@ impl TryFrom<JsOptions> for Settings {
             plan: PlanOptions {
                 config,
                 start_lonlat: o.start,
+                launch_lonlat: o.launch.clone().unwrap_or_default(),
                 evaluate: (!o.no_evaluate.unwrap_or(false)).then_some(evaluate),
                 order,
                 ..PlanOptions::default()
@@ -424,6 +447,8 @@ pub fn defaults() -> JsOptions {
         reverse: Some(d.reverse),
         skip_lanes: Some(d.skip_lanes),
         crosslines_pct: Some(d.crosslines_pct),
+        reserve_pct: Some(d.reserve_pct),
+        vessels: Some(i64::from(d.vessels)),
         avoid_buffer_m: Some(d.avoid_buffer_m),
         no_evaluate: Some(false),
         beam_mode: Some(name(&d.beam_mode)),

@@ -78,6 +78,7 @@ fn lawnmower(depth: &DepthModel, spacing: f64) -> Vec<Leg> {
         duration_s: 0.0,
         logging,
         kind: swathplan_core::route::legs::LegKind::plain(logging),
+        sortie: None,
         points_proj: pts.into_iter().map(|p| depth.to_projected(p)).collect(),
     };
     while x < h {

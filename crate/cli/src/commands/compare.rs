@@ -26,6 +26,7 @@ pub fn run_compare(a: &PlanArgs) -> Result<(), Failure> {
                 ..base.clone()
             },
             start_lonlat: a.survey.start,
+            launch_lonlat: a.survey.launch.clone(),
             evaluate: evaluate.clone(),
             order: a.survey.order,
             tvu,

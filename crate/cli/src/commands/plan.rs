@@ -126,6 +126,7 @@ pub fn run_plan(a: &PlanArgs) -> Result<(), Failure> {
     let opts = PlanOptions {
         config,
         start_lonlat: a.survey.start,
+        launch_lonlat: a.survey.launch.clone(),
         evaluate,
         order: a.survey.order,
         tvu: a.survey.tvu()?,
@@ -168,6 +169,7 @@ pub fn run_infill(a: &InfillArgs) -> Result<(), Failure> {
     let opts = PlanOptions {
         config,
         start_lonlat: p.survey.start,
+        launch_lonlat: p.survey.launch.clone(),
         evaluate,
         order: p.survey.order,
         tvu,
@@ -218,6 +220,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<(), Failure> {
         &PlanOptions {
             config,
             start_lonlat: None,
+            launch_lonlat: Vec::new(),
             evaluate: Some(eval.clone()),
             ..Default::default()
         },

@@ -267,7 +267,23 @@ pub struct PlanConfig {
     /// Crosslines (check lines across the main scheme) totalling at least
     /// this % of the main scheme's survey length; 0 = none.
     pub crosslines_pct: f64,
+    /// Sorties (`route::sorties`): the longest a vessel sails before it
+    /// is back at its launch point, minutes, reserve included.
+    pub endurance_min: Option<f64>,
+    /// The same as a distance, kilometres (both may be given).
+    pub endurance_km: Option<f64>,
+    /// Share of the endurance kept back, % (a sortie uses the rest).
+    pub reserve_pct: f64,
+    /// Vessels the survey is shared between (1 = no fleet split).
+    pub vessels: u32,
+    /// Launch points in local coordinates: one for every vessel or one per
+    /// vessel; empty = the plan's first point.
+    #[serde(skip)]
+    pub launch_local: Vec<[f64; 2]>,
 }
+
+/// Most vessels a fleet split takes.
+pub const MAX_VESSELS: i64 = 100;
 
 /// Longest run-in or run-out accepted, metres: longer straight runs are a
 /// typing error, not an approach.
@@ -312,6 +328,11 @@ impl Default for PlanConfig {
             resume_from: None,
             skip_lanes: false,
             crosslines_pct: 0.0,
+            endurance_min: None,
+            endurance_km: None,
+            reserve_pct: 20.0,
+            vessels: 1,
+            launch_local: Vec::new(),
         }
     }
 }
@@ -368,10 +389,20 @@ pub enum Setting {
     SkipLanes,
     /// Crossline length, % of the main scheme.
     Crosslines,
+    /// Sortie endurance, minutes.
+    Endurance,
+    /// Sortie endurance, kilometres.
+    EnduranceKm,
+    /// Share of the endurance kept back.
+    Reserve,
+    /// Vessels of a fleet.
+    Vessels,
+    /// The sorties' launch point(s).
+    Launch,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 34] = [
+    pub const ALL: [Setting; 39] = [
         Setting::Planner,
         Setting::Resolution,
         Setting::Beams,
@@ -406,6 +437,11 @@ impl Setting {
         Setting::ResumeFrom,
         Setting::SkipLanes,
         Setting::Crosslines,
+        Setting::Endurance,
+        Setting::EnduranceKm,
+        Setting::Reserve,
+        Setting::Vessels,
+        Setting::Launch,
     ];
 
     /// The stable id: the core's field name with its unit (`resolution_m`);
@@ -446,6 +482,11 @@ impl Setting {
             Setting::ResumeFrom => "resume_from",
             Setting::SkipLanes => "skip_lanes",
             Setting::Crosslines => "crosslines_pct",
+            Setting::Endurance => "endurance_min",
+            Setting::EnduranceKm => "endurance_km",
+            Setting::Reserve => "reserve_pct",
+            Setting::Vessels => "vessels",
+            Setting::Launch => "launch",
         }
     }
 
@@ -486,6 +527,11 @@ impl Setting {
             Setting::ResumeFrom => "resume leg",
             Setting::SkipLanes => "lane skipping",
             Setting::Crosslines => "crossline share",
+            Setting::Endurance => "endurance",
+            Setting::EnduranceKm => "endurance distance",
+            Setting::Reserve => "reserve",
+            Setting::Vessels => "vessel count",
+            Setting::Launch => "launch point",
         }
     }
 }
@@ -564,6 +610,38 @@ pub enum ConfigError {
     ResumeNeedsStart,
     /// A line-order setting with the two passes of S-44 Exclusive order.
     OrderWithTwoPasses(Setting),
+    /// Endurance in minutes or kilometres not a positive number.
+    Endurance {
+        setting: Setting,
+        value: f64,
+    },
+    /// Reserve outside 0..=90 %.
+    Reserve(f64),
+    /// Vessel count outside 1..=[`MAX_VESSELS`].
+    Vessels(i64),
+    /// Launch points neither one nor one per vessel.
+    LaunchCount {
+        given: usize,
+        vessels: u32,
+    },
+    /// A launch point (1-based `index`) not on safe water: `outside` the
+    /// raster or its data, else on land, shallows, a no-go area or within
+    /// the clearance; `unreachable`: on water no survey line is reached from.
+    Launch {
+        index: usize,
+        outside: bool,
+        unreachable: bool,
+    },
+    /// The endurance (`setting`) cannot hold the longest return trip plus
+    /// its share of the reserve: `need` (minutes or km) would.
+    EnduranceTooShort {
+        setting: Setting,
+        value: f64,
+        need: f64,
+    },
+    /// Sorties and fleets with a resumed plan (its leg ids are the full
+    /// plan's, a split renumbers them).
+    SortiesWithResume(Setting),
 }
 
 impl std::fmt::Display for ConfigError {
@@ -603,6 +681,12 @@ impl ConfigError {
             ConfigError::FirstLine { .. } => Setting::FirstLine,
             ConfigError::ResumeFrom { .. } | ConfigError::ResumeNeedsStart => Setting::ResumeFrom,
             ConfigError::OrderWithTwoPasses(s) => *s,
+            ConfigError::Endurance { setting, .. }
+            | ConfigError::EnduranceTooShort { setting, .. } => *setting,
+            ConfigError::Reserve(_) => Setting::Reserve,
+            ConfigError::Vessels(_) => Setting::Vessels,
+            ConfigError::LaunchCount { .. } | ConfigError::Launch { .. } => Setting::Launch,
+            ConfigError::SortiesWithResume(s) => *s,
         }
     }
 
@@ -762,6 +846,66 @@ impl ConfigError {
                 "{} cannot be combined with the two crossing passes of S-44 Exclusive order; plan the two passes separately",
                 name(*s)
             ),
+            ConfigError::Endurance { setting, value } => {
+                let (unit, e) = if *setting == S::EnduranceKm {
+                    ("km", "8")
+                } else {
+                    ("min", "90")
+                };
+                format!(
+                    "{} {value} {unit} is not a positive number; give {} as the most a sortie may last, reserve included, e.g. {e}",
+                    setting.noun(),
+                    name(*setting)
+                )
+            }
+            ConfigError::Reserve(v) => format!(
+                "reserve {v} % is not from 0 to 90; give {} as the % of the endurance kept back, e.g. 20",
+                name(S::Reserve)
+            ),
+            ConfigError::Vessels(v) => format!(
+                "vessel count {v} is not from 1 to {MAX_VESSELS}; give {} as the number of vessels sharing the survey, e.g. 3",
+                name(S::Vessels)
+            ),
+            ConfigError::LaunchCount { given, vessels } => format!(
+                "{given} launch points for {vessels} vessel{}; give {} once (every vessel launches there) or once per vessel ({vessels} times)",
+                if *vessels == 1 { "" } else { "s" },
+                name(S::Launch)
+            ),
+            ConfigError::Launch {
+                index,
+                outside,
+                unreachable,
+            } => {
+                let why = if *outside {
+                    "is outside the raster or on a cell without data"
+                } else if *unreachable {
+                    "is on water that no survey line can be reached from"
+                } else {
+                    "is on land, on water shallower than the minimum depth, inside a no-go area or within the clearance"
+                };
+                format!(
+                    "launch point {index} {why}; give {} as lon,lat on open water connected to the survey area",
+                    name(S::Launch)
+                )
+            }
+            ConfigError::EnduranceTooShort {
+                setting,
+                value,
+                need,
+            } => {
+                let unit = if *setting == S::EnduranceKm { "km" } else { "min" };
+                format!(
+                    "{} {value} {unit} is too short: the longest return trip from the launch point with the reserve needs {need:.1} {unit}; give {} {} or more, or a launch point nearer the area",
+                    setting.noun(),
+                    name(*setting),
+                    need.ceil()
+                )
+            }
+            ConfigError::SortiesWithResume(s) => format!(
+                "{} cannot be combined with {} (a resumed plan keeps the full plan's leg ids); split the full plan into sorties instead",
+                name(*s),
+                name(S::ResumeFrom)
+            ),
         }
     }
 }
@@ -861,6 +1005,30 @@ impl PlanConfig {
         if !(0.0..=100.0).contains(&self.crosslines_pct) {
             return Err(ConfigError::Crosslines(self.crosslines_pct));
         }
+        for (setting, v) in [
+            (Setting::Endurance, self.endurance_min),
+            (Setting::EnduranceKm, self.endurance_km),
+        ] {
+            if let Some(value) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(ConfigError::Endurance { setting, value });
+            }
+        }
+        if !(0.0..=90.0).contains(&self.reserve_pct) {
+            return Err(ConfigError::Reserve(self.reserve_pct));
+        }
+        if self.vessels == 0 || i64::from(self.vessels) > MAX_VESSELS {
+            return Err(ConfigError::Vessels(i64::from(self.vessels)));
+        }
+        let n = self.launch_local.len();
+        if n > 1 && n != self.vessels as usize {
+            return Err(ConfigError::LaunchCount {
+                given: n,
+                vessels: self.vessels,
+            });
+        }
+        if let Some(s) = self.sortie_setting().filter(|_| self.resume_from.is_some()) {
+            return Err(ConfigError::SortiesWithResume(s));
+        }
         Ok(())
     }
 
@@ -872,6 +1040,24 @@ impl PlanConfig {
             return Err(ConfigError::ResumeNeedsStart);
         }
         Ok(())
+    }
+
+    /// Whether the plan is split into sorties or between vessels.
+    pub fn sorties_active(&self) -> bool {
+        self.sortie_setting().is_some()
+    }
+
+    /// The first sortie or fleet setting in use (`route::sorties`), if any.
+    pub fn sortie_setting(&self) -> Option<Setting> {
+        if self.endurance_min.is_some() {
+            Some(Setting::Endurance)
+        } else if self.endurance_km.is_some() {
+            Some(Setting::EnduranceKm)
+        } else if self.vessels > 1 {
+            Some(Setting::Vessels)
+        } else {
+            None
+        }
     }
 
     /// The first line-order setting in use (`route::order`), if any.

@@ -58,6 +58,7 @@ fn leg(depth: &DepthModel, id: u32, aperture_deg: f64, pts_local: &[[f64; 2]]) -
         duration_s: 0.0,
         logging: true,
         kind: crate::route::path::LegKind::Survey,
+        sortie: None,
         points_proj: pts_local.iter().map(|&p| depth.to_projected(p)).collect(),
     }
 }

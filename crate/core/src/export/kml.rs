@@ -33,6 +33,7 @@ static DUMMY: Leg = Leg {
     duration_s: 0.0,
     logging: false,
     kind: crate::route::path::LegKind::Transit,
+    sortie: None,
     points_proj: Vec::new(),
 };
 

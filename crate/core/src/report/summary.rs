@@ -109,6 +109,9 @@ pub struct Summary {
     /// Crossline figures (`--crosslines`), absent without crosslines.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub crosslines: Option<CrosslineSummary>,
+    /// Sorties and fleets (`--endurance`, `--vessels`), absent without.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sorties: Option<crate::route::sorties::SortieReport>,
     /// What the safety check saw along the whole path, and what the path
     /// repair changed before it.
     pub safety: SafetySummary,
@@ -429,6 +432,7 @@ impl Summary {
             compliance: None,
             infill: None,
             crosslines: None,
+            sorties: None,
             safety: SafetySummary::new(&plan.safety, &plan.repair),
             run_in_out: plan.runs.clone(),
             avoid: Vec::new(),

@@ -37,9 +37,20 @@ pub struct Leg {
     pub logging: bool,
     /// What the leg is for.
     pub kind: LegKind,
+    /// The vessel and sortie it is sailed in (a plan split into sorties,
+    /// `route::sorties`); `None` otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sortie: Option<SortieTag>,
     /// Vertices in the plan's projected CRS, metres.
     #[serde(skip)]
     pub points_proj: Vec<[f64; 2]>,
+}
+
+/// Which vessel (from 1) sails a leg, in which of its sorties (from 1).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SortieTag {
+    pub vessel: u32,
+    pub sortie: u32,
 }
 
 /// Settings that turn a path into legs.
@@ -193,6 +204,7 @@ pub fn build(path: &Path, planner: Planner, depth: &DepthModel, cfg: &LegConfig)
                 duration_s: length_m / speed,
                 logging: run.logging,
                 kind: run.kind,
+                sortie: None,
                 points_proj: piece.iter().map(|&p| depth.to_projected(p)).collect(),
             });
         }

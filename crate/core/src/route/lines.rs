@@ -145,6 +145,7 @@ pub fn parse_lines(
                 duration_s: length_m / speed,
                 logging,
                 kind,
+                sortie: None,
                 points_proj: pts,
             });
         }

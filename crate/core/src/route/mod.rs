@@ -9,4 +9,5 @@ pub mod order;
 pub mod path;
 pub mod repair;
 pub mod runin;
+pub mod sorties;
 pub mod transit;

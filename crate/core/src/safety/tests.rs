@@ -47,6 +47,7 @@ fn leg(id: u32, logging: bool, pts: &[[f64; 2]], d: &DepthModel) -> Leg {
         duration_s: 1.0,
         logging,
         kind: crate::route::path::LegKind::plain(logging),
+        sortie: None,
         points_proj: pts.iter().map(|&p| d.to_projected(p)).collect(),
     }
 }

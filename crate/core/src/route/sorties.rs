@@ -1,0 +1,791 @@
+//! Sorties and fleets (issue 16; docs/algorithm.md §3.12): a finished plan
+//! cut into sorties that each leave a launch point, sail consecutive work
+//! of the plan and come back within the endurance less its reserve, and
+//! shared between vessels in contiguous parts of balanced duration.
+//!
+//! The plan's leg order is kept (it is already a tour; contiguous stretches
+//! of it are compact pieces of the area). The work is cut into *pieces*:
+//! the stretches between the plan's transits (a line with its run-in and
+//! run-out and the turns that join it to the next without a transit);
+//! a piece that does not fit one sortie is cut at its leg boundaries, and a
+//! single leg that does not is cut into equal parts (a warning names where).
+//! Then, for a fixed order of pieces and one launch point:
+//!
+//! - a sortie `s..=e` costs the routed transit launch → start of `s`, the
+//!   pieces and the plan's own transits between them, and the routed transit
+//!   end of `e` → launch (both on the router's safe water);
+//! - the split into sorties is an exact dynamic programme over the cut
+//!   points: fewest sorties first, then least total time ([`split_chunk`]);
+//! - a fleet: the pieces are cut into `N` contiguous parts by a bisection
+//!   on the longest vessel time (each part's time from a greedy sortie cut,
+//!   which is what the programme refines), vessel `v` taking part `v` and
+//!   launch point `v` (or the shared one).
+//!
+//! Owns: [`split`], the per-vessel report ([`SortieReport`]).
+
+use crate::config::{ConfigError, PlanConfig, Planner, Setting};
+use crate::input::depth::DepthModel;
+use crate::route::legs::{self, Leg, LegConfig, SortieTag};
+use crate::route::path::{polyline_length, LegKind, Path, Run};
+use crate::route::transit::Router;
+use serde::Serialize;
+
+/// What to split by.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SortieConfig {
+    pub endurance_min: Option<f64>,
+    pub endurance_km: Option<f64>,
+    pub reserve_pct: f64,
+    pub vessels: usize,
+    /// Local coordinates: one shared by every vessel, or one per vessel.
+    pub launches: Vec<[f64; 2]>,
+    pub transit_speed_ms: f64,
+}
+
+impl SortieConfig {
+    /// From the plan's settings and its launch points.
+    pub fn new(cfg: &PlanConfig, launches: Vec<[f64; 2]>) -> SortieConfig {
+        SortieConfig {
+            endurance_min: cfg.endurance_min,
+            endurance_km: cfg.endurance_km,
+            reserve_pct: cfg.reserve_pct,
+            vessels: cfg.vessels.max(1) as usize,
+            launches,
+            transit_speed_ms: cfg.transit_speed_ms.unwrap_or(cfg.speed_ms),
+        }
+    }
+
+    fn usable(&self) -> f64 {
+        1.0 - self.reserve_pct / 100.0
+    }
+
+    /// Seconds a sortie may last (endurance less reserve); infinite without
+    /// an endurance.
+    pub fn budget_s(&self) -> f64 {
+        self.endurance_min
+            .map_or(f64::INFINITY, |m| m * 60.0 * self.usable())
+    }
+
+    /// Metres a sortie may sail.
+    pub fn budget_m(&self) -> f64 {
+        self.endurance_km
+            .map_or(f64::INFINITY, |k| k * 1000.0 * self.usable())
+    }
+
+    fn launch(&self, vessel: usize) -> [f64; 2] {
+        self.launches[vessel.min(self.launches.len() - 1)]
+    }
+}
+
+/// One sortie of one vessel.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SortieInfo {
+    pub sortie: u32,
+    pub duration_s: f64,
+    pub length_m: f64,
+    /// Time logging (survey and crossline legs).
+    pub survey_s: f64,
+    /// Time not logging: transits (to and from the launch point and
+    /// between lines), run-ins and run-outs.
+    pub transit_s: f64,
+    pub legs: usize,
+    pub survey_legs: usize,
+    pub first_leg: u32,
+    pub last_leg: u32,
+}
+
+/// One vessel's share.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VesselReport {
+    pub vessel: u32,
+    /// Launch point, projected CRS.
+    pub launch: [f64; 2],
+    pub sorties: Vec<SortieInfo>,
+    pub survey_s: f64,
+    pub transit_s: f64,
+    pub duration_s: f64,
+    pub length_m: f64,
+    pub legs: usize,
+    pub survey_legs: usize,
+}
+
+/// `summary.json` → `sorties`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SortieReport {
+    pub endurance_min: Option<f64>,
+    pub endurance_km: Option<f64>,
+    pub reserve_pct: f64,
+    /// What a sortie may use (endurance less reserve); `null` when unbounded.
+    pub budget_s: Option<f64>,
+    pub budget_m: Option<f64>,
+    pub vessels: Vec<VesselReport>,
+    pub sorties: usize,
+    /// Time of the unsplit plan (its first to last line, with its joins).
+    pub unsplit_s: f64,
+    /// Every vessel's time summed.
+    pub total_s: f64,
+    pub survey_s: f64,
+    pub transit_s: f64,
+    /// `transit_s / total_s`.
+    pub transit_share: f64,
+    /// The longest vessel time.
+    pub makespan_s: f64,
+    /// `makespan_s / (total_s / vessels)`: 1 is a perfect balance.
+    pub balance: f64,
+    /// Legs cut in the middle because one alone is longer than a sortie.
+    pub cut_legs: usize,
+}
+
+/// A stretch of consecutive legs sailed without a return in between.
+#[derive(Clone, Debug)]
+struct Piece {
+    legs: Vec<Leg>,
+    /// The plan's transit legs from the previous piece to this one (empty
+    /// when it continues it, or for the first).
+    gap: Vec<Leg>,
+    a: [f64; 2],
+    b: [f64; 2],
+    t: f64,
+    m: f64,
+    gap_t: f64,
+    gap_m: f64,
+}
+
+/// A routed transit: points and its time and length.
+#[derive(Clone, Debug)]
+struct Trip {
+    points: Vec<[f64; 2]>,
+    t: f64,
+    m: f64,
+}
+
+/// The plan's time and length without legs: ([s], [m]).
+fn sums(legs: &[Leg]) -> (f64, f64) {
+    legs.iter()
+        .fold((0.0, 0.0), |(t, m), l| (t + l.duration_s, m + l.length_m))
+}
+
+fn local(depth: &DepthModel, l: &Leg) -> Vec<[f64; 2]> {
+    l.points_proj
+        .iter()
+        .map(|p| depth.to_local(p[0], p[1]))
+        .collect()
+}
+
+fn piece(depth: &DepthModel, legs: Vec<Leg>, gap: Vec<Leg>) -> Piece {
+    let a = local(depth, &legs[0])[0];
+    let last = legs.last().expect("a piece has a leg");
+    let b = depth.to_local(
+        last.points_proj[last.points_proj.len() - 1][0],
+        last.points_proj[last.points_proj.len() - 1][1],
+    );
+    let (t, m) = sums(&legs);
+    let (gap_t, gap_m) = sums(&gap);
+    Piece {
+        legs,
+        gap,
+        a,
+        b,
+        t,
+        m,
+        gap_t,
+        gap_m,
+    }
+}
+
+/// The plan's work between its first and last non-transit leg, cut at its
+/// transits: each piece with the transits that lead to it.
+fn pieces(depth: &DepthModel, legs: &[Leg]) -> Vec<Piece> {
+    let mut out = Vec::new();
+    let mut gap: Vec<Leg> = Vec::new();
+    let mut cur: Vec<Leg> = Vec::new();
+    for l in legs {
+        if l.kind == LegKind::Transit {
+            if !cur.is_empty() {
+                let g = std::mem::take(&mut gap);
+                out.push(piece(depth, std::mem::take(&mut cur), g));
+            }
+            if !out.is_empty() {
+                gap.push(l.clone());
+            }
+        } else {
+            cur.push(l.clone());
+        }
+    }
+    if !cur.is_empty() {
+        out.push(piece(depth, cur, gap));
+    }
+    out
+}
+
+/// Routes from each launch point, per piece: out to its start, back from
+/// its end.
+struct Trips {
+    out: Vec<Vec<Trip>>,
+    back: Vec<Vec<Trip>>,
+}
+
+/// Why a plan cannot be split.
+#[derive(Debug, PartialEq)]
+pub enum SortieError {
+    Config(ConfigError),
+}
+
+impl From<ConfigError> for SortieError {
+    fn from(e: ConfigError) -> Self {
+        SortieError::Config(e)
+    }
+}
+
+/// Routes between `launch` (the `index`-th, 1-based) and `p`: the route
+/// out to `p` and, reversed, the one back.
+fn trip(
+    router: &Router,
+    launch: [f64; 2],
+    index: usize,
+    p: [f64; 2],
+    speed: f64,
+) -> Result<Trip, SortieError> {
+    let r = router.route(launch, p);
+    if r.unsafe_fallback {
+        return Err(ConfigError::Launch {
+            index,
+            outside: false,
+            unreachable: true,
+        }
+        .into());
+    }
+    let m = polyline_length(&r.points);
+    Ok(Trip {
+        points: r.points,
+        t: m / speed,
+        m,
+    })
+}
+
+fn reversed(t: &Trip) -> Trip {
+    let mut points = t.points.clone();
+    points.reverse();
+    Trip {
+        points,
+        t: t.t,
+        m: t.m,
+    }
+}
+
+/// Context shared by the steps of a split.
+struct Ctx<'a> {
+    router: &'a Router<'a>,
+    depth: &'a DepthModel,
+    cfg: &'a SortieConfig,
+    legcfg: &'a LegConfig,
+    planner: Planner,
+    budget_s: f64,
+    budget_m: f64,
+    /// Routes already made: (launch index, point bits) → trip out.
+    cache: std::cell::RefCell<std::collections::HashMap<(usize, [u64; 2]), Trip>>,
+}
+
+impl Ctx<'_> {
+    fn fits(&self, t: f64, m: f64) -> bool {
+        t <= self.budget_s * (1.0 + 1e-12) && m <= self.budget_m * (1.0 + 1e-12)
+    }
+
+    /// The trip from launch `i` (1-based) to `p`, routed once.
+    fn trip(&self, i: usize, p: [f64; 2]) -> Result<Trip, SortieError> {
+        let key = (i, [p[0].to_bits(), p[1].to_bits()]);
+        if let Some(t) = self.cache.borrow().get(&key) {
+            return Ok(t.clone());
+        }
+        let t = trip(
+            self.router,
+            self.cfg.launches[i - 1],
+            i,
+            p,
+            self.cfg.transit_speed_ms,
+        )?;
+        self.cache.borrow_mut().insert(key, t.clone());
+        Ok(t)
+    }
+
+    /// Distinct launch points (1-based index for messages, point).
+    fn launches(&self) -> Vec<(usize, [f64; 2])> {
+        self.cfg
+            .launches
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (i + 1, p))
+            .collect()
+    }
+
+    /// Whether `p` fits one sortie from every launch point.
+    fn fits_alone(&self, p: &Piece) -> Result<bool, SortieError> {
+        for (i, _) in self.launches() {
+            let o = self.trip(i, p.a)?;
+            let b = self.trip(i, p.b)?;
+            if !self.fits(o.t + p.t + b.t, o.m + p.m + b.m) {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// The endurance error: the longest round trip to a piece end.
+    fn too_short(&self, pieces: &[Piece]) -> Result<SortieError, SortieError> {
+        let (mut worst_t, mut worst_m) = (0.0f64, 0.0f64);
+        for (i, _) in self.launches() {
+            for p in pieces {
+                let o = self.trip(i, p.a)?;
+                let b = self.trip(i, p.b)?;
+                worst_t = worst_t.max(2.0 * o.t.max(b.t));
+                worst_m = worst_m.max(2.0 * o.m.max(b.m));
+            }
+        }
+        let u = self.cfg.usable();
+        let (setting, value, need) = match self.cfg.endurance_min {
+            Some(v) if worst_t > self.budget_s || self.cfg.endurance_km.is_none() => {
+                (Setting::Endurance, v, worst_t / 60.0 / u)
+            }
+            _ => (
+                Setting::EnduranceKm,
+                self.cfg.endurance_km.unwrap_or(0.0),
+                worst_m / 1000.0 / u,
+            ),
+        };
+        Ok(ConfigError::EnduranceTooShort {
+            setting,
+            value,
+            need,
+        }
+        .into())
+    }
+
+    /// A leg cut into `k` equal parts (each rebuilt as legs).
+    fn cut_leg(&self, leg: &Leg, k: usize) -> Vec<Vec<Leg>> {
+        let pts = local(self.depth, leg);
+        let part = polyline_length(&pts) / k as f64;
+        legs::split_by_length(&pts, Some(part * (1.0 + 1e-9)))
+            .into_iter()
+            .map(|points| {
+                let run = Run {
+                    points,
+                    region: leg.region,
+                    aperture_deg: leg.aperture_deg,
+                    logging: leg.logging,
+                    kind: leg.kind,
+                };
+                let path = Path {
+                    runs: vec![run],
+                    warnings: Vec::new(),
+                };
+                let mut v = legs::build(&path, self.planner, self.depth, self.legcfg);
+                // The part keeps the whole leg's speed (a run-in's is the
+                // line's; build alone would give it the transit speed).
+                for l in &mut v {
+                    l.speed_ms = leg.speed_ms;
+                    l.duration_s = l.length_m / leg.speed_ms;
+                }
+                v
+            })
+            .filter(|v| !v.is_empty())
+            .collect()
+    }
+
+    /// Pieces that fit a sortie each: a piece too long cut at its legs, a
+    /// leg too long into equal parts.
+    fn fitting(
+        &self,
+        pieces: Vec<Piece>,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Vec<Piece>, usize), SortieError> {
+        let mut out = Vec::new();
+        let mut cut = 0usize;
+        for p in pieces {
+            if self.fits_alone(&p)? {
+                out.push(p);
+                continue;
+            }
+            let mut gap = Some(p.gap.clone());
+            for leg in &p.legs {
+                let one = piece(
+                    self.depth,
+                    vec![leg.clone()],
+                    gap.take().unwrap_or_default(),
+                );
+                if self.fits_alone(&one)? {
+                    out.push(one);
+                    continue;
+                }
+                let mut done = false;
+                for k in 2..=256 {
+                    let parts: Vec<Piece> = self
+                        .cut_leg(leg, k)
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, legs)| {
+                            piece(
+                                self.depth,
+                                legs,
+                                if i == 0 { one.gap.clone() } else { Vec::new() },
+                            )
+                        })
+                        .collect();
+                    let mut all = true;
+                    for q in &parts {
+                        if !self.fits_alone(q)? {
+                            all = false;
+                            break;
+                        }
+                    }
+                    if all {
+                        let at: Vec<String> = parts[1..]
+                            .iter()
+                            .map(|q| {
+                                let p = self.depth.to_projected(q.a);
+                                format!("({:.1}, {:.1})", p[0], p[1])
+                            })
+                            .collect();
+                        warnings.push(format!(
+                            "leg {} ({:.0} m) is longer than one sortie: cut into {k} equal parts at {}",
+                            leg.leg_id,
+                            leg.length_m,
+                            at.join(", ")
+                        ));
+                        cut += 1;
+                        out.extend(parts);
+                        done = true;
+                        break;
+                    }
+                }
+                if !done {
+                    return Err(self.too_short(std::slice::from_ref(&one))?);
+                }
+            }
+        }
+        Ok((out, cut))
+    }
+
+    fn trips(&self, pieces: &[Piece]) -> Result<Trips, SortieError> {
+        let mut out = Vec::new();
+        let mut back = Vec::new();
+        for (i, _) in self.launches() {
+            let mut o = Vec::with_capacity(pieces.len());
+            let mut b = Vec::with_capacity(pieces.len());
+            for p in pieces {
+                o.push(self.trip(i, p.a)?);
+                b.push(reversed(&self.trip(i, p.b)?));
+            }
+            out.push(o);
+            back.push(b);
+        }
+        Ok(Trips { out, back })
+    }
+
+    /// Transit legs along a routed trip.
+    fn transit(&self, points: &[[f64; 2]], aperture_deg: f64) -> Vec<Leg> {
+        let path = Path {
+            runs: vec![Run::not_logging(
+                points.to_vec(),
+                aperture_deg,
+                LegKind::Transit,
+            )],
+            warnings: Vec::new(),
+        };
+        legs::build(&path, self.planner, self.depth, self.legcfg)
+    }
+}
+
+/// The pieces `lo..hi` cut into sorties from launch `li`: fewest sorties,
+/// then least total time (exact for this order). Returns the sorties as
+/// inclusive index ranges.
+fn split_chunk(
+    ctx: &Ctx,
+    p: &[Piece],
+    tr: &Trips,
+    li: usize,
+    lo: usize,
+    hi: usize,
+) -> Vec<(usize, usize)> {
+    if lo >= hi {
+        return Vec::new();
+    }
+    let n = hi - lo;
+    // best[j]: covering lo..lo+j — (sorties, time, previous j).
+    let mut best: Vec<(usize, f64, usize)> = vec![(usize::MAX, f64::INFINITY, 0); n + 1];
+    best[0] = (0, 0.0, 0);
+    for s in 0..n {
+        if best[s].0 == usize::MAX {
+            continue;
+        }
+        let (mut t, mut m) = (tr.out[li][lo + s].t, tr.out[li][lo + s].m);
+        for e in s..n {
+            let q = &p[lo + e];
+            if e > s {
+                t += q.gap_t;
+                m += q.gap_m;
+            }
+            t += q.t;
+            m += q.m;
+            if !ctx.fits(t, m) {
+                break;
+            }
+            let (bt, bm) = (tr.back[li][lo + e].t, tr.back[li][lo + e].m);
+            if !ctx.fits(t + bt, m + bm) {
+                continue;
+            }
+            let cand = (best[s].0 + 1, best[s].1 + t + bt, s);
+            let cur = best[e + 1];
+            if cand.0 < cur.0 || (cand.0 == cur.0 && cand.1 < cur.1) {
+                best[e + 1] = cand;
+            }
+        }
+    }
+    let mut out = Vec::new();
+    let mut j = n;
+    while j > 0 {
+        let s = best[j].2;
+        out.push((lo + s, lo + j - 1));
+        j = s;
+    }
+    out.reverse();
+    out
+}
+
+/// A greedy sortie cut's running state for one vessel.
+#[derive(Clone, Copy)]
+struct Greedy {
+    /// Closed sorties' time.
+    closed: f64,
+    /// The current sortie from the launch to the end of its last piece.
+    t: f64,
+    m: f64,
+}
+
+impl Greedy {
+    fn start(tr: &Trips, li: usize, p: &[Piece], i: usize, closed: f64) -> Greedy {
+        Greedy {
+            closed,
+            t: tr.out[li][i].t + p[i].t,
+            m: tr.out[li][i].m + p[i].m,
+        }
+    }
+
+    /// With piece `i` (the next) added.
+    fn add(self, ctx: &Ctx, tr: &Trips, li: usize, p: &[Piece], i: usize) -> Greedy {
+        let (t, m) = (self.t + p[i].gap_t + p[i].t, self.m + p[i].gap_m + p[i].m);
+        let (bt, bm) = (tr.back[li][i].t, tr.back[li][i].m);
+        if ctx.fits(t + bt, m + bm) {
+            Greedy { t, m, ..self }
+        } else {
+            let closed = self.closed + self.t + tr.back[li][i - 1].t;
+            Greedy::start(tr, li, p, i, closed)
+        }
+    }
+
+    /// The vessel's time with the current sortie closed after piece `i`.
+    fn time(&self, tr: &Trips, li: usize, i: usize) -> f64 {
+        self.closed + self.t + tr.back[li][i].t
+    }
+}
+
+/// Contiguous parts for the vessels (start index of each) such that every
+/// vessel's greedy time is at most `cap`, or `None`.
+fn parts_within(ctx: &Ctx, p: &[Piece], tr: &Trips, cap: f64) -> Option<Vec<usize>> {
+    let li = |v: usize| v.min(tr.out.len() - 1);
+    let mut starts = vec![0usize];
+    let mut g = Greedy::start(tr, li(0), p, 0, 0.0);
+    if g.time(tr, li(0), 0) > cap {
+        return None;
+    }
+    for i in 1..p.len() {
+        let v = starts.len() - 1;
+        let next = g.add(ctx, tr, li(v), p, i);
+        if next.time(tr, li(v), i) <= cap {
+            g = next;
+            continue;
+        }
+        if starts.len() == ctx.cfg.vessels {
+            return None;
+        }
+        starts.push(i);
+        g = Greedy::start(tr, li(v + 1), p, i, 0.0);
+        if g.time(tr, li(v + 1), i) > cap {
+            return None;
+        }
+    }
+    Some(starts)
+}
+
+/// Balanced contiguous parts: bisection on the longest vessel time.
+fn balanced_parts(ctx: &Ctx, p: &[Piece], tr: &Trips) -> Vec<usize> {
+    if ctx.cfg.vessels <= 1 || p.len() <= 1 {
+        return vec![0];
+    }
+    let mut hi = 0.0;
+    let mut g = Greedy::start(tr, 0, p, 0, 0.0);
+    for i in 1..p.len() {
+        g = g.add(ctx, tr, 0, p, i);
+    }
+    hi += g.time(tr, 0, p.len() - 1);
+    // One launch for all: one vessel's whole time is feasible; with a
+    // launch per vessel, grow until it is.
+    let mut best = parts_within(ctx, p, tr, hi);
+    while best.is_none() {
+        hi *= 2.0;
+        best = parts_within(ctx, p, tr, hi);
+    }
+    let mut lo = 0.0;
+    for _ in 0..60 {
+        if hi - lo < 1e-3 * hi.max(1.0) {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        match parts_within(ctx, p, tr, mid) {
+            Some(s) => {
+                hi = mid;
+                best = Some(s);
+            }
+            None => lo = mid,
+        }
+    }
+    best.unwrap_or_else(|| vec![0])
+}
+
+/// The split plan: legs tagged with vessel and sortie, numbered 1..n (by
+/// vessel, then sortie), and the report; warnings for cut legs.
+pub struct Split {
+    pub legs: Vec<Leg>,
+    pub report: SortieReport,
+    pub warnings: Vec<String>,
+}
+
+/// Splits a plan's legs into sorties and between vessels
+/// (docs/algorithm.md §3.12). The transits to and from the launch points
+/// are routed on `router`'s safe water; the caller checks the result with
+/// [`legs::check_safety`].
+pub fn split(
+    plan_legs: &[Leg],
+    cfg: &SortieConfig,
+    router: &Router,
+    depth: &DepthModel,
+    legcfg: &LegConfig,
+    planner: Planner,
+) -> Result<Split, SortieError> {
+    let ctx = Ctx {
+        router,
+        depth,
+        cfg,
+        legcfg,
+        planner,
+        budget_s: cfg.budget_s(),
+        budget_m: cfg.budget_m(),
+        cache: Default::default(),
+    };
+    let mut warnings = Vec::new();
+    let raw = pieces(depth, plan_legs);
+    let unsplit_s = raw
+        .iter()
+        .enumerate()
+        .map(|(i, p)| p.t + if i > 0 { p.gap_t } else { 0.0 })
+        .sum::<f64>();
+    let (p, cut_legs) = ctx.fitting(raw, &mut warnings)?;
+    let tr = ctx.trips(&p)?;
+    let starts = if p.is_empty() {
+        Vec::new()
+    } else {
+        balanced_parts(&ctx, &p, &tr)
+    };
+    let mut legs_out: Vec<Leg> = Vec::new();
+    let mut vessels = Vec::new();
+    for v in 0..cfg.vessels {
+        let li = v.min(tr.out.len().saturating_sub(1));
+        let (lo, hi) = match starts.get(v) {
+            Some(&lo) => (lo, starts.get(v + 1).copied().unwrap_or(p.len())),
+            None => (p.len(), p.len()),
+        };
+        let ranges = split_chunk(&ctx, &p, &tr, li, lo, hi);
+        let mut sorties = Vec::new();
+        for (k, &(s, e)) in ranges.iter().enumerate() {
+            let tag = SortieTag {
+                vessel: v as u32 + 1,
+                sortie: k as u32 + 1,
+            };
+            let mut sl: Vec<Leg> = Vec::new();
+            sl.extend(ctx.transit(&tr.out[li][s].points, p[s].legs[0].aperture_deg));
+            for (i, q) in p.iter().enumerate().take(e + 1).skip(s) {
+                if i > s {
+                    sl.extend(q.gap.iter().cloned());
+                }
+                sl.extend(q.legs.iter().cloned());
+            }
+            let ap = p[e].legs.last().map_or(0.0, |l| l.aperture_deg);
+            sl.extend(ctx.transit(&tr.back[li][e].points, ap));
+            let first = legs_out.len() as u32 + 1;
+            for l in &mut sl {
+                l.sortie = Some(tag);
+            }
+            let (t, m) = sums(&sl);
+            let survey_s: f64 = sl.iter().filter(|l| l.logging).map(|l| l.duration_s).sum();
+            sorties.push(SortieInfo {
+                sortie: tag.sortie,
+                duration_s: t,
+                length_m: m,
+                survey_s,
+                transit_s: t - survey_s,
+                legs: sl.len(),
+                survey_legs: sl.iter().filter(|l| l.logging).count(),
+                first_leg: first,
+                last_leg: first + sl.len() as u32 - 1,
+            });
+            legs_out.extend(sl);
+        }
+        let sum = |f: fn(&SortieInfo) -> f64| sorties.iter().map(f).sum::<f64>();
+        vessels.push(VesselReport {
+            vessel: v as u32 + 1,
+            launch: depth.to_projected(cfg.launch(v)),
+            survey_s: sum(|s| s.survey_s),
+            transit_s: sum(|s| s.transit_s),
+            duration_s: sum(|s| s.duration_s),
+            length_m: sum(|s| s.length_m),
+            legs: sorties.iter().map(|s| s.legs).sum(),
+            survey_legs: sorties.iter().map(|s| s.survey_legs).sum(),
+            sorties,
+        });
+    }
+    for (i, l) in legs_out.iter_mut().enumerate() {
+        l.leg_id = i as u32 + 1;
+    }
+    let total_s: f64 = vessels.iter().map(|v| v.duration_s).sum();
+    let survey_s: f64 = vessels.iter().map(|v| v.survey_s).sum();
+    let makespan_s = vessels.iter().map(|v| v.duration_s).fold(0.0, f64::max);
+    let per = total_s / cfg.vessels as f64;
+    let report = SortieReport {
+        endurance_min: cfg.endurance_min,
+        endurance_km: cfg.endurance_km,
+        reserve_pct: cfg.reserve_pct,
+        budget_s: cfg.budget_s().is_finite().then(|| cfg.budget_s()),
+        budget_m: cfg.budget_m().is_finite().then(|| cfg.budget_m()),
+        sorties: vessels.iter().map(|v| v.sorties.len()).sum(),
+        unsplit_s,
+        total_s,
+        survey_s,
+        transit_s: total_s - survey_s,
+        transit_share: if total_s > 0.0 {
+            (total_s - survey_s) / total_s
+        } else {
+            0.0
+        },
+        makespan_s,
+        balance: if per > 0.0 { makespan_s / per } else { 1.0 },
+        cut_legs,
+        vessels,
+    };
+    Ok(Split {
+        legs: legs_out,
+        report,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests;
