@@ -102,6 +102,10 @@ pub(crate) fn write_atomic_with(
     for (name, bytes) in files {
         pause();
         let res = (|| -> std::io::Result<()> {
+            // Files of a sortie go into folders (vessel1/sortie01/…).
+            if let Some(parent) = staging.join(name).parent() {
+                fs::create_dir_all(parent)?;
+            }
             let mut f = open(&staging.join(name))?;
             f.write_all(bytes)?;
             f.sync()
@@ -117,6 +121,9 @@ pub(crate) fn write_atomic_with(
     for (name, _) in files {
         pause();
         let dst = dir.join(name);
+        if let Some(parent) = dst.parent() {
+            let _ = fs::create_dir_all(parent);
+        }
         if let Err(e) = fs::rename(staging.join(name), &dst) {
             return Err(fail(format!(
                 "{}: cannot move {name} into place ({e}); choose a writable --out",
@@ -125,7 +132,8 @@ pub(crate) fn write_atomic_with(
         }
         done.push(dst);
     }
-    let _ = fs::remove_dir(&staging);
+    // Empty now but for the sorties' folders.
+    let _ = fs::remove_dir_all(&staging);
     // The renames are durable once the folder itself is synced.
     if let Ok(d) = fs::File::open(dir) {
         let _ = d.sync_all();

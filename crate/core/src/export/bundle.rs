@@ -218,7 +218,26 @@ pub fn plan_files(
         summary.thinning_tolerance_m = Some(t.tolerance_m);
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
         files.extend(autopilot_files(&t.legs, crs, &opts.formats)?);
+        if summary.sorties.is_some() {
+            for (dir, legs) in by_sortie(&t.legs) {
+                for (n, b) in autopilot_files(&legs, crs, &opts.formats)? {
+                    files.push((format!("{dir}/{n}"), b));
+                }
+            }
+        }
         watch.lap(progress, "autopilot");
+    }
+    if let Some(s) = &summary.sorties {
+        // Route formats per sortie, and the summary table.
+        let route = [Format::Lnw, Format::Rtz, Format::Csv];
+        let formats: Vec<Format> = route.into_iter().filter(|f| want(*f)).collect();
+        for (dir, legs) in by_sortie(legs) {
+            for (n, b) in leg_files(&legs, crs, &formats, &extras, &name)? {
+                files.push((format!("{dir}/{n}"), b));
+            }
+        }
+        files.push(("sorties.csv".into(), sorties_csv(s)));
+        watch.lap(progress, "sorties");
     }
     files.push((
         "summary.json".into(),
@@ -232,6 +251,71 @@ pub fn plan_files(
         watch.lap(progress, "coverage_tif");
     }
     Ok((files, summary))
+}
+
+/// The legs of each sortie, in order, with its folder
+/// (`vessel1/sortie01`); legs outside a sortie are left out.
+pub fn by_sortie(legs: &[Leg]) -> Vec<(String, Vec<Leg>)> {
+    let mut out: Vec<(crate::route::legs::SortieTag, Vec<Leg>)> = Vec::new();
+    for l in legs {
+        let Some(t) = l.sortie else { continue };
+        match out.last_mut() {
+            Some((u, v)) if *u == t => v.push(l.clone()),
+            _ => out.push((t, vec![l.clone()])),
+        }
+    }
+    out.into_iter()
+        .map(|(t, v)| (format!("vessel{}/sortie{:02}", t.vessel, t.sortie), v))
+        .collect()
+}
+
+/// `sorties.csv`: one row per sortie (vessel, sortie, legs, survey legs,
+/// duration, survey and transit time, length, first and last leg id), then
+/// one row per vessel (`sortie` = `all`) and the fleet (`vessel` = `all`,
+/// every vessel's time summed; the makespan is in `summary.json`).
+pub fn sorties_csv(s: &crate::route::sorties::SortieReport) -> Vec<u8> {
+    let mut t = String::from(
+        "vessel,sortie,legs,survey_legs,duration_s,survey_s,transit_s,length_m,first_leg,last_leg\n",
+    );
+    let f1 = |x: f64| super::fixed(x, 1);
+    for v in &s.vessels {
+        for q in &v.sorties {
+            t += &format!(
+                "{},{},{},{},{},{},{},{},{},{}\n",
+                v.vessel,
+                q.sortie,
+                q.legs,
+                q.survey_legs,
+                f1(q.duration_s),
+                f1(q.survey_s),
+                f1(q.transit_s),
+                f1(q.length_m),
+                q.first_leg,
+                q.last_leg
+            );
+        }
+        t += &format!(
+            "{},all,{},{},{},{},{},{},,\n",
+            v.vessel,
+            v.legs,
+            v.survey_legs,
+            f1(v.duration_s),
+            f1(v.survey_s),
+            f1(v.transit_s),
+            f1(v.length_m)
+        );
+    }
+    let legs: usize = s.vessels.iter().map(|v| v.legs).sum();
+    let survey_legs: usize = s.vessels.iter().map(|v| v.survey_legs).sum();
+    let length: f64 = s.vessels.iter().map(|v| v.length_m).sum();
+    t += &format!(
+        "all,all,{legs},{survey_legs},{},{},{},{},,\n",
+        f1(s.total_s),
+        f1(s.survey_s),
+        f1(s.transit_s),
+        f1(length)
+    );
+    t.into_bytes()
 }
 
 /// The files of the chosen formats that need only the legs: GeoJSON,

@@ -9,13 +9,21 @@ use crate::route::legs::Leg;
 /// The header row of `legs.csv`.
 pub const COLUMNS: &str = "leg_id,planner,region,logging,set_aperture_deg,aperture_deg,swath_m,depth_min_m,depth_mean_m,depth_max_m,length_m,heading_deg,speed_ms,duration_s,vertices,start_x,start_y,end_x,end_y,start_lon,start_lat,end_lon,end_lat,kind";
 
+/// The columns a plan split into sorties adds after [`COLUMNS`].
+pub const SORTIE_COLUMNS: &str = "vessel,sortie";
+
 /// The legs as CSV (RFC 4180, `,` separator, `.` decimal point, LF line
 /// ends). Projected coordinates to 1 mm, geographic to 1e-8°, missing
-/// depths as empty fields.
+/// depths as empty fields; with sorties, [`SORTIE_COLUMNS`] last.
 pub fn legs_csv(legs: &[Leg], crs: &Crs) -> Result<Vec<u8>, ExportError> {
     let geo = legs_wgs84(legs, crs)?;
+    let sorties = legs.iter().any(|l| l.sortie.is_some());
     let mut s = String::with_capacity(200 * (legs.len() + 1));
     s.push_str(COLUMNS);
+    if sorties {
+        s.push(',');
+        s.push_str(SORTIE_COLUMNS);
+    }
     s.push('\n');
     for (l, g) in legs.iter().zip(&geo) {
         let (Some(a), Some(b), Some(ga), Some(gb)) = (
@@ -26,7 +34,7 @@ pub fn legs_csv(legs: &[Leg], crs: &Crs) -> Result<Vec<u8>, ExportError> {
         ) else {
             continue;
         };
-        let row = [
+        let mut row = vec![
             l.leg_id.to_string(),
             l.planner.as_str().to_string(),
             l.region.map_or(String::new(), |r| r.to_string()),
@@ -52,6 +60,11 @@ pub fn legs_csv(legs: &[Leg], crs: &Crs) -> Result<Vec<u8>, ExportError> {
             fixed(gb[1], 8),
             l.kind.name().to_string(),
         ];
+        if sorties {
+            let t = l.sortie;
+            row.push(t.map_or(String::new(), |t| t.vessel.to_string()));
+            row.push(t.map_or(String::new(), |t| t.sortie.to_string()));
+        }
         s.push_str(&row.join(","));
         s.push('\n');
     }

@@ -35,6 +35,10 @@ pub fn leg_properties(l: &Leg) -> Map<String, Value> {
     m.insert("duration_s".into(), num(l.duration_s, 10.0));
     m.insert("logging".into(), json!(l.logging));
     m.insert("kind".into(), json!(l.kind.name()));
+    if let Some(t) = l.sortie {
+        m.insert("vessel".into(), json!(t.vessel));
+        m.insert("sortie".into(), json!(t.sortie));
+    }
     m
 }
 

@@ -47,6 +47,19 @@ const FIELDS: [Field; 14] = [
     f("KIND", b'C', 9, 0),
 ];
 
+/// The fields a plan split into sorties adds (`route::sorties`).
+const SORTIE_FIELDS: [Field; 2] = [f("VESSEL", b'N', 4, 0), f("SORTIE", b'N', 5, 0)];
+
+/// The fields of `legs`: [`FIELDS`], and [`SORTIE_FIELDS`] when any leg is
+/// in a sortie.
+fn fields_of(legs: &[Leg]) -> Vec<&'static Field> {
+    let mut v: Vec<&Field> = FIELDS.iter().collect();
+    if legs.iter().any(|l| l.sortie.is_some()) {
+        v.extend(SORTIE_FIELDS.iter());
+    }
+    v
+}
+
 /// The field names, for tests and documentation.
 pub fn field_names() -> Vec<&'static str> {
     FIELDS.iter().map(|f| f.name).collect()
@@ -160,8 +173,9 @@ fn numeric(x: f64, f: &Field) -> String {
 }
 
 fn dbf(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
-    let record_len = 1 + FIELDS.iter().map(|f| f.width).sum::<usize>();
-    let header_len = 32 + 32 * FIELDS.len() + 1;
+    let fields = fields_of(legs);
+    let record_len = 1 + fields.iter().map(|f| f.width).sum::<usize>();
+    let header_len = 32 + 32 * fields.len() + 1;
     let n = u32::try_from(legs.len()).map_err(|_| ExportError::TooLarge)?;
     let mut d = Vec::with_capacity(header_len + record_len * legs.len() + 1);
     // dBase III, last update 2024-01-01 (fixed: the core has no clock and
@@ -171,7 +185,7 @@ fn dbf(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
     d.extend_from_slice(&(header_len as u16).to_le_bytes());
     d.extend_from_slice(&(record_len as u16).to_le_bytes());
     d.extend_from_slice(&[0u8; 20]);
-    for f in &FIELDS {
+    for f in &fields {
         let mut name = [0u8; 11];
         name[..f.name.len()].copy_from_slice(f.name.as_bytes());
         d.extend_from_slice(&name);
@@ -184,7 +198,7 @@ fn dbf(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
     d.push(0x0D);
     for l in legs {
         d.push(b' ');
-        let values = [
+        let mut values = vec![
             numeric(l.leg_id as f64, &FIELDS[0]),
             format!("{:<8}", l.planner.as_str()),
             numeric(l.region.map_or(f64::NAN, f64::from), &FIELDS[2]),
@@ -203,7 +217,12 @@ fn dbf(legs: &[Leg]) -> Result<Vec<u8>, ExportError> {
             if l.logging { "T" } else { "F" }.to_string(),
             format!("{:<9}", l.kind.name()),
         ];
-        for (v, f) in values.iter().zip(&FIELDS) {
+        if fields.len() > FIELDS.len() {
+            let t = l.sortie.map(|t| (f64::from(t.vessel), f64::from(t.sortie)));
+            values.push(numeric(t.map_or(f64::NAN, |t| t.0), &SORTIE_FIELDS[0]));
+            values.push(numeric(t.map_or(f64::NAN, |t| t.1), &SORTIE_FIELDS[1]));
+        }
+        for (v, f) in values.iter().zip(&fields) {
             debug_assert_eq!(v.len(), f.width, "{}", f.name);
             d.extend_from_slice(v.as_bytes());
         }

@@ -285,6 +285,18 @@ struct LegendInfo<'a> {
     has_gates: bool,
     has_cells: bool,
     has_land: bool,
+    /// A plan split into sorties: (vessel, its sorties), each vessel in
+    /// its colour.
+    sorties: Vec<(u32, u32)>,
+}
+
+/// The colour of a sortie's survey legs: the vessel's palette colour,
+/// sorties alternating in three shades.
+fn sortie_colour(t: crate::route::legs::SortieTag) -> Rgba {
+    shade(
+        region(t.vessel - 1),
+        [1.0, 0.7, 1.25][(t.sortie as usize - 1) % 3],
+    )
 }
 
 /// Draws the plan picture: checks the options, gathers the legend facts,
@@ -554,6 +566,8 @@ pub(crate) fn render_canvas(
         for (l, pts) in plan.legs.iter().zip(&legs) {
             if l.kind == LegKind::Crossline {
                 map.polyline(pts, 2.5, CROSSLINE);
+            } else if let (true, Some(t)) = (l.logging, l.sortie) {
+                map.polyline(pts, 2.5, sortie_colour(t));
             } else if l.logging {
                 let (a0, a1) = aperture_range.unwrap_or((0.0, 1.0));
                 map.polyline(pts, 2.0, aperture_colour(l.aperture_deg, a0, a1));
@@ -595,6 +609,16 @@ pub(crate) fn render_canvas(
         has_transit,
         has_runs,
         has_crosslines: opts.show_path && plan.legs.iter().any(|l| l.kind == LegKind::Crossline),
+        sorties: {
+            let mut v: Vec<(u32, u32)> = Vec::new();
+            for t in plan.legs.iter().filter_map(|l| l.sortie) {
+                match v.iter_mut().find(|(w, _)| *w == t.vessel) {
+                    Some(e) => e.1 = e.1.max(t.sortie),
+                    None => v.push((t.vessel, t.sortie)),
+                }
+            }
+            v
+        },
         has_gates,
         has_cells,
         has_land,
@@ -1045,8 +1069,17 @@ fn legend(c: Option<&mut Canvas>, lay: &Layout, info: &LegendInfo) -> usize {
     }
     pen.heading("Symbols");
     if info.opts.show_path {
-        if info.aperture_range.is_some() {
+        if info.aperture_range.is_some() && info.sorties.is_empty() {
             pen.row(Symbol::Line(viridis(0.6)), "survey leg");
+        }
+        for &(v, n) in info.sorties.iter().take(10) {
+            pen.row(
+                Symbol::Line(region(v - 1)),
+                &format!(
+                    "vessel {v}: {n} sortie{} (shades)",
+                    if n == 1 { "" } else { "s" }
+                ),
+            );
         }
         if info.has_crosslines {
             pen.row(Symbol::Line(CROSSLINE), "crossline");
