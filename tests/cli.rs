@@ -2147,3 +2147,118 @@ fn crosslines_are_planned_exported_and_reported() {
         &bad,
     );
 }
+
+/// Sorties and fleets (issue 16) on the demo harbour: every sortie within
+/// the endurance less the reserve, from and back to its vessel's launch
+/// point (legs.csv), the union's coverage the unsplit plan's, each
+/// sortie's route files written, the same survey legs as the unsplit plan.
+#[test]
+fn sorties_and_fleets_keep_the_budget_the_launch_points_and_the_coverage() {
+    let t = tempfile::tempdir().unwrap();
+    let (dem, roi) = demo(&t.path().join("demo"));
+    let (dem, roi) = (dem.to_str().unwrap(), roi.to_str().unwrap());
+    let plan_to = |dir: &str, extra: &[&str]| -> PathBuf {
+        let out = t.path().join(dir);
+        let mut args = vec![
+            "plan",
+            "--dem",
+            dem,
+            "--roi",
+            roi,
+            "--resolution",
+            "0.25",
+            "--no-soundings",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        out
+    };
+    let whole = plan_to("whole", &[]);
+    let launch = "-1.9313,43.3580";
+    let split = plan_to(
+        "split",
+        &["--endurance", "20", "--vessels", "2", "--launch", launch],
+    );
+    let a = read_json(&whole.join("summary.json"));
+    let b = read_json(&split.join("summary.json"));
+    assert!(
+        (a["coverage_pct"].as_f64().unwrap() - b["coverage_pct"].as_f64().unwrap()).abs() < 0.1,
+        "{} vs {}",
+        a["coverage_pct"],
+        b["coverage_pct"]
+    );
+    let s = &b["sorties"];
+    assert_eq!(s["vessels"].as_array().unwrap().len(), 2);
+    assert_eq!(s["budget_s"].as_f64().unwrap(), 20.0 * 60.0 * 0.8);
+    let n = s["sorties"].as_u64().unwrap();
+    assert!(n >= 2, "{n} sorties");
+    // legs.csv: per sortie, its time and its ends.
+    let csv = std::fs::read_to_string(split.join("legs.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|c| *c == n).unwrap();
+    let mut by: std::collections::BTreeMap<(u32, u32), Vec<Vec<String>>> = Default::default();
+    for l in lines {
+        let r: Vec<String> = l.split(',').map(str::to_string).collect();
+        let key = (
+            r[col("vessel")].parse().unwrap(),
+            r[col("sortie")].parse().unwrap(),
+        );
+        by.entry(key).or_default().push(r);
+    }
+    assert_eq!(by.len() as u64, n);
+    let (lon0, lat0) = (-1.9313, 43.3580);
+    for ((v, k), rows) in &by {
+        let dur: f64 = rows
+            .iter()
+            .map(|r| r[col("duration_s")].parse::<f64>().unwrap())
+            .sum();
+        // legs.csv rounds each duration to 0.1 s.
+        assert!(
+            dur <= 960.0 + 0.05 * rows.len() as f64,
+            "vessel {v} sortie {k}: {dur} s"
+        );
+        let f = |r: &Vec<String>, c: &str| r[col(c)].parse::<f64>().unwrap();
+        let (first, last) = (&rows[0], rows.last().unwrap());
+        for (lon, lat) in [
+            (f(first, "start_lon"), f(first, "start_lat")),
+            (f(last, "end_lon"), f(last, "end_lat")),
+        ] {
+            assert!(
+                (lon - lon0).abs() < 1e-7 && (lat - lat0).abs() < 1e-7,
+                "{v}/{k}: {lon},{lat}"
+            );
+        }
+        let dir = split.join(format!("vessel{v}/sortie{k:02}"));
+        for f in [
+            "plan.rtz",
+            "plan.lnw",
+            "plan.waypoints",
+            "plan.plan",
+            "legs.csv",
+        ] {
+            assert!(dir.join(f).is_file(), "{}/{f}", dir.display());
+        }
+    }
+    assert!(split.join("sorties.csv").is_file());
+    // The same survey legs, each once: survey length unchanged.
+    let survey = |s: &Value| s["survey_length_m"].as_f64().unwrap();
+    assert!(
+        (survey(&a) - survey(&b)).abs() < 1e-3,
+        "{} vs {}",
+        survey(&a),
+        survey(&b)
+    );
+    // The GeoJSON and shapefile carry the fields.
+    let g = read_json(&split.join("plan.geojson"));
+    assert!(g["features"][0]["properties"]["vessel"].is_u64());
+    let dbf = std::fs::read(split.join("plan.dbf")).unwrap();
+    assert!(dbf.windows(6).any(|w| w == b"SORTIE"));
+    // Unsplit plans have no such fields.
+    let g = read_json(&whole.join("plan.geojson"));
+    assert!(g["features"][0]["properties"].get("vessel").is_none());
+}

@@ -861,6 +861,10 @@ def test_hostile_input_catalogue(tmp_path):
             # In QGIS the CRS is the layer's (fixed with "Assign projection"),
             # not a flag; the CLI and wasm suites run these.
             continue
+        if any(f in c["args"] for f in ("--endurance", "--vessels", "--reserve", "--launch")):
+            # Sorties and fleets are not QGIS parameters yet (issue 16
+            # item 4); the CLI and wasm suites run these.
+            continue
         params = {"DEM": os.path.join(d, c["dem"]), "BANDS": BANDS, "RESOLUTION": 0.5}
         if c.get("avoid"):
             assert len(c["avoid"]) == 1, c["name"]

@@ -36,6 +36,10 @@ const flags = {
   '--first-line': ['firstLine', (v) => (/^\d+$/.test(v) ? num(v) : v)],
   '--start': ['start', (v) => v.split(',').map(num)],
   '--crosslines': ['crosslinesPct', num],
+  '--endurance': ['enduranceMin', num],
+  '--vessels': ['vessels', num],
+  '--reserve': ['reservePct', num],
+  '--launch': ['launch', (v) => [v.split(',').map(num)]],
   '--values': ['values', String],
   '--crs': ['crs', String],
 };

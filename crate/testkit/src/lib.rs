@@ -763,6 +763,42 @@ pub fn write_catalogue(dir: &Path) -> std::io::Result<Vec<Case>> {
             &["--crosslines", "-5"][..],
             "crossline",
         ),
+        (
+            "endurance_zero",
+            "--endurance 0",
+            &["--endurance", "0"][..],
+            "endurance",
+        ),
+        (
+            "endurance_shorter_than_the_return_trip",
+            "--endurance 0.01 (36 s: no line end is that close to the launch point)",
+            &["--endurance", "0.01", "--launch", START][..],
+            "too short",
+        ),
+        (
+            "vessels_zero",
+            "--vessels 0",
+            &["--vessels", "0"][..],
+            "vessel count",
+        ),
+        (
+            "vessels_negative",
+            "--vessels -2",
+            &["--vessels", "-2"][..],
+            "vessel count",
+        ),
+        (
+            "reserve_over_90",
+            "--reserve 95",
+            &["--endurance", "90", "--reserve", "95"][..],
+            "reserve",
+        ),
+        (
+            "launch_outside_the_raster",
+            "--launch 0,0 (far outside the raster)",
+            &["--endurance", "90", "--launch", "0,0"][..],
+            "launch point",
+        ),
     ] {
         case(name, what, "good.tif", r, a, "error", needle);
     }
