@@ -151,10 +151,10 @@ struct Piece {
     gap_m: f64,
 }
 
-/// A routed transit: points and its time and length.
-#[derive(Clone, Debug)]
+/// A routed transit's time and length (the length an upper bound of the
+/// route finally sailed: [`Router::field_length`]).
+#[derive(Clone, Copy, Debug)]
 struct Trip {
-    points: Vec<[f64; 2]>,
     t: f64,
     m: f64,
 }
@@ -237,42 +237,6 @@ impl From<ConfigError> for SortieError {
     }
 }
 
-/// Routes between `launch` (the `index`-th, 1-based) and `p`: the route
-/// out to `p` and, reversed, the one back.
-fn trip(
-    router: &Router,
-    launch: [f64; 2],
-    index: usize,
-    p: [f64; 2],
-    speed: f64,
-) -> Result<Trip, SortieError> {
-    let r = router.route(launch, p);
-    if r.unsafe_fallback {
-        return Err(ConfigError::Launch {
-            index,
-            outside: false,
-            unreachable: true,
-        }
-        .into());
-    }
-    let m = polyline_length(&r.points);
-    Ok(Trip {
-        points: r.points,
-        t: m / speed,
-        m,
-    })
-}
-
-fn reversed(t: &Trip) -> Trip {
-    let mut points = t.points.clone();
-    points.reverse();
-    Trip {
-        points,
-        t: t.t,
-        m: t.m,
-    }
-}
-
 /// Context shared by the steps of a split.
 struct Ctx<'a> {
     router: &'a Router<'a>,
@@ -284,6 +248,8 @@ struct Ctx<'a> {
     budget_m: f64,
     /// Routes already made: (launch index, point bits) → trip out.
     cache: std::cell::RefCell<std::collections::HashMap<(usize, [u64; 2]), Trip>>,
+    /// Per launch point, its distance field (one Dijkstra each).
+    fields: Vec<crate::route::transit::Field>,
 }
 
 impl Ctx<'_> {
@@ -291,21 +257,38 @@ impl Ctx<'_> {
         t <= self.budget_s * (1.0 + 1e-12) && m <= self.budget_m * (1.0 + 1e-12)
     }
 
-    /// The trip from launch `i` (1-based) to `p`, routed once.
+    fn unreachable(index: usize) -> SortieError {
+        ConfigError::Launch {
+            index,
+            outside: false,
+            unreachable: true,
+        }
+        .into()
+    }
+
+    /// The trip from launch `i` (1-based) to `p`, measured once.
     fn trip(&self, i: usize, p: [f64; 2]) -> Result<Trip, SortieError> {
         let key = (i, [p[0].to_bits(), p[1].to_bits()]);
         if let Some(t) = self.cache.borrow().get(&key) {
-            return Ok(t.clone());
+            return Ok(*t);
         }
-        let t = trip(
-            self.router,
-            self.cfg.launches[i - 1],
-            i,
-            p,
-            self.cfg.transit_speed_ms,
-        )?;
-        self.cache.borrow_mut().insert(key, t.clone());
+        let m = self
+            .router
+            .field_length(&self.fields[i - 1], p)
+            .ok_or_else(|| Self::unreachable(i))?;
+        let t = Trip {
+            t: m / self.cfg.transit_speed_ms,
+            m,
+        };
+        self.cache.borrow_mut().insert(key, t);
         Ok(t)
+    }
+
+    /// The route from launch `i` (1-based) to `p`, its points.
+    fn route(&self, i: usize, p: [f64; 2]) -> Result<Vec<[f64; 2]>, SortieError> {
+        self.router
+            .field_route(&self.fields[i - 1], p)
+            .ok_or_else(|| Self::unreachable(i))
     }
 
     /// Distinct launch points (1-based index for messages, point).
@@ -473,7 +456,7 @@ impl Ctx<'_> {
             let mut b = Vec::with_capacity(pieces.len());
             for p in pieces {
                 o.push(self.trip(i, p.a)?);
-                b.push(reversed(&self.trip(i, p.b)?));
+                b.push(self.trip(i, p.b)?);
             }
             out.push(o);
             back.push(b);
@@ -651,6 +634,76 @@ fn balanced_parts(ctx: &Ctx, p: &[Piece], tr: &Trips) -> Vec<usize> {
     best.unwrap_or_else(|| vec![0])
 }
 
+/// Time of the sortie `s..=e` from launch `li`.
+fn sortie_time(p: &[Piece], tr: &Trips, li: usize, s: usize, e: usize) -> f64 {
+    let inner: f64 = (s..=e)
+        .map(|i| p[i].t + if i > s { p[i].gap_t } else { 0.0 })
+        .sum();
+    tr.out[li][s].t + inner + tr.back[li][e].t
+}
+
+/// A vessel's time for the pieces `lo..hi` cut into sorties
+/// ([`split_chunk`]).
+fn chunk_time(ctx: &Ctx, p: &[Piece], tr: &Trips, li: usize, lo: usize, hi: usize) -> f64 {
+    split_chunk(ctx, p, tr, li, lo, hi)
+        .into_iter()
+        .map(|(s, e)| sortie_time(p, tr, li, s, e))
+        .sum()
+}
+
+/// The bisection's parts improved on the final sortie split: the longest
+/// vessel gives a piece at either end to its neighbour while that lowers
+/// the makespan.
+fn refine_parts(ctx: &Ctx, p: &[Piece], tr: &Trips, mut starts: Vec<usize>) -> Vec<usize> {
+    let n = starts.len();
+    if n <= 1 {
+        return starts;
+    }
+    let li = |v: usize| v.min(tr.out.len() - 1);
+    let bounds = |st: &[usize], v: usize| (st[v], st.get(v + 1).copied().unwrap_or(p.len()));
+    let times = |st: &[usize]| -> Vec<f64> {
+        (0..n)
+            .map(|v| {
+                let (lo, hi) = bounds(st, v);
+                chunk_time(ctx, p, tr, li(v), lo, hi)
+            })
+            .collect()
+    };
+    let max = |t: &[f64]| t.iter().copied().fold(0.0, f64::max);
+    let mut t = times(&starts);
+    for _ in 0..200 {
+        let worst = (0..n).max_by(|&a, &b| t[a].total_cmp(&t[b])).unwrap_or(0);
+        let (lo, hi) = bounds(&starts, worst);
+        let mut tried = Vec::new();
+        // Its first piece to the vessel before, its last to the one after.
+        if worst > 0 && hi - lo > 1 {
+            let mut st = starts.clone();
+            st[worst] += 1;
+            tried.push(st);
+        }
+        if worst + 1 < n && hi - lo > 1 {
+            let mut st = starts.clone();
+            st[worst + 1] -= 1;
+            tried.push(st);
+        }
+        let best = tried
+            .into_iter()
+            .map(|st| {
+                let tt = times(&st);
+                (st, tt)
+            })
+            .min_by(|a, b| max(&a.1).total_cmp(&max(&b.1)));
+        match best {
+            Some((st, tt)) if max(&tt) < max(&t) - 1e-9 => {
+                starts = st;
+                t = tt;
+            }
+            _ => break,
+        }
+    }
+    starts
+}
+
 /// The split plan: legs tagged with vessel and sortie, numbered 1..n (by
 /// vessel, then sortie), and the report; warnings for cut legs.
 pub struct Split {
@@ -671,7 +724,12 @@ pub fn split(
     legcfg: &LegConfig,
     planner: Planner,
 ) -> Result<Split, SortieError> {
+    let mut fields = Vec::new();
+    for (i, &l) in cfg.launches.iter().enumerate() {
+        fields.push(router.field(l).ok_or_else(|| Ctx::unreachable(i + 1))?);
+    }
     let ctx = Ctx {
+        fields,
         router,
         depth,
         cfg,
@@ -693,7 +751,7 @@ pub fn split(
     let starts = if p.is_empty() {
         Vec::new()
     } else {
-        balanced_parts(&ctx, &p, &tr)
+        refine_parts(&ctx, &p, &tr, balanced_parts(&ctx, &p, &tr))
     };
     let mut legs_out: Vec<Leg> = Vec::new();
     let mut vessels = Vec::new();
@@ -711,7 +769,7 @@ pub fn split(
                 sortie: k as u32 + 1,
             };
             let mut sl: Vec<Leg> = Vec::new();
-            sl.extend(ctx.transit(&tr.out[li][s].points, p[s].legs[0].aperture_deg));
+            sl.extend(ctx.transit(&ctx.route(li + 1, p[s].a)?, p[s].legs[0].aperture_deg));
             for (i, q) in p.iter().enumerate().take(e + 1).skip(s) {
                 if i > s {
                     sl.extend(q.gap.iter().cloned());
@@ -719,7 +777,9 @@ pub fn split(
                 sl.extend(q.legs.iter().cloned());
             }
             let ap = p[e].legs.last().map_or(0.0, |l| l.aperture_deg);
-            sl.extend(ctx.transit(&tr.back[li][e].points, ap));
+            let mut back = ctx.route(li + 1, p[e].b)?;
+            back.reverse();
+            sl.extend(ctx.transit(&back, ap));
             let first = legs_out.len() as u32 + 1;
             for l in &mut sl {
                 l.sortie = Some(tag);

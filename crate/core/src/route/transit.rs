@@ -254,6 +254,103 @@ impl<'a> Router<'a> {
         Some(out)
     }
 
+    /// Distances from `a` to every routing node it reaches (one Dijkstra,
+    /// the same steps as [`Self::route`]'s A*), for many routes from one
+    /// point (the sorties' launch point). `None` when `a` enters no node.
+    pub fn field(&self, a: [f64; 2]) -> Option<Field> {
+        let (nw, nh) = self.node_size();
+        let starts = self.entries(a);
+        if starts.is_empty() {
+            return None;
+        }
+        let water = {
+            self.components(nw, nh);
+            self.node_water.get().expect("computed with the components")
+        };
+        let mut g = vec![f64::INFINITY; nw * nh];
+        let mut from = vec![usize::MAX; nw * nh];
+        let mut heap = BinaryHeap::new();
+        for &(s, d) in &starts {
+            g[s] = d;
+            heap.push(Node(d, s));
+        }
+        while let Some(Node(d, i)) = heap.pop() {
+            if d > g[i] {
+                continue;
+            }
+            let (c, r) = ((i % nw) as i64, (i / nw) as i64);
+            let pi = self.node_centre(c as usize, r as usize);
+            for (dc, dr) in [
+                (-1i64, 0i64),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, -1),
+                (-1, 1),
+                (1, 1),
+            ] {
+                let (nc, nr) = (c + dc, r + dr);
+                if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
+                    continue;
+                }
+                let j = nr as usize * nw + nc as usize;
+                if !water[j] {
+                    continue;
+                }
+                let pj = self.node_centre(nc as usize, nr as usize);
+                let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
+                if ng < g[j] && self.clear(pi, pj) {
+                    g[j] = ng;
+                    from[j] = i;
+                    heap.push(Node(ng, j));
+                }
+            }
+        }
+        Some(Field { a, g, from })
+    }
+
+    /// The length of a safe route from the field's point to `b`: the
+    /// straight line when it is clear, else the grid route's length (at
+    /// least the shortcut route's, [`Self::field_route`]); `None` when no
+    /// safe water connects them.
+    pub fn field_length(&self, f: &Field, b: [f64; 2]) -> Option<f64> {
+        if self.clear(f.a, b) {
+            return Some((b[0] - f.a[0]).hypot(b[1] - f.a[1]));
+        }
+        self.field_end(f, b).map(|(len, _)| len)
+    }
+
+    /// The best entry node of `b` in the field: (route length, node).
+    fn field_end(&self, f: &Field, b: [f64; 2]) -> Option<(f64, usize)> {
+        self.entries(b)
+            .into_iter()
+            .filter(|&(n, _)| f.g[n].is_finite())
+            .map(|(n, tail)| (f.g[n] + tail, n))
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+    }
+
+    /// A safe route from the field's point to `b` (shortcut like
+    /// [`Self::route`]'s), no longer than [`Self::field_length`]; `None`
+    /// when no safe water connects them.
+    pub fn field_route(&self, f: &Field, b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
+        if self.clear(f.a, b) {
+            return Some(vec![f.a, b]);
+        }
+        let (nw, _) = self.node_size();
+        let (_, t) = self.field_end(f, b)?;
+        let mut pts = Vec::new();
+        let mut k = t;
+        while k != usize::MAX {
+            pts.push(self.node_centre(k % nw, k / nw));
+            k = f.from[k];
+        }
+        pts.push(f.a);
+        pts.reverse();
+        pts.push(b);
+        Some(self.shortcut(&pts))
+    }
+
     /// Greedy line-of-sight shortcutting of a polyline.
     fn shortcut(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let mut out = vec![pts[0]];
@@ -268,6 +365,14 @@ impl<'a> Router<'a> {
         }
         out
     }
+}
+
+/// Shortest distances from one point over the routing nodes
+/// ([`Router::field`]).
+pub struct Field {
+    a: [f64; 2],
+    g: Vec<f64>,
+    from: Vec<usize>,
 }
 
 /// Labels of the 8-connected components of the `true` nodes of a
@@ -328,6 +433,40 @@ mod tests {
         for w in route.points.windows(2) {
             assert!(r.clear(w[0], w[1]), "leg {w:?} crosses the island");
         }
+    }
+
+    #[test]
+    fn a_field_routes_like_the_router() {
+        let d = model(100, 100, 1.0, |x, y| {
+            if (x - 50.0).abs() < 15.0 && (y - 50.0).abs() < 15.0 {
+                f32::NAN
+            } else {
+                10.0
+            }
+        });
+        let r = Router::new(&d, 0.0, 0.0);
+        let b = d.bounds();
+        let a = [b[0] + 10.0, b[1] + 50.0];
+        let f = r.field(a).unwrap();
+        for z in [
+            [b[0] + 90.0, b[1] + 50.0],
+            [b[0] + 50.0, b[1] + 90.0],
+            [b[0] + 20.0, b[1] + 52.0],
+        ] {
+            let pts = r.field_route(&f, z).unwrap();
+            assert_eq!((pts[0], *pts.last().unwrap()), (a, z));
+            for w in pts.windows(2) {
+                assert!(r.clear(w[0], w[1]), "leg {w:?} crosses the island");
+            }
+            let len = crate::route::path::polyline_length(&pts);
+            let bound = r.field_length(&f, z).unwrap();
+            assert!(len <= bound + 1e-9, "{len} > {bound}");
+            // Within a few cells of the router's own route.
+            let own = crate::route::path::polyline_length(&r.route(a, z).points);
+            assert!((len - own).abs() < 3.0, "{len} vs {own}");
+        }
+        // The island's inside is reached from nowhere.
+        assert!(r.field_length(&f, [b[0] + 50.0, b[1] + 50.0]).is_none());
     }
 
     #[test]
