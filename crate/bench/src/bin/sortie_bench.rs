@@ -2,7 +2,7 @@
 //! (5 000 survey lines of 150 m in 20 columns of 250, joined by 4 999
 //! transits) on a 4 km square 20 m deep at 4 m cells, with an island
 //! west of the lines that the trips from a launch point on the west edge
-//! go round; split with `--endurance 90` (20 % reserve) for 1 and 3
+//! go round; split with `--endurance 180` (20 % reserve; the far corner is a 70 min round trip) for 1 and 3
 //! vessels.
 //!
 //! `cargo run --release -p swathplan-bench --bin sortie_bench`
@@ -87,7 +87,7 @@ fn main() {
     for vessels in [1, 3] {
         let router = Router::on(SafeWater::new(&d, 0.0, 0.0, Vec::new(), 0.0));
         let cfg = SortieConfig {
-            endurance_min: Some(90.0),
+            endurance_min: Some(180.0),
             endurance_km: None,
             reserve_pct: 20.0,
             vessels,
