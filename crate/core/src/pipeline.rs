@@ -363,7 +363,8 @@ fn plan_water<'a>(cfg: &PlanConfig, inputs: &'a Inputs) -> SafeWater<'a> {
 fn check_launches(inputs: &Inputs, cfg: &PlanConfig) -> Result<(), Error> {
     let water = plan_water(cfg, inputs);
     for (i, &p) in cfg.launch_local.iter().enumerate() {
-        let outside = inputs.depth.sample(p[0], p[1]).is_none();
+        let b = inputs.depth.bounds();
+        let outside = !(b[0]..=b[2]).contains(&p[0]) || !(b[1]..=b[3]).contains(&p[1]);
         if outside || !water.water(p) {
             return Err(PlanError::Config(crate::config::ConfigError::Launch {
                 index: i + 1,

@@ -877,11 +877,11 @@ impl ConfigError {
                 unreachable,
             } => {
                 let why = if *outside {
-                    "is outside the raster or on a cell without data"
+                    "is outside the raster"
                 } else if *unreachable {
                     "is on water that no survey line can be reached from"
                 } else {
-                    "is on land, on water shallower than the minimum depth, inside a no-go area or within the clearance"
+                    "is on land or a cell without data, on water shallower than the minimum depth, inside a no-go area or within the clearance"
                 };
                 format!(
                     "launch point {index} {why}; give {} as lon,lat on open water connected to the survey area",
@@ -895,10 +895,10 @@ impl ConfigError {
             } => {
                 let unit = if *setting == S::EnduranceKm { "km" } else { "min" };
                 format!(
-                    "{} {value} {unit} is too short: the longest return trip from the launch point with the reserve needs {need:.1} {unit}; give {} {} or more, or a launch point nearer the area",
+                    "{} {value} {unit} is too short: the longest return trip from the launch point needs {need:.1} {unit} with the reserve, before any survey; give {} well above it, e.g. {}, or a launch point nearer the area",
                     setting.noun(),
                     name(*setting),
-                    need.ceil()
+                    (need * 1.25).ceil()
                 )
             }
             ConfigError::SortiesWithResume(s) => format!(
