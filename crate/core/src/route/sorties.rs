@@ -316,12 +316,17 @@ impl Ctx<'_> {
     /// The endurance error: the longest round trip to a piece end.
     fn too_short(&self, pieces: &[Piece]) -> Result<SortieError, SortieError> {
         let (mut worst_t, mut worst_m) = (0.0f64, 0.0f64);
+        // Every leg end of the plan, not only the failing piece's.
+        let ends = pieces.iter().flat_map(|p| p.legs.iter()).flat_map(|l| {
+            let pts = local(self.depth, l);
+            [pts[0], pts[pts.len() - 1]]
+        });
+        let ends: Vec<[f64; 2]> = ends.collect();
         for (i, _) in self.launches() {
-            for p in pieces {
-                let o = self.trip(i, p.a)?;
-                let b = self.trip(i, p.b)?;
-                worst_t = worst_t.max(2.0 * o.t.max(b.t));
-                worst_m = worst_m.max(2.0 * o.m.max(b.m));
+            for &p in &ends {
+                let o = self.trip(i, p)?;
+                worst_t = worst_t.max(2.0 * o.t);
+                worst_m = worst_m.max(2.0 * o.m);
             }
         }
         let u = self.cfg.usable();
@@ -381,6 +386,7 @@ impl Ctx<'_> {
         pieces: Vec<Piece>,
         warnings: &mut Vec<String>,
     ) -> Result<(Vec<Piece>, usize), SortieError> {
+        let all = pieces.clone();
         let mut out = Vec::new();
         let mut cut = 0usize;
         for p in pieces {
@@ -441,7 +447,7 @@ impl Ctx<'_> {
                     }
                 }
                 if !done {
-                    return Err(self.too_short(std::slice::from_ref(&one))?);
+                    return Err(self.too_short(&all)?);
                 }
             }
         }
