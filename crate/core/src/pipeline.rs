@@ -230,14 +230,16 @@ pub fn plan(
 pub fn combined_gaps(cov: &Coverage, done: &GapRaster) -> (f64, f64) {
     let g = &cov.grid;
     let (mut valid, mut swept) = (0u64, 0u64);
+    let mut line = vec![0u16; g.width];
     for row in 0..g.height {
-        for col in 0..g.width {
+        cov.passes.row(row, &mut line);
+        for (col, &p) in line.iter().enumerate() {
             let i = row * g.width + col;
             if !cov.valid.get(i) {
                 continue;
             }
             valid += 1;
-            if cov.passes[i] >= 1 || done.is_gap(g.centre(col, row)) == Some(false) {
+            if p >= 1 || done.is_gap(g.centre(col, row)) == Some(false) {
                 swept += 1;
             }
         }

@@ -437,13 +437,15 @@ fn coverage_display(
     let k = g.width.max(g.height).div_ceil(2048).max(1);
     let (w, h) = (g.width.div_ceil(k), g.height.div_ceil(k));
     let mut cells = vec![0u8; w * h];
+    let mut line = vec![0u16; g.width];
     for r in 0..g.height {
+        cov.passes.row(r, &mut line);
         for c in 0..g.width {
             let i = r * g.width + c;
             if !cov.valid.get(i) {
                 continue;
             }
-            let v = match cov.passes[i] {
+            let v = match line[c] {
                 0 => 1u8,
                 1 => 2,
                 _ => 3,

@@ -60,6 +60,7 @@
 //! the transducer; the heading is taken from the planned track.
 
 mod grid;
+mod passes;
 mod rescore;
 mod soundings;
 mod swath;
@@ -73,11 +74,12 @@ use geo::MultiPolygon;
 use grid::{grid_over, valid_cells};
 use serde::Serialize;
 use soundings::{sound, SoundingSink};
-use swath::{fill_passes, fill_threads, swath_fans, Fan};
+use swath::{fill_passes, fill_threads, strips, swath_fans, Fan, Strip, STRIP_FANS};
 use thiserror::Error;
 use track::{Track, TrackError};
 
 pub use grid::Bitset;
+pub use passes::PassRaster;
 pub use rescore::{rescore_changed, Rescore};
 
 /// Half-length of the path window whose chord gives a fan's heading, metres.
@@ -89,8 +91,11 @@ pub const TRACK_ERROR_CORRELATION_M: f64 = 20.0;
 pub const PASS_GAP_RESOLUTIONS: f64 = 4.0;
 /// Largest number of beams accepted.
 pub const MAX_BEAMS: usize = 10_000;
-/// Target size of one row band's "last hit" buffer, cells (4 bytes each).
+/// Target size of one row band (tile) of the swath fill, cells (6 bytes
+/// each per fill thread: the band's passes and its "last hit" buffer).
 const BAND_TARGET_CELLS: usize = 1 << 21;
+/// Working bytes per cell of a row band per fill thread.
+const BAND_BYTES_PER_CELL: u64 = 6;
 
 /// How the beams of a fan are spread.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
@@ -123,7 +128,11 @@ pub struct CoverageConfig {
     pub track_error_m: f64,
     /// Seed of the tracking error. Default 0.
     pub seed: u64,
-    /// Refuse grids whose estimated working memory exceeds this. Default
+    /// Working memory the evaluation may use: the row bands of the swath
+    /// fill are made small enough (and the fill threads few enough) to fit;
+    /// refused only when even one row does not fit beside the fixed costs
+    /// (bitsets, fans, strips, track). The run-length passes raster (the
+    /// output, typically well under 2 bytes a cell) is not counted. Default
     /// `None` (no limit).
     pub max_memory_bytes: Option<u64>,
     /// Also compute sounding coverage. Default true.
@@ -165,7 +174,7 @@ pub enum CoverageError {
     NoValidCells,
     #[error("leg {leg_id}: {reason}; fix the plan or mark the leg as not logging")]
     BadLeg { leg_id: u32, reason: String },
-    #[error("coverage grid of {width}×{height} cells at {resolution_m} m needs about {} MB, over the {} MB limit; use a coarser --resolution, a smaller ROI or a larger --max-memory", mb(*.estimate_bytes), mb(*.limit_bytes))]
+    #[error("coverage grid of {width}×{height} cells at {resolution_m} m needs at least {} MB (fill one row at a time), over the {} MB limit; use a coarser --resolution, a smaller ROI or a --max-memory of at least {} MB", mb(*.estimate_bytes), mb(*.limit_bytes), mb(*.estimate_bytes))]
     TooLarge {
         estimate_bytes: u64,
         limit_bytes: u64,
@@ -199,7 +208,9 @@ fn try_vec<T: Clone>(n: usize, v: T) -> Result<Vec<T>, CoverageError> {
 pub struct Coverage {
     pub grid: GridSpec,
     /// Swath passes per cell (saturating); 0 for gaps and invalid cells.
-    pub passes: Vec<u16>,
+    /// Run-length encoded by row: the evaluation fills it a row band at a
+    /// time and never holds the full `u16` raster.
+    pub passes: PassRaster,
     /// Cells inside the ROI on valid depth.
     pub valid: Bitset,
     /// Valid cells with at least one sounding (empty when sounding coverage
@@ -273,6 +284,53 @@ pub fn evaluate(
     cfg: &CoverageConfig,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Coverage, CoverageError> {
+    evaluate_banded(depth, roi_local, legs, cfg, None, progress)
+}
+
+/// How the swath fill is cut: rows per band and fill threads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Banding {
+    pub(crate) band_rows: usize,
+    pub(crate) threads: usize,
+}
+
+/// Picks the row bands of the fill: [`BAND_TARGET_CELLS`] a band on
+/// [`fill_threads`] threads, made smaller (then fewer threads) until
+/// `fixed` plus the bands fit `limit`; `None` when not even one row on one
+/// thread fits, with the smallest limit that would.
+fn banding(width: usize, height: usize, fixed: u64, limit: Option<u64>) -> Result<Banding, u64> {
+    let threads = fill_threads();
+    let default_rows = (BAND_TARGET_CELLS / width.max(1)).clamp(1, height.max(1));
+    let Some(limit) = limit else {
+        return Ok(Banding {
+            band_rows: default_rows,
+            threads,
+        });
+    };
+    let row = BAND_BYTES_PER_CELL * width as u64;
+    let room = limit.saturating_sub(fixed);
+    for t in (1..=threads).rev() {
+        let rows = room / (row * t as u64);
+        if rows >= 1 {
+            return Ok(Banding {
+                band_rows: default_rows.min(rows as usize),
+                threads: t,
+            });
+        }
+    }
+    Err(fixed + row)
+}
+
+/// [`evaluate`] with the fill's row bands forced to `band_rows` (tests:
+/// the result must not depend on them).
+pub(crate) fn evaluate_banded(
+    depth: &DepthModel,
+    roi_local: &MultiPolygon<f64>,
+    legs: &[Leg],
+    cfg: &CoverageConfig,
+    force: Option<Banding>,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Coverage, CoverageError> {
     check_config(cfg)?;
     let res = cfg.resolution_m;
     let grid = grid_over(roi_local, res)?;
@@ -285,31 +343,23 @@ pub fn evaluate(
         estimate_bytes: u64::MAX,
     })?;
     let bits = (cells.div_ceil(64) * 8) as u64;
-    let fixed = 2 * cells as u64
-        + bits * if cfg.sounding { 2 } else { 1 }
+    let fixed = bits * if cfg.sounding { 2 } else { 1 }
         + (fans_est * std::mem::size_of::<Fan>() as f64) as u64
+        + (fans_est / (STRIP_FANS - 1) as f64 * std::mem::size_of::<Strip>() as f64) as u64
         + track.memory_bytes()
         + TrackError::memory_bytes(&track, cfg);
-    let band_default = cells.min(BAND_TARGET_CELLS.max(grid.width));
-    let band_cells = match cfg.max_memory_bytes {
-        None => band_default,
-        Some(limit) => {
-            // One last-hit buffer (4 bytes a cell) per fill thread.
-            let per_cell = 4 * fill_threads() as u64;
-            let room = limit.saturating_sub(fixed) / per_cell;
-            if room < grid.width as u64 {
-                return Err(CoverageError::TooLarge {
-                    estimate_bytes: fixed + per_cell * band_default as u64,
-                    limit_bytes: limit,
-                    width: grid.width,
-                    height: grid.height,
-                    resolution_m: res,
-                });
+    let bands = match force {
+        Some(b) => b,
+        None => banding(grid.width, grid.height, fixed, cfg.max_memory_bytes).map_err(|need| {
+            CoverageError::TooLarge {
+                estimate_bytes: need,
+                limit_bytes: cfg.max_memory_bytes.unwrap_or(0),
+                width: grid.width,
+                height: grid.height,
+                resolution_m: res,
             }
-            band_default.min(room as usize)
-        }
+        })?,
     };
-    let band_rows = (band_cells / grid.width).max(1);
 
     let sounding_share = if cfg.sounding { 0.4 } else { 0.0 };
     let mut stage = Stage {
@@ -329,20 +379,25 @@ pub fn evaluate(
     let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, res);
     let terr = TrackError::new(&track, cfg)?;
 
-    // Swath coverage.
+    // Swath coverage: fans → strips (the fans are dropped) → row bands.
     stage.next(0.15 * (1.0 - sounding_share) / 0.6);
     let (fans, reach_m) = swath_fans(&track, legs, &caster, &terr, ds_max, &mut stage, &|_, _| {
         true
     })?;
+    let swath_fans = fans.len() as u64;
+    let strips = strips(&fans);
+    drop(fans);
     stage.next(1.0 - sounding_share - stage.from);
     let passes = fill_passes(
         &grid,
         &valid,
-        &fans,
-        band_rows,
+        &strips,
+        bands.band_rows,
+        bands.threads,
         res * PASS_GAP_RESOLUTIONS,
         &mut stage,
     )?;
+    drop(strips);
 
     // Sounding coverage.
     let (mut sounded, mut pings, mut soundings, mut in_valid) =
@@ -364,11 +419,9 @@ pub fn evaluate(
     }
     stage.report(1.0)?;
 
-    let (mut covered, mut overlap) = (0u64, 0u64);
-    for &p in &passes {
-        covered += (p >= 1) as u64;
-        overlap += (p >= 2) as u64;
-    }
+    // Integer counts, so the percentages do not depend on the banding.
+    let covered = passes.count_at_least(1);
+    let overlap = passes.count_at_least(2);
     let pct = |n: u64| 100.0 * n as f64 / valid_cells as f64;
     let stats = CoverageStats {
         coverage_pct: pct(covered),
@@ -379,7 +432,7 @@ pub fn evaluate(
         gap_area_m2: (valid_cells - covered) as f64 * res * res,
         soundings,
         pings,
-        swath_fans: fans.len() as u64,
+        swath_fans,
     };
     Ok(Coverage {
         grid,

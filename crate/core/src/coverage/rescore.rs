@@ -78,7 +78,7 @@ pub fn rescore_changed(
         .enumerate()
         .map(|(i, l)| !windowed || l.logging && l.points_proj != base_legs[i].points_proj)
         .collect();
-    let covered_base = base.passes.iter().filter(|&&p| p >= 1).count() as u64;
+    let covered_base = base.passes.count_at_least(1);
     let valid_cells = base.stats.valid_cells;
     if windowed && !changed.iter().any(|&c| c) {
         return Ok(Rescore {
@@ -141,7 +141,7 @@ pub fn rescore_changed(
         for r in rows {
             for c in cols.clone() {
                 let i = r * grid.width + c;
-                if base.passes[i] >= 1 && !swept.get(i) {
+                if base.passes.get(i) >= 1 && !swept.get(i) {
                     lost += 1; // passes ≥ 1 only on valid cells
                 }
             }
@@ -153,7 +153,7 @@ pub fn rescore_changed(
         while bits != 0 {
             let i = k * 64 + bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            if base.passes[i] == 0 && base.valid.get(i) {
+            if base.passes.get(i) == 0 && base.valid.get(i) {
                 gained += 1;
             }
         }

@@ -1,6 +1,7 @@
 //! Swath coverage: edge-beam fans along the track, grouped into strips and
 //! filled band by band into the passes raster.
 
+use super::passes::PassRaster;
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
 use crate::geom::mask::{for_each_span_ring, for_each_span_ring_by_edge, GridSpec, RowCrossings};
@@ -196,57 +197,74 @@ fn fans_of_spans(
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
-/// band by band. Bands are independent (each owns its rows of `passes` and
-/// its own last-hit buffer), so natively they run on up to
-/// [`fill_threads`] threads in rounds, with progress and cancellation
-/// between rounds; in wasm there is one thread.
+/// band by band (a tile of `band_rows` full rows). Each band is filled in
+/// its own `u16` buffer with its own last-hit buffer, from the strips that
+/// reach it, then run-length encoded into the result and its buffers
+/// reused, so the working memory is `6 · band_rows · width` bytes per
+/// thread. A cell's passes depend only on the strips over it, in track
+/// order, so the raster is the same for every band size (tested). Natively
+/// the bands run on up to [`fill_threads`] threads in rounds, with progress
+/// and cancellation between rounds; in wasm there is one thread.
 pub(super) fn fill_passes(
     grid: &GridSpec,
     valid: &Bitset,
-    fans: &[Fan],
+    strips: &[Strip],
     band_rows: usize,
+    threads: usize,
     gap_m: f64,
     stage: &mut Stage,
-) -> Result<Vec<u16>, CoverageError> {
+) -> Result<PassRaster, CoverageError> {
     let w = grid.width;
-    let mut passes = try_vec(grid.cells().unwrap_or(0), 0u16)?;
+    let band_rows = band_rows.clamp(1, grid.height.max(1));
     let band_len = band_rows * w;
-    let threads = fill_threads().min(grid.height.div_ceil(band_rows)).max(1);
-    let mut lasts = Vec::with_capacity(threads);
+    let nbands = grid.height.div_ceil(band_rows);
+    let threads = threads.min(nbands).max(1);
+    let mut bufs = Vec::with_capacity(threads);
     for _ in 0..threads {
-        lasts.push(try_vec(band_len, f32::NEG_INFINITY)?);
+        bufs.push((
+            try_vec(band_len, 0u16)?,
+            try_vec(band_len, f32::NEG_INFINITY)?,
+        ));
     }
-    let strips = strips(fans);
-    let strips = &strips[..];
-    let mut bands: Vec<(usize, &mut [u16])> = passes.chunks_mut(band_len).enumerate().collect();
-    let nbands = bands.len();
+    let mut out = PassRaster::new(w);
     let mut done = 0;
-    for round in bands.chunks_mut(threads) {
-        if threads == 1 {
-            for (bi, chunk) in round.iter_mut() {
-                fill_band(
-                    grid,
-                    valid,
-                    strips,
-                    *bi * band_rows,
-                    gap_m,
-                    chunk,
-                    &mut lasts[0],
-                );
-            }
+    let run = |bi: usize, (pass, last): &mut (Vec<u16>, Vec<f32>)| {
+        let r0 = bi * band_rows;
+        let rows = band_rows.min(grid.height - r0);
+        let pass = &mut pass[..rows * w];
+        pass.fill(0);
+        fill_band(grid, valid, strips, r0, gap_m, pass, &mut last[..rows * w]);
+        let mut part = PassRaster::new(w);
+        for row in pass.chunks_exact(w) {
+            part.push_row(row);
+        }
+        part
+    };
+    let bands: Vec<usize> = (0..nbands).collect();
+    for round in bands.chunks(threads) {
+        if round.len() == 1 {
+            out.append(&run(round[0], &mut bufs[0]));
         } else {
-            std::thread::scope(|sc| {
-                for ((bi, chunk), last) in round.iter_mut().zip(lasts.iter_mut()) {
-                    let r0 = *bi * band_rows;
-                    sc.spawn(move || fill_band(grid, valid, strips, r0, gap_m, chunk, last));
-                }
+            let parts: Vec<PassRaster> = std::thread::scope(|sc| {
+                let handles: Vec<_> = round
+                    .iter()
+                    .zip(bufs.iter_mut())
+                    .map(|(&bi, buf)| sc.spawn(move || run(bi, buf)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a fill thread panicked"))
+                    .collect()
             });
+            for p in &parts {
+                out.append(p);
+            }
         }
         done += round.len();
         stage.at(done as f64 / nbands as f64)?;
     }
-    drop(bands);
-    Ok(passes)
+    out.shrink_to_fit();
+    Ok(out)
 }
 
 /// Worker threads for the swath fill: the machine's parallelism natively

@@ -91,7 +91,7 @@ fn sanity_check(cov: &Coverage) {
     assert_eq!(cov.passes.len(), n);
     assert_eq!(cov.valid.len(), n);
     let mut covered = 0;
-    for (i, &p) in cov.passes.iter().enumerate() {
+    for (i, &p) in cov.passes.to_vec().iter().enumerate() {
         assert!(p == 0 || cov.valid.get(i), "passes on invalid cell {i}");
         covered += (p > 0) as u64;
         assert!(!cov.sounded.get(i) || cov.valid.get(i));
@@ -105,7 +105,9 @@ fn sanity_check(cov: &Coverage) {
 /// Columns covered in row `row`, as local x of the first and last centre.
 fn covered_x(cov: &Coverage, row: usize) -> (f64, f64, usize) {
     let w = cov.grid.width;
-    let cols: Vec<usize> = (0..w).filter(|&c| cov.passes[row * w + c] > 0).collect();
+    let cols: Vec<usize> = (0..w)
+        .filter(|&c| cov.passes.get(row * w + c) > 0)
+        .collect();
     (
         cov.grid.col_x(cols[0]),
         cov.grid.col_x(*cols.last().unwrap()),
@@ -195,10 +197,10 @@ fn narrow_aperture_leaves_the_predicted_gap() {
         let inside = (x + 20.0).abs() < swath / 2.0 - res || (x - 20.0).abs() < swath / 2.0 - res;
         let outside = (x + 20.0).abs() > swath / 2.0 + res && (x - 20.0).abs() > swath / 2.0 + res;
         if inside {
-            assert_eq!(cov.passes[row * w + c], 1, "x = {x}");
+            assert_eq!(cov.passes.get(row * w + c), 1, "x = {x}");
         }
         if outside {
-            assert_eq!(cov.passes[row * w + c], 0, "x = {x}");
+            assert_eq!(cov.passes.get(row * w + c), 0, "x = {x}");
         }
     }
 }
@@ -224,7 +226,7 @@ fn a_u_turn_within_one_leg_counts_two_passes() {
         cov.stats
     );
     assert!(cov.stats.coverage_pct > 99.0);
-    assert!(cov.passes.iter().all(|&p| p <= 2));
+    assert!(cov.passes.to_vec().iter().all(|&p| p <= 2));
 }
 
 #[test]
@@ -547,14 +549,21 @@ fn bad_inputs_give_one_line_errors() {
     );
     let e = err(
         CoverageConfig {
-            max_memory_bytes: Some(1 << 20),
+            max_memory_bytes: Some(200_000),
             ..cfg(0.05)
         },
         &roi,
         &legs,
     );
     let msg = e.to_string();
-    assert!(matches!(e, CoverageError::TooLarge { .. }));
+    let CoverageError::TooLarge { estimate_bytes, .. } = e else {
+        panic!("{e:?}")
+    };
+    assert!(estimate_bytes > 200_000);
+    assert!(
+        msg.contains(&format!("at least {} MB", mb(estimate_bytes))),
+        "{msg}"
+    );
     assert!(
         msg.contains("--resolution") && msg.contains("--max-memory") && msg.contains("MB"),
         "{msg}"
@@ -603,21 +612,113 @@ fn banding_does_not_change_the_result() {
         true
     })
     .unwrap();
-    let whole = fill_passes(&grid, &valid, &fans, grid.height, 1.0, &mut stage).unwrap();
-    for rows in [1, 3, 77] {
+    let st = strips(&fans);
+    let whole = fill_passes(&grid, &valid, &st, grid.height, 1, 1.0, &mut stage).unwrap();
+    assert_eq!(whole.height(), grid.height);
+    assert!(whole.count_at_least(1) > 0 && whole.count_at_least(2) > 0);
+    for (rows, threads) in [(1, 1), (1, 2), (3, 2), (77, 3)] {
         assert_eq!(
             whole,
-            fill_passes(&grid, &valid, &fans, rows, 1.0, &mut stage).unwrap()
+            fill_passes(&grid, &valid, &st, rows, threads, 1.0, &mut stage).unwrap(),
+            "{rows} rows, {threads} threads"
         );
     }
     // And through `evaluate` with a memory limit that forces bands.
     let full = run(&d, &roi, &legs, &c);
     assert_eq!(full.passes, whole);
     let tight = CoverageConfig {
-        max_memory_bytes: Some(2 * whole.len() as u64 + 600_000),
+        max_memory_bytes: Some(600_000),
         ..c
     };
     assert_eq!(run(&d, &roi, &legs, &tight).passes, whole);
+}
+
+/// Tiled (a few rows per band) and untiled (one band of every row)
+/// evaluations agree exactly, raster and statistics, on scenes with
+/// U-turns, overlap, gaps, islands and soundings.
+#[test]
+fn tiled_and_untiled_evaluations_agree_exactly() {
+    let scenes: Vec<(DepthModel, MultiPolygon<f64>, Vec<Leg>, f64)> = vec![
+        {
+            let d = model(|x, y| 25.0 + 0.1 * x + 3.0 * (y / 15.0).sin());
+            let pts = [
+                [-15.0, -90.0],
+                [-15.0, 80.0],
+                [-5.0, 88.0],
+                [5.0, 88.0],
+                [15.0, 80.0],
+                [15.0, -90.0],
+            ];
+            let legs = vec![leg(&d, 1, 100.0, &pts)];
+            (d, rect(-60.0, -50.0, 60.0, 50.0), legs, 0.25)
+        },
+        {
+            // An island (land in the middle) and three lines, one across.
+            let d = model(|x, y| {
+                if x.hypot(y) < 20.0 {
+                    -2.0
+                } else {
+                    12.0 + 0.05 * y
+                }
+            });
+            let legs = vec![
+                leg(&d, 1, 120.0, &[[-40.0, -100.0], [-40.0, 100.0]]),
+                leg(&d, 2, 120.0, &[[0.0, 100.0], [0.0, -100.0]]),
+                leg(&d, 3, 90.0, &[[-100.0, 30.0], [100.0, 30.0]]),
+            ];
+            (d, rect(-90.0, -90.0, 90.0, 90.0), legs, 0.5)
+        },
+    ];
+    for (k, (d, roi, legs, res)) in scenes.iter().enumerate() {
+        let c = CoverageConfig {
+            track_error_m: if k == 1 { 1.5 } else { 0.0 },
+            sounding: true,
+            beams: 64,
+            ..cfg(*res)
+        };
+        let grid = grid_over(roi, *res).unwrap();
+        let whole = Banding {
+            band_rows: grid.height,
+            threads: 1,
+        };
+        let untiled = evaluate_banded(d, roi, legs, &c, Some(whole), &mut |_| true).unwrap();
+        assert!(
+            untiled.stats.coverage_pct > 10.0 && untiled.stats.overlap_pct > 0.0,
+            "{:?}",
+            untiled.stats
+        );
+        assert!(untiled.stats.coverage_pct < 100.0, "{:?}", untiled.stats);
+        for (band_rows, threads) in [(1, 1), (2, 2), (5, 2), (64, 2)] {
+            let b = Banding { band_rows, threads };
+            let tiled = evaluate_banded(d, roi, legs, &c, Some(b), &mut |_| true).unwrap();
+            assert_eq!(tiled.passes, untiled.passes, "scene {k}, {b:?}");
+            assert_eq!(tiled.stats, untiled.stats, "scene {k}, {b:?}");
+            assert_eq!(tiled.sounded, untiled.sounded, "scene {k}, {b:?}");
+        }
+    }
+}
+
+/// `--max-memory` picks the band: smaller limits give smaller bands and
+/// fewer threads, and only a limit below one row refuses, naming the
+/// smallest one that works (which then works).
+#[test]
+fn max_memory_picks_the_band() {
+    let unlimited = banding(1000, 5000, 10_000, None).unwrap();
+    assert_eq!(unlimited.band_rows, (BAND_TARGET_CELLS / 1000).min(5000));
+    let roomy = banding(1000, 5000, 10_000, Some(1 << 40)).unwrap();
+    assert_eq!(roomy, unlimited);
+    let one_thread_rows = 10_000 + BAND_BYTES_PER_CELL * 1000 * 7;
+    let tight = banding(1000, 5000, 10_000, Some(one_thread_rows)).unwrap();
+    // As many threads as get a row each, then as many rows as fit.
+    let threads = fill_threads().min(7);
+    assert_eq!(tight.threads, threads);
+    assert_eq!(tight.band_rows, 7 / threads);
+    let need = banding(1000, 5000, 10_000, Some(10_000 + 5999)).unwrap_err();
+    assert_eq!(need, 10_000 + 6000);
+    assert_eq!(
+        banding(1000, 5000, 10_000, Some(need)).unwrap().band_rows,
+        1
+    );
 }
 
 /// Strips are exactly the union of their quads: filling strips and
@@ -739,8 +840,9 @@ fn the_last_fans_of_a_line_keep_its_heading() {
     let b = run(&d, &roi, &[survey, transit], &cfg(0.5));
     let differ = a
         .passes
+        .to_vec()
         .iter()
-        .zip(&b.passes)
+        .zip(&b.passes.to_vec())
         .filter(|(x, y)| x != y)
         .count();
     assert_eq!(
@@ -758,7 +860,7 @@ fn the_last_fans_of_a_line_keep_its_heading() {
         })
         .unwrap();
     let rows: Vec<usize> = (0..g.height).filter(|&r| g.row_y(r).abs() < 19.5).collect();
-    assert!(rows.iter().all(|&r| a.passes[r * g.width + col] > 0));
+    assert!(rows.iter().all(|&r| a.passes.get(r * g.width + col) > 0));
 }
 
 /// Three wiggly east–west lines over a sloping seabed; `straight[k]` drops

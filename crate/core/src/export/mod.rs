@@ -22,7 +22,7 @@ pub mod zip;
 use crate::coverage::Coverage;
 use crate::input::crs::CrsError;
 use crate::input::depth::DepthModel;
-use crate::input::raster::{write_geotiff, GeoTransform, RasterError};
+use crate::input::raster::{write_geotiff_u16_tiled, GeoTransform, RasterError};
 use thiserror::Error;
 
 /// Why a plan could not be written in some format. Messages are one line.
@@ -84,7 +84,9 @@ pub(crate) fn legs_wgs84(
 }
 
 /// The coverage grid as a GeoTIFF of swath passes per cell (0 = gap; cells
-/// outside the ROI or on land are nodata 65535), in the plan's CRS.
+/// outside the ROI or on land are nodata 65535), in the plan's CRS: tiled
+/// (256 × 256) and Deflate-compressed, written a band of tiles at a time
+/// from the run-length passes, so the full raster is never expanded.
 pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, RasterError> {
     let g = &cov.grid;
     // The corner snapped to the micrometre: the grid follows the ROI, whose
@@ -97,14 +99,18 @@ pub fn coverage_geotiff(cov: &Coverage, depth: &DepthModel) -> Result<Vec<u8>, R
         dx: g.cell_m,
         dy: g.cell_m,
     };
-    let data: Vec<u16> = (0..g.width * g.height)
-        .map(|i| {
-            if cov.valid.get(i) {
-                cov.passes[i].min(65534)
-            } else {
-                u16::MAX
+    let w = g.width;
+    write_geotiff_u16_tiled(w, g.height, &t, depth.epsg, u16::MAX, &mut |r0, band| {
+        for (k, line) in band.chunks_exact_mut(w).enumerate() {
+            let r = r0 + k;
+            cov.passes.row(r, line);
+            for (c, v) in line.iter_mut().enumerate() {
+                *v = if cov.valid.get(r * w + c) {
+                    (*v).min(65534)
+                } else {
+                    u16::MAX
+                };
             }
-        })
-        .collect();
-    write_geotiff(g.width, g.height, &t, depth.epsg, &data, Some(65535.0))
+        }
+    })
 }

@@ -2,9 +2,22 @@
 //! coloured by aperture and the coverage gaps, titled with the coverage
 //! figure, so a hydrographer can judge a plan from it alone.
 
+use crate::coverage::PassRaster;
 use crate::load::Inputs;
 use crate::pipeline::PlanOutput;
-use crate::render::{render_plan_png, CoverageLayer, RenderError, RenderOptions};
+use crate::render::{render_plan_png, CoverageLayer, PassRows, RenderError, RenderOptions};
+
+impl PassRows for PassRaster {
+    fn cells(&self) -> usize {
+        self.len()
+    }
+    fn cell(&self, i: usize) -> u16 {
+        self.get(i)
+    }
+    fn row_into(&self, r: usize, out: &mut [u16]) {
+        self.row(r, out)
+    }
+}
 
 /// Title and subtitle for a plan.
 pub fn captions(out: &PlanOutput) -> (String, String) {

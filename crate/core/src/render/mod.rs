@@ -50,10 +50,46 @@ pub struct CoverageLayer<'a> {
     pub width: usize,
     pub height: usize,
     /// Passes per cell, row-major; 0 = not covered.
-    pub passes: &'a [u16],
+    pub passes: &'a dyn PassRows,
     /// Whether cell index `row·width + col` is inside the ROI on water (only
     /// such cells can be gaps).
     pub valid: &'a dyn Fn(usize) -> bool,
+}
+
+/// A passes raster read by cell or by row: a plain `u16` array, or the
+/// coverage evaluation's run-length raster (which never expands whole).
+pub trait PassRows {
+    /// Cells, `width · height`.
+    fn cells(&self) -> usize;
+    /// Passes of cell `i` (row-major).
+    fn cell(&self, i: usize) -> u16;
+    /// Row `r` into `out` (`width` values).
+    fn row_into(&self, r: usize, out: &mut [u16]);
+}
+
+impl PassRows for [u16] {
+    fn cells(&self) -> usize {
+        self.len()
+    }
+    fn cell(&self, i: usize) -> u16 {
+        self[i]
+    }
+    fn row_into(&self, r: usize, out: &mut [u16]) {
+        let w = out.len();
+        out.copy_from_slice(&self[r * w..(r + 1) * w]);
+    }
+}
+
+impl PassRows for Vec<u16> {
+    fn cells(&self) -> usize {
+        self.len()
+    }
+    fn cell(&self, i: usize) -> u16 {
+        self[i]
+    }
+    fn row_into(&self, r: usize, out: &mut [u16]) {
+        self.as_slice().row_into(r, out)
+    }
 }
 
 /// What to draw and how big.
@@ -307,9 +343,9 @@ pub(crate) fn render_canvas(
         return Err(RenderError::Width(opts.width_px));
     }
     if let Some(cv) = coverage {
-        if cv.passes.len() != cv.width * cv.height {
+        if cv.passes.cells() != cv.width * cv.height {
             return Err(RenderError::CoverageSize {
-                got: cv.passes.len(),
+                got: cv.passes.cells(),
                 width: cv.width,
                 height: cv.height,
             });
@@ -443,7 +479,7 @@ pub(crate) fn render_canvas(
                     && (row as usize) < cv.height
                 {
                     let idx = row as usize * cv.width + col as usize;
-                    let n = cv.passes[idx];
+                    let n = cv.passes.cell(idx);
                     if n == 0 && (cv.valid)(idx) {
                         c = GAP;
                     } else if n >= 2 && inside[k] > 0.5 {
@@ -458,13 +494,14 @@ pub(crate) fn render_canvas(
         // Cells finer than a pixel: a gap cell the centre sample missed
         // still paints its pixel. Only zero cells are looked at.
         if cv.cell_m * lay.scale < 1.0 {
+            let mut line = vec![0u16; cv.width];
             for row in 0..cv.height {
                 let y = cv.y0 - row as f64 * cv.cell_m;
                 let py = (lay.top_m - y) * lay.scale;
                 if py < 0.0 || py >= mh as f64 {
                     continue;
                 }
-                let line = &cv.passes[row * cv.width..(row + 1) * cv.width];
+                cv.passes.row_into(row, &mut line);
                 for (col, &n) in line.iter().enumerate() {
                     if n == 0 && (cv.valid)(row * cv.width + col) {
                         let x = cv.x0 + col as f64 * cv.cell_m;

@@ -217,7 +217,7 @@ pub fn compliance(
     let g = &cov.grid;
     let valid = cov.stats.valid_cells.max(1);
     let comp = components(g.width, g.height, |i| {
-        cov.valid.get(i) && cov.passes[i] < need
+        cov.valid.get(i) && cov.passes.get(i) < need
     });
     let short: u64 = comp.sizes.iter().sum();
     let cell = g.cell_m * g.cell_m;

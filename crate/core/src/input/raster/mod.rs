@@ -88,7 +88,9 @@ mod ascii;
 mod geotiff;
 
 pub use ascii::epsg_from_prj;
-pub use geotiff::{write_geotiff, write_raster_f32, GeoTiffSample};
+pub use geotiff::{
+    write_geotiff, write_geotiff_u16_tiled, write_raster_f32, GeoTiffSample, TILE_SIDE,
+};
 
 use thiserror::Error;
 
