@@ -74,7 +74,7 @@ use geo::MultiPolygon;
 use grid::{grid_over, valid_cells};
 use serde::Serialize;
 use soundings::{sound, SoundingSink};
-use swath::{fill_passes, fill_threads, strips, swath_fans, Fan, Strip, STRIP_FANS};
+use swath::{fill_passes, fill_threads, swath_strips, Fan, Strip, STRIP_FANS};
 use thiserror::Error;
 use track::{Track, TrackError};
 
@@ -343,9 +343,12 @@ pub(crate) fn evaluate_banded(
         estimate_bytes: u64::MAX,
     })?;
     let bits = (cells.div_ceil(64) * 8) as u64;
+    // Strips are built as the fans are cast (a few fans buffered); one
+    // strip per STRIP_FANS − 1 fans on straight lines.
+    let strips_est = (fans_est / (STRIP_FANS - 1) as f64) as usize;
     let fixed = bits * if cfg.sounding { 2 } else { 1 }
-        + (fans_est * std::mem::size_of::<Fan>() as f64) as u64
-        + (fans_est / (STRIP_FANS - 1) as f64 * std::mem::size_of::<Strip>() as f64) as u64
+        + (STRIP_FANS * 4 * std::mem::size_of::<Fan>()) as u64
+        + (strips_est * std::mem::size_of::<Strip>()) as u64
         + track.memory_bytes()
         + TrackError::memory_bytes(&track, cfg);
     let bands = match force {
@@ -379,14 +382,10 @@ pub(crate) fn evaluate_banded(
     let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, res);
     let terr = TrackError::new(&track, cfg)?;
 
-    // Swath coverage: fans → strips (the fans are dropped) → row bands.
+    // Swath coverage: fans → strips (as they are cast) → row bands.
     stage.next(0.15 * (1.0 - sounding_share) / 0.6);
-    let (fans, reach_m) = swath_fans(&track, legs, &caster, &terr, ds_max, &mut stage, &|_, _| {
-        true
-    })?;
-    let swath_fans = fans.len() as u64;
-    let strips = strips(&fans);
-    drop(fans);
+    let (strips, swath_fans, reach_m) =
+        swath_strips(&track, legs, &caster, &terr, ds_max, strips_est, &mut stage)?;
     stage.next(1.0 - sounding_share - stage.from);
     let passes = fill_passes(
         &grid,

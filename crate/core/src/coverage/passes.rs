@@ -117,6 +117,20 @@ impl PassRaster {
         }
     }
 
+    /// Columns `cols` of row `r` into `out` (`cols.len()` values): one
+    /// binary search, then the runs over `cols`.
+    pub fn row_segment(&self, r: usize, cols: std::ops::Range<usize>, out: &mut [u16]) {
+        let (a, b) = (self.row_start[r], self.row_start[r + 1]);
+        let mut k = a + self.ends[a..b].partition_point(|&e| e as usize <= cols.start);
+        let mut c = cols.start;
+        while c < cols.end {
+            let e = (self.ends[k] as usize).min(cols.end);
+            out[c - cols.start..e - cols.start].fill(self.vals[k]);
+            c = e;
+            k += 1;
+        }
+    }
+
     /// Passes of cell `i = row · width + col`.
     #[inline]
     pub fn get(&self, i: usize) -> u16 {
@@ -189,6 +203,11 @@ mod tests {
         assert_eq!(r.run_count(), 4 + 1 + 7);
         assert_eq!(r.count_at_least(1), 4 + 7 + 3);
         assert_eq!(r.count_at_least(2), 1 + 7);
+        let mut seg = [9u16; 4];
+        r.row_segment(2, 2..6, &mut seg);
+        assert_eq!(seg, [0, 1, 0, 1]);
+        r.row_segment(0, 1..5, &mut seg);
+        assert_eq!(seg, [0, 1, 1, 1]);
         let mut a = PassRaster::from_cells(w, &cells[..w]);
         a.append(&PassRaster::from_cells(w, &cells[w..]));
         assert_eq!(a, r);

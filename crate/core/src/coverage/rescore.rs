@@ -29,7 +29,7 @@
 //! fan is cast and every cell compared (still without the valid cells, the
 //! soundings and the pass count).
 
-use super::swath::{fill_union, strips, swath_fans_parallel};
+use super::swath::{fill_union, swath_strips_parallel};
 use super::track::{Track, TrackError};
 use super::{check_config, Coverage, CoverageConfig, CoverageError, Stage};
 use crate::geom::mask::GridSpec;
@@ -127,33 +127,43 @@ pub fn rescore_changed(
         }
     };
     stage.report(0.0)?;
-    let (fans, _) = swath_fans_parallel(&track, legs, &caster, &terr, ds_max, &want)?;
+    let (strips, cast, _) = swath_strips_parallel(&track, legs, &caster, &terr, ds_max, &want)?;
     stage.report(0.8)?;
-    let cast = fans.iter().filter(|f| f.s.is_finite()).count() as u64;
     stage.next(0.2);
-    let swept = fill_union(grid, &strips(&fans))?;
-    drop(fans);
+    let swept = fill_union(grid, &strips)?;
+    drop(strips);
 
+    // The base passes are run-length encoded: read a tile's row segment
+    // at a time, and a whole row for the swept cells.
     let (mut lost, mut window_cells) = (0u64, 0u64);
+    let mut seg = [0u16; TILE];
     for (t, _) in tiles.marked.iter().enumerate().filter(|(_, &m)| m) {
         let (cols, rows) = tiles.cells(grid, t);
         window_cells += (cols.len() * rows.len()) as u64;
         for r in rows {
-            for c in cols.clone() {
-                let i = r * grid.width + c;
-                if base.passes.get(i) >= 1 && !swept.get(i) {
+            let seg = &mut seg[..cols.len()];
+            base.passes.row_segment(r, cols.clone(), seg);
+            for (c, &p) in cols.clone().zip(seg.iter()) {
+                if p >= 1 && !swept.get(r * grid.width + c) {
                     lost += 1; // passes ≥ 1 only on valid cells
                 }
             }
         }
     }
     let mut gained = 0u64;
+    let mut line = vec![0u16; grid.width];
+    let mut line_row = usize::MAX;
     for (k, &w) in swept.words().iter().enumerate() {
         let mut bits = w;
         while bits != 0 {
             let i = k * 64 + bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            if base.passes.get(i) == 0 && base.valid.get(i) {
+            let (r, c) = (i / grid.width, i % grid.width);
+            if r != line_row {
+                base.passes.row(r, &mut line);
+                line_row = r;
+            }
+            if line[c] == 0 && base.valid.get(i) {
                 gained += 1;
             }
         }

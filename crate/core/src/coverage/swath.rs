@@ -29,6 +29,7 @@ const SKIPPED: Fan = Fan {
     stretch: u32::MAX,
 };
 
+#[cfg(test)]
 /// Edge points of every fan, in track order, and per leg the largest
 /// distance from a fan's position to its edges (the swath's reach, metres;
 /// 0 for legs without fans).
@@ -47,21 +48,71 @@ pub(super) fn swath_fans(
     want: &dyn Fn(usize, [f64; 2]) -> bool,
 ) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
     let all = 0..track.spans.len();
-    fans_of_spans(track, legs, caster, terr, ds_max, all, 0, Some(stage), want)
+    let mut fans = Vec::new();
+    let (_, reach) = fans_of_spans(
+        track,
+        legs,
+        caster,
+        terr,
+        ds_max,
+        all,
+        0,
+        Some(stage),
+        want,
+        &mut |f| fans.push(f),
+    )?;
+    Ok((fans, reach))
 }
 
-/// [`swath_fans`] on up to [`fill_threads`] threads, without progress: the
-/// spans are cut where a footprint breaks anyway (a logging leg that does
-/// not continue the one before), each part numbers its stretches from its
-/// own base, and the parts are joined in order, so the fans are the same.
-pub(super) fn swath_fans_parallel(
+/// The strips of the fans of [`fans_of_spans`] over the whole track, built as the fans are cast so the
+/// fans are never all held (a fan is 48 bytes, a strip of up to
+/// [`STRIP_FANS`] fans 288), with the number of fans and the reach.
+pub(super) fn swath_strips(
+    track: &Track,
+    legs: &[Leg],
+    caster: &Caster,
+    terr: &TrackError,
+    ds_max: f64,
+    strips_est: usize,
+    stage: &mut Stage,
+) -> Result<(Vec<Strip>, u64, Vec<f64>), CoverageError> {
+    let all = 0..track.spans.len();
+    let mut b = StripBuilder::default();
+    b.out
+        .try_reserve(strips_est)
+        .map_err(|_| CoverageError::OutOfMemory {
+            estimate_bytes: (strips_est * std::mem::size_of::<Strip>()) as u64,
+        })?;
+    let (n, reach) = fans_of_spans(
+        track,
+        legs,
+        caster,
+        terr,
+        ds_max,
+        all,
+        0,
+        Some(stage),
+        &|_, _| true,
+        &mut |f| b.push(f),
+    )?;
+    Ok((b.finish(), n as u64, reach))
+}
+
+/// The strips of [`swath_fans`] (with `want`) on up to [`fill_threads`]
+/// threads, without progress, and the number of fans cast: the spans are
+/// cut where a footprint breaks anyway (a logging leg that does not
+/// continue the one before), each part numbers its stretches from its own
+/// base and builds its strips as its fans are cast, and the parts are
+/// joined in order. No strip spans a cut (the stretch changes there), so
+/// the strips are those of the whole track's fans.
+pub(super) fn swath_strips_parallel(
     track: &Track,
     legs: &[Leg],
     caster: &Caster,
     terr: &TrackError,
     ds_max: f64,
     want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
-) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
+) -> Result<(Vec<Strip>, u64, Vec<f64>), CoverageError> {
     // Where a part may start, with the logging length before it.
     let mut cuts = vec![(0usize, 0.0f64)];
     let mut prev: Option<(usize, f64)> = None;
@@ -95,7 +146,24 @@ pub(super) fn swath_fans_parallel(
                 // Stretch ids of part k start at k·2^28 (u32::MAX is none).
                 let base = (k as u32) << 28;
                 sc.spawn(move || {
-                    fans_of_spans(track, legs, caster, terr, ds_max, spans, base, None, want)
+                    let mut b = StripBuilder::default();
+                    let mut cast = 0u64;
+                    let (_, reach) = fans_of_spans(
+                        track,
+                        legs,
+                        caster,
+                        terr,
+                        ds_max,
+                        spans,
+                        base,
+                        None,
+                        want,
+                        &mut |f| {
+                            cast += f.s.is_finite() as u64;
+                            b.push(f)
+                        },
+                    )?;
+                    Ok::<_, CoverageError>((b.finish(), cast, reach))
                 })
             })
             .collect();
@@ -104,19 +172,22 @@ pub(super) fn swath_fans_parallel(
             .map(|h| h.join().expect("a fan thread panicked"))
             .collect()
     });
-    let mut fans = Vec::new();
+    let mut strips = Vec::new();
+    let mut cast = 0;
     let mut reach = vec![0.0f64; legs.len()];
     for part in parts {
-        let (f, r) = part?;
-        fans.extend(f);
+        let (st, n, r) = part?;
+        strips.extend(st);
+        cast += n;
         for (a, b) in reach.iter_mut().zip(r) {
             *a = a.max(b);
         }
     }
-    Ok((fans, reach))
+    Ok((strips, cast, reach))
 }
 
-/// The fans of `spans`, stretches numbered after `stretch0`.
+/// The fans of `spans`, stretches numbered after `stretch0`, handed to
+/// `sink` in track order; returns how many, and the reach per leg.
 #[allow(clippy::too_many_arguments)]
 fn fans_of_spans(
     track: &Track,
@@ -128,8 +199,11 @@ fn fans_of_spans(
     stretch0: u32,
     mut stage: Option<&mut Stage>,
     want: &dyn Fn(usize, [f64; 2]) -> bool,
-) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
-    let mut fans = Vec::new();
+    sink: &mut dyn FnMut(Fan),
+) -> Result<(usize, Vec<f64>), CoverageError> {
+    let mut count = 0usize;
+    // Whether the last fan handed on was cast (not a SKIPPED stand-in).
+    let mut last_cast = true;
     let mut reach = vec![0.0f64; legs.len()];
     let mut stretch = stretch0;
     let mut prev: Option<(usize, f64)> = None; // (run, s1) of the previous logging leg
@@ -158,8 +232,10 @@ fn fans_of_spans(
             let c = run.at(s);
             let p = [c[0] + e * stbd_u[0], c[1] + e * stbd_u[1]];
             if !want(sp.leg, p) {
-                if fans.last().is_none_or(|f: &Fan| f.s.is_finite()) {
-                    fans.push(SKIPPED);
+                if last_cast {
+                    sink(SKIPPED);
+                    count += 1;
+                    last_cast = false;
                 }
                 continue;
             }
@@ -186,14 +262,16 @@ fn fans_of_spans(
                     *r = r.max((q[0] - p[0]).hypot(q[1] - p[1]));
                 }
             }
-            fans.push(fan);
-            if let Some(stage) = stage.as_deref_mut().filter(|_| fans.len() % 1024 == 0) {
+            sink(fan);
+            count += 1;
+            last_cast = true;
+            if let Some(stage) = stage.as_deref_mut().filter(|_| count.is_multiple_of(1024)) {
                 stage.at((done + len * i as f64 / n as f64) / total)?;
             }
         }
         done += len;
     }
-    Ok((fans, reach))
+    Ok((count, reach))
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
@@ -302,49 +380,89 @@ pub(super) struct Strip {
 /// the strip's direction and stay on their own side (a monotone, simple
 /// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
 /// on rough seabed) a strip holds a single quad, filled even-odd.
+#[cfg(test)]
 pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
-    let mut out = Vec::with_capacity(fans.len() / (STRIP_FANS - 1) + 16);
+    let mut out = Vec::new();
     let mut i = 0;
     while i + 1 < fans.len() {
-        let (a, b) = (&fans[i], &fans[i + 1]);
-        if a.stretch != b.stretch || a.stretch == u32::MAX {
-            i += 1;
-            continue;
-        }
-        // Extend from fan i while the strip stays simple.
-        let mut j = i + 1;
-        while j + 1 < fans.len()
-            && j + 1 - i < STRIP_FANS
-            && fans[j + 1].stretch == a.stretch
-            && strip_ok(&fans[i..=j + 1])
-        {
-            j += 1;
-        }
-        if j > i + 1 && !strip_ok(&fans[i..=j]) {
-            j = i + 1;
-        }
-        let run = &fans[i..=j];
-        let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
-        for k in 0..STRIP_FANS {
-            let f = &run[k.min(run.len() - 1)];
-            ring[k] = f.port;
-            ring[2 * STRIP_FANS - 1 - k] = f.stbd;
-        }
-        let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
-        for p in &ring {
-            ymin = ymin.min(p[1]);
-            ymax = ymax.max(p[1]);
-        }
-        out.push(Strip {
-            ring,
-            ymin,
-            ymax,
-            s0: run[0].s,
-            s1: run[run.len() - 1].s,
-        });
-        i = j;
+        i = strip_step(fans, i, &mut out);
     }
     out
+}
+
+/// [`strips`] on a stream of fans: a step from fan `i` looks at fans up to
+/// `i + STRIP_FANS − 1`, so it is taken once that many fans are buffered
+/// (or at the end), and the fans before the next step's start are
+/// dropped. The strips are those of [`strips`] on the whole sequence.
+#[derive(Default)]
+pub(super) struct StripBuilder {
+    buf: Vec<Fan>,
+    out: Vec<Strip>,
+}
+
+impl StripBuilder {
+    pub(super) fn push(&mut self, f: Fan) {
+        self.buf.push(f);
+        if self.buf.len() >= 4 * STRIP_FANS {
+            self.drain(false);
+        }
+    }
+
+    pub(super) fn finish(mut self) -> Vec<Strip> {
+        self.drain(true);
+        self.out.shrink_to_fit();
+        self.out
+    }
+
+    fn drain(&mut self, end: bool) {
+        let fans = &self.buf[..];
+        let mut i = 0;
+        while i + 1 < fans.len() && (end || i + STRIP_FANS <= fans.len()) {
+            i = strip_step(fans, i, &mut self.out);
+        }
+        self.buf.drain(..i);
+    }
+}
+
+/// One step of [`strips`] from fan `i`: pushes the strip starting there
+/// (if any) and returns where the next step starts.
+fn strip_step(fans: &[Fan], i: usize, out: &mut Vec<Strip>) -> usize {
+    let (a, b) = (&fans[i], &fans[i + 1]);
+    if a.stretch != b.stretch || a.stretch == u32::MAX {
+        return i + 1;
+    }
+    // Extend from fan i while the strip stays simple.
+    let mut j = i + 1;
+    while j + 1 < fans.len()
+        && j + 1 - i < STRIP_FANS
+        && fans[j + 1].stretch == a.stretch
+        && strip_ok(&fans[i..=j + 1])
+    {
+        j += 1;
+    }
+    if j > i + 1 && !strip_ok(&fans[i..=j]) {
+        j = i + 1;
+    }
+    let run = &fans[i..=j];
+    let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
+    for k in 0..STRIP_FANS {
+        let f = &run[k.min(run.len() - 1)];
+        ring[k] = f.port;
+        ring[2 * STRIP_FANS - 1 - k] = f.stbd;
+    }
+    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in &ring {
+        ymin = ymin.min(p[1]);
+        ymax = ymax.max(p[1]);
+    }
+    out.push(Strip {
+        ring,
+        ymin,
+        ymax,
+        s0: run[0].s,
+        s1: run[run.len() - 1].s,
+    });
+    j
 }
 
 /// Is the polygon over `run` (≥ 2 fans) monotone and simple?

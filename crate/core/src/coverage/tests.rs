@@ -1,6 +1,6 @@
 use super::grid::{grid_over, valid_cells};
 use super::soundings::fan_tans;
-use super::swath::{fill_band, strips, Strip, STRIP_FANS};
+use super::swath::{fill_band, strips, swath_fans, Strip, StripBuilder, STRIP_FANS};
 use super::track::SplitMix64;
 use super::*;
 use crate::config::Planner;
@@ -786,6 +786,20 @@ fn strips_fill_exactly_like_single_quads() {
         "strips should group most fans: {}",
         grouped.len()
     );
+    // Built as a stream (as the evaluation does, never holding the fans),
+    // the strips are the same.
+    let mut b = StripBuilder::default();
+    for &f in &fans {
+        b.push(f);
+    }
+    let streamed = b.finish();
+    assert_eq!(streamed.len(), grouped.len());
+    for (x, y) in streamed.iter().zip(&grouped) {
+        assert_eq!(
+            (x.ring, x.ymin, x.ymax, x.s0, x.s1),
+            (y.ring, y.ymin, y.ymax, y.s0, y.s1)
+        );
+    }
     let singles: Vec<Strip> = fans
         .windows(2)
         .map(|w| {

@@ -558,14 +558,16 @@ pub fn write_geotiff_u16_tiled(
             for tx in 0..tiles_x {
                 let c0 = tx * n;
                 let cols = n.min(width - c0);
-                for (k, px) in tile.chunks_exact_mut(2).enumerate() {
-                    let (r, c) = (k / n, k % n);
-                    let v = if r < rows_here && c < cols {
-                        band[r * width + c0 + c]
+                let pad = nodata.to_ne_bytes();
+                for (r, out) in tile.chunks_exact_mut(2 * n).enumerate() {
+                    let src: &[u16] = if r < rows_here {
+                        &band[r * width + c0..r * width + c0 + cols]
                     } else {
-                        nodata
+                        &[]
                     };
-                    px.copy_from_slice(&v.to_ne_bytes());
+                    for (k, px) in out.chunks_exact_mut(2).enumerate() {
+                        px.copy_from_slice(&src.get(k).map_or(pad, |v| v.to_ne_bytes()));
+                    }
                 }
                 let mut z =
                     flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(6));
