@@ -29,7 +29,7 @@
 //! fan is cast and every cell compared (still without the valid cells, the
 //! soundings and the pass count).
 
-use super::swath::{fill_union, swath_strips_parallel};
+use super::swath::swath_union_parallel;
 use super::track::{Track, TrackError};
 use super::{check_config, Coverage, CoverageConfig, CoverageError, Stage};
 use crate::geom::mask::GridSpec;
@@ -127,11 +127,9 @@ pub fn rescore_changed(
         }
     };
     stage.report(0.0)?;
-    let (strips, cast, _) = swath_strips_parallel(&track, legs, &caster, &terr, ds_max, &want)?;
+    let (swept, cast, _) = swath_union_parallel(grid, &track, legs, &caster, &terr, ds_max, &want)?;
     stage.report(0.8)?;
     stage.next(0.2);
-    let swept = fill_union(grid, &strips)?;
-    drop(strips);
 
     // The base passes are run-length encoded: read a tile's row segment
     // at a time, and a whole row for the swept cells.

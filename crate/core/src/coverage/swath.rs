@@ -98,21 +98,25 @@ pub(super) fn swath_strips(
     Ok((b.finish(), n as u64, reach))
 }
 
-/// The strips of [`swath_fans`] (with `want`) on up to [`fill_threads`]
-/// threads, without progress, and the number of fans cast: the spans are
-/// cut where a footprint breaks anyway (a logging leg that does not
-/// continue the one before), each part numbers its stretches from its own
-/// base and builds its strips as its fans are cast, and the parts are
-/// joined in order. No strip spans a cut (the stretch changes there), so
-/// the strips are those of the whole track's fans.
-pub(super) fn swath_strips_parallel(
+/// The union of the footprints of the fans `want` keeps (every cell whose
+/// centre a strip covers, valid or not: what the thinning cost counts), on up to [`fill_threads`]
+/// threads, without progress, with the number of fans cast and the reach:
+/// the spans are cut where a footprint breaks anyway (a logging leg that
+/// does not continue the one before), each part numbers its stretches from
+/// its own base, builds its strips as its fans are cast and fills them
+/// into its own bitset as they are built, and the bitsets are OR-ed. No
+/// strip spans a cut (the stretch changes there), so the strips are those
+/// of the whole track's fans; neither the fans nor the strips are held.
+pub(super) fn swath_union_parallel(
+    grid: &GridSpec,
     track: &Track,
     legs: &[Leg],
     caster: &Caster,
     terr: &TrackError,
     ds_max: f64,
     want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
-) -> Result<(Vec<Strip>, u64, Vec<f64>), CoverageError> {
+) -> Result<(Bitset, u64, Vec<f64>), CoverageError> {
+    let cells = grid.cells().unwrap_or(0);
     // Where a part may start, with the logging length before it.
     let mut cuts = vec![(0usize, 0.0f64)];
     let mut prev: Option<(usize, f64)> = None;
@@ -148,6 +152,8 @@ pub(super) fn swath_strips_parallel(
                 sc.spawn(move || {
                     let mut b = StripBuilder::default();
                     let mut cast = 0u64;
+                    let mut swept = Bitset::try_new(cells)?;
+                    let mut scratch = RowCrossings::default();
                     let (_, reach) = fans_of_spans(
                         track,
                         legs,
@@ -160,10 +166,18 @@ pub(super) fn swath_strips_parallel(
                         want,
                         &mut |f| {
                             cast += f.s.is_finite() as u64;
-                            b.push(f)
+                            b.push(f);
+                            if b.out.len() >= 256 {
+                                for st in b.out.drain(..) {
+                                    union_strip(grid, &st, &mut swept, &mut scratch);
+                                }
+                            }
                         },
                     )?;
-                    Ok::<_, CoverageError>((b.finish(), cast, reach))
+                    for st in b.finish() {
+                        union_strip(grid, &st, &mut swept, &mut scratch);
+                    }
+                    Ok::<_, CoverageError>((swept, cast, reach))
                 })
             })
             .collect();
@@ -172,18 +186,25 @@ pub(super) fn swath_strips_parallel(
             .map(|h| h.join().expect("a fan thread panicked"))
             .collect()
     });
-    let mut strips = Vec::new();
+    let mut swept: Option<Bitset> = None;
     let mut cast = 0;
     let mut reach = vec![0.0f64; legs.len()];
     for part in parts {
-        let (st, n, r) = part?;
-        strips.extend(st);
+        let (set, n, r) = part?;
+        match &mut swept {
+            None => swept = Some(set),
+            Some(s) => s.or(&set),
+        }
         cast += n;
         for (a, b) in reach.iter_mut().zip(r) {
             *a = a.max(b);
         }
     }
-    Ok((strips, cast, reach))
+    let swept = match swept {
+        Some(s) => s,
+        None => Bitset::try_new(cells)?,
+    };
+    Ok((swept, cast, reach))
 }
 
 /// The fans of `spans`, stretches numbered after `stretch0`, handed to
@@ -546,44 +567,10 @@ pub(super) fn fill_band(
     }
 }
 
-/// The union of the strips' footprints as a bitset over `grid` (every cell
-/// whose centre a strip covers, valid or not): what swath coverage counts
-/// (≥ 1 pass), without the pass count, a row span at a time. Natively the
-/// strips are shared among [`fill_threads`] threads, each with its own
-/// bitset, OR-ed at the end (a union does not depend on the order).
-pub(super) fn fill_union(grid: &GridSpec, strips: &[Strip]) -> Result<Bitset, CoverageError> {
-    let cells = grid.cells().unwrap_or(0);
-    let fill = |part: &[Strip], swept: &mut Bitset| {
-        let w = grid.width;
-        let mut scratch = RowCrossings::default();
-        for st in part {
-            for_each_span_ring_by_edge(
-                &st.ring,
-                grid,
-                0..grid.height,
-                &mut scratch,
-                |row, c0, c1| swept.set_range(row * w + c0, row * w + c1),
-            );
-        }
-    };
-    let threads = fill_threads().min(strips.len() / 4096).max(1);
-    let mut sets = Vec::with_capacity(threads);
-    for _ in 0..threads {
-        sets.push(Bitset::try_new(cells)?);
-    }
-    if threads == 1 {
-        fill(strips, &mut sets[0]);
-    } else {
-        let chunk = strips.len().div_ceil(threads);
-        std::thread::scope(|sc| {
-            for (part, set) in strips.chunks(chunk).zip(sets.iter_mut()) {
-                sc.spawn(move || fill(part, set));
-            }
-        });
-    }
-    let mut swept = sets.swap_remove(0);
-    for other in &sets {
-        swept.or(other);
-    }
-    Ok(swept)
+/// Sets the cells whose centre `st` covers.
+fn union_strip(grid: &GridSpec, st: &Strip, swept: &mut Bitset, scratch: &mut RowCrossings) {
+    let w = grid.width;
+    for_each_span_ring_by_edge(&st.ring, grid, 0..grid.height, scratch, |row, c0, c1| {
+        swept.set_range(row * w + c0, row * w + c1)
+    });
 }
