@@ -1,6 +1,7 @@
 //! Swath coverage: edge-beam fans along the track, grouped into strips and
 //! filled band by band into the passes raster.
 
+use super::passes::PassRaster;
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
 use crate::geom::mask::{for_each_span_ring, for_each_span_ring_by_edge, GridSpec, RowCrossings};
@@ -28,6 +29,7 @@ const SKIPPED: Fan = Fan {
     stretch: u32::MAX,
 };
 
+#[cfg(test)]
 /// Edge points of every fan, in track order, and per leg the largest
 /// distance from a fan's position to its edges (the swath's reach, metres;
 /// 0 for legs without fans).
@@ -46,21 +48,75 @@ pub(super) fn swath_fans(
     want: &dyn Fn(usize, [f64; 2]) -> bool,
 ) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
     let all = 0..track.spans.len();
-    fans_of_spans(track, legs, caster, terr, ds_max, all, 0, Some(stage), want)
+    let mut fans = Vec::new();
+    let (_, reach) = fans_of_spans(
+        track,
+        legs,
+        caster,
+        terr,
+        ds_max,
+        all,
+        0,
+        Some(stage),
+        want,
+        &mut |f| fans.push(f),
+    )?;
+    Ok((fans, reach))
 }
 
-/// [`swath_fans`] on up to [`fill_threads`] threads, without progress: the
-/// spans are cut where a footprint breaks anyway (a logging leg that does
-/// not continue the one before), each part numbers its stretches from its
-/// own base, and the parts are joined in order, so the fans are the same.
-pub(super) fn swath_fans_parallel(
+/// The strips of the fans of [`fans_of_spans`] over the whole track, built as the fans are cast so the
+/// fans are never all held (a fan is 48 bytes, a strip of up to
+/// [`STRIP_FANS`] fans 288), with the number of fans and the reach.
+pub(super) fn swath_strips(
+    track: &Track,
+    legs: &[Leg],
+    caster: &Caster,
+    terr: &TrackError,
+    ds_max: f64,
+    strips_est: usize,
+    stage: &mut Stage,
+) -> Result<(Vec<Strip>, u64, Vec<f64>), CoverageError> {
+    let all = 0..track.spans.len();
+    let mut b = StripBuilder::default();
+    b.out
+        .try_reserve(strips_est)
+        .map_err(|_| CoverageError::OutOfMemory {
+            estimate_bytes: (strips_est * std::mem::size_of::<Strip>()) as u64,
+        })?;
+    let (n, reach) = fans_of_spans(
+        track,
+        legs,
+        caster,
+        terr,
+        ds_max,
+        all,
+        0,
+        Some(stage),
+        &|_, _| true,
+        &mut |f| b.push(f),
+    )?;
+    Ok((b.finish(), n as u64, reach))
+}
+
+/// The union of the footprints of the fans `want` keeps (every cell whose
+/// centre a strip covers, valid or not: what the thinning cost counts), on up to [`fill_threads`]
+/// threads, without progress, with the number of fans cast and the reach:
+/// the spans are cut where a footprint breaks anyway (a logging leg that
+/// does not continue the one before), each part numbers its stretches from
+/// its own base, builds its strips as its fans are cast and fills them
+/// into its own bitset as they are built, and the bitsets are OR-ed. No
+/// strip spans a cut (the stretch changes there), so the strips are those
+/// of the whole track's fans; neither the fans nor the strips are held.
+pub(super) fn swath_union_parallel(
+    grid: &GridSpec,
     track: &Track,
     legs: &[Leg],
     caster: &Caster,
     terr: &TrackError,
     ds_max: f64,
     want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
-) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
+) -> Result<(Bitset, u64, Vec<f64>), CoverageError> {
+    let cells = grid.cells().unwrap_or(0);
     // Where a part may start, with the logging length before it.
     let mut cuts = vec![(0usize, 0.0f64)];
     let mut prev: Option<(usize, f64)> = None;
@@ -94,7 +150,34 @@ pub(super) fn swath_fans_parallel(
                 // Stretch ids of part k start at k·2^28 (u32::MAX is none).
                 let base = (k as u32) << 28;
                 sc.spawn(move || {
-                    fans_of_spans(track, legs, caster, terr, ds_max, spans, base, None, want)
+                    let mut b = StripBuilder::default();
+                    let mut cast = 0u64;
+                    let mut swept = Bitset::try_new(cells)?;
+                    let mut scratch = RowCrossings::default();
+                    let (_, reach) = fans_of_spans(
+                        track,
+                        legs,
+                        caster,
+                        terr,
+                        ds_max,
+                        spans,
+                        base,
+                        None,
+                        want,
+                        &mut |f| {
+                            cast += f.s.is_finite() as u64;
+                            b.push(f);
+                            if b.out.len() >= 256 {
+                                for st in b.out.drain(..) {
+                                    union_strip(grid, &st, &mut swept, &mut scratch);
+                                }
+                            }
+                        },
+                    )?;
+                    for st in b.finish() {
+                        union_strip(grid, &st, &mut swept, &mut scratch);
+                    }
+                    Ok::<_, CoverageError>((swept, cast, reach))
                 })
             })
             .collect();
@@ -103,19 +186,29 @@ pub(super) fn swath_fans_parallel(
             .map(|h| h.join().expect("a fan thread panicked"))
             .collect()
     });
-    let mut fans = Vec::new();
+    let mut swept: Option<Bitset> = None;
+    let mut cast = 0;
     let mut reach = vec![0.0f64; legs.len()];
     for part in parts {
-        let (f, r) = part?;
-        fans.extend(f);
+        let (set, n, r) = part?;
+        match &mut swept {
+            None => swept = Some(set),
+            Some(s) => s.or(&set),
+        }
+        cast += n;
         for (a, b) in reach.iter_mut().zip(r) {
             *a = a.max(b);
         }
     }
-    Ok((fans, reach))
+    let swept = match swept {
+        Some(s) => s,
+        None => Bitset::try_new(cells)?,
+    };
+    Ok((swept, cast, reach))
 }
 
-/// The fans of `spans`, stretches numbered after `stretch0`.
+/// The fans of `spans`, stretches numbered after `stretch0`, handed to
+/// `sink` in track order; returns how many, and the reach per leg.
 #[allow(clippy::too_many_arguments)]
 fn fans_of_spans(
     track: &Track,
@@ -127,8 +220,11 @@ fn fans_of_spans(
     stretch0: u32,
     mut stage: Option<&mut Stage>,
     want: &dyn Fn(usize, [f64; 2]) -> bool,
-) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
-    let mut fans = Vec::new();
+    sink: &mut dyn FnMut(Fan),
+) -> Result<(usize, Vec<f64>), CoverageError> {
+    let mut count = 0usize;
+    // Whether the last fan handed on was cast (not a SKIPPED stand-in).
+    let mut last_cast = true;
     let mut reach = vec![0.0f64; legs.len()];
     let mut stretch = stretch0;
     let mut prev: Option<(usize, f64)> = None; // (run, s1) of the previous logging leg
@@ -157,8 +253,10 @@ fn fans_of_spans(
             let c = run.at(s);
             let p = [c[0] + e * stbd_u[0], c[1] + e * stbd_u[1]];
             if !want(sp.leg, p) {
-                if fans.last().is_none_or(|f: &Fan| f.s.is_finite()) {
-                    fans.push(SKIPPED);
+                if last_cast {
+                    sink(SKIPPED);
+                    count += 1;
+                    last_cast = false;
                 }
                 continue;
             }
@@ -185,68 +283,87 @@ fn fans_of_spans(
                     *r = r.max((q[0] - p[0]).hypot(q[1] - p[1]));
                 }
             }
-            fans.push(fan);
-            if let Some(stage) = stage.as_deref_mut().filter(|_| fans.len() % 1024 == 0) {
+            sink(fan);
+            count += 1;
+            last_cast = true;
+            if let Some(stage) = stage.as_deref_mut().filter(|_| count.is_multiple_of(1024)) {
                 stage.at((done + len * i as f64 / n as f64) / total)?;
             }
         }
         done += len;
     }
-    Ok((fans, reach))
+    Ok((count, reach))
 }
 
 /// Fills the footprints between consecutive fans into a passes raster,
-/// band by band. Bands are independent (each owns its rows of `passes` and
-/// its own last-hit buffer), so natively they run on up to
-/// [`fill_threads`] threads in rounds, with progress and cancellation
-/// between rounds; in wasm there is one thread.
+/// band by band (a tile of `band_rows` full rows). Each band is filled in
+/// its own `u16` buffer with its own last-hit buffer, from the strips that
+/// reach it, then run-length encoded into the result and its buffers
+/// reused, so the working memory is `6 · band_rows · width` bytes per
+/// thread. A cell's passes depend only on the strips over it, in track
+/// order, so the raster is the same for every band size (tested). Natively
+/// the bands run on up to [`fill_threads`] threads in rounds, with progress
+/// and cancellation between rounds; in wasm there is one thread.
 pub(super) fn fill_passes(
     grid: &GridSpec,
     valid: &Bitset,
-    fans: &[Fan],
+    strips: &[Strip],
     band_rows: usize,
+    threads: usize,
     gap_m: f64,
     stage: &mut Stage,
-) -> Result<Vec<u16>, CoverageError> {
+) -> Result<PassRaster, CoverageError> {
     let w = grid.width;
-    let mut passes = try_vec(grid.cells().unwrap_or(0), 0u16)?;
+    let band_rows = band_rows.clamp(1, grid.height.max(1));
     let band_len = band_rows * w;
-    let threads = fill_threads().min(grid.height.div_ceil(band_rows)).max(1);
-    let mut lasts = Vec::with_capacity(threads);
+    let nbands = grid.height.div_ceil(band_rows);
+    let threads = threads.min(nbands).max(1);
+    let mut bufs = Vec::with_capacity(threads);
     for _ in 0..threads {
-        lasts.push(try_vec(band_len, f32::NEG_INFINITY)?);
+        bufs.push((
+            try_vec(band_len, 0u16)?,
+            try_vec(band_len, f32::NEG_INFINITY)?,
+        ));
     }
-    let strips = strips(fans);
-    let strips = &strips[..];
-    let mut bands: Vec<(usize, &mut [u16])> = passes.chunks_mut(band_len).enumerate().collect();
-    let nbands = bands.len();
+    let mut out = PassRaster::new(w);
     let mut done = 0;
-    for round in bands.chunks_mut(threads) {
-        if threads == 1 {
-            for (bi, chunk) in round.iter_mut() {
-                fill_band(
-                    grid,
-                    valid,
-                    strips,
-                    *bi * band_rows,
-                    gap_m,
-                    chunk,
-                    &mut lasts[0],
-                );
-            }
+    let run = |bi: usize, (pass, last): &mut (Vec<u16>, Vec<f32>)| {
+        let r0 = bi * band_rows;
+        let rows = band_rows.min(grid.height - r0);
+        let pass = &mut pass[..rows * w];
+        pass.fill(0);
+        fill_band(grid, valid, strips, r0, gap_m, pass, &mut last[..rows * w]);
+        let mut part = PassRaster::new(w);
+        for row in pass.chunks_exact(w) {
+            part.push_row(row);
+        }
+        part
+    };
+    let bands: Vec<usize> = (0..nbands).collect();
+    for round in bands.chunks(threads) {
+        if round.len() == 1 {
+            out.append(&run(round[0], &mut bufs[0]));
         } else {
-            std::thread::scope(|sc| {
-                for ((bi, chunk), last) in round.iter_mut().zip(lasts.iter_mut()) {
-                    let r0 = *bi * band_rows;
-                    sc.spawn(move || fill_band(grid, valid, strips, r0, gap_m, chunk, last));
-                }
+            let parts: Vec<PassRaster> = std::thread::scope(|sc| {
+                let handles: Vec<_> = round
+                    .iter()
+                    .zip(bufs.iter_mut())
+                    .map(|(&bi, buf)| sc.spawn(move || run(bi, buf)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a fill thread panicked"))
+                    .collect()
             });
+            for p in &parts {
+                out.append(p);
+            }
         }
         done += round.len();
         stage.at(done as f64 / nbands as f64)?;
     }
-    drop(bands);
-    Ok(passes)
+    out.shrink_to_fit();
+    Ok(out)
 }
 
 /// Worker threads for the swath fill: the machine's parallelism natively
@@ -284,49 +401,89 @@ pub(super) struct Strip {
 /// the strip's direction and stay on their own side (a monotone, simple
 /// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
 /// on rough seabed) a strip holds a single quad, filled even-odd.
+#[cfg(test)]
 pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
-    let mut out = Vec::with_capacity(fans.len() / (STRIP_FANS - 1) + 16);
+    let mut out = Vec::new();
     let mut i = 0;
     while i + 1 < fans.len() {
-        let (a, b) = (&fans[i], &fans[i + 1]);
-        if a.stretch != b.stretch || a.stretch == u32::MAX {
-            i += 1;
-            continue;
-        }
-        // Extend from fan i while the strip stays simple.
-        let mut j = i + 1;
-        while j + 1 < fans.len()
-            && j + 1 - i < STRIP_FANS
-            && fans[j + 1].stretch == a.stretch
-            && strip_ok(&fans[i..=j + 1])
-        {
-            j += 1;
-        }
-        if j > i + 1 && !strip_ok(&fans[i..=j]) {
-            j = i + 1;
-        }
-        let run = &fans[i..=j];
-        let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
-        for k in 0..STRIP_FANS {
-            let f = &run[k.min(run.len() - 1)];
-            ring[k] = f.port;
-            ring[2 * STRIP_FANS - 1 - k] = f.stbd;
-        }
-        let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
-        for p in &ring {
-            ymin = ymin.min(p[1]);
-            ymax = ymax.max(p[1]);
-        }
-        out.push(Strip {
-            ring,
-            ymin,
-            ymax,
-            s0: run[0].s,
-            s1: run[run.len() - 1].s,
-        });
-        i = j;
+        i = strip_step(fans, i, &mut out);
     }
     out
+}
+
+/// [`strips`] on a stream of fans: a step from fan `i` looks at fans up to
+/// `i + STRIP_FANS − 1`, so it is taken once that many fans are buffered
+/// (or at the end), and the fans before the next step's start are
+/// dropped. The strips are those of [`strips`] on the whole sequence.
+#[derive(Default)]
+pub(super) struct StripBuilder {
+    buf: Vec<Fan>,
+    out: Vec<Strip>,
+}
+
+impl StripBuilder {
+    pub(super) fn push(&mut self, f: Fan) {
+        self.buf.push(f);
+        if self.buf.len() >= 4 * STRIP_FANS {
+            self.drain(false);
+        }
+    }
+
+    pub(super) fn finish(mut self) -> Vec<Strip> {
+        self.drain(true);
+        self.out.shrink_to_fit();
+        self.out
+    }
+
+    fn drain(&mut self, end: bool) {
+        let fans = &self.buf[..];
+        let mut i = 0;
+        while i + 1 < fans.len() && (end || i + STRIP_FANS <= fans.len()) {
+            i = strip_step(fans, i, &mut self.out);
+        }
+        self.buf.drain(..i);
+    }
+}
+
+/// One step of [`strips`] from fan `i`: pushes the strip starting there
+/// (if any) and returns where the next step starts.
+fn strip_step(fans: &[Fan], i: usize, out: &mut Vec<Strip>) -> usize {
+    let (a, b) = (&fans[i], &fans[i + 1]);
+    if a.stretch != b.stretch || a.stretch == u32::MAX {
+        return i + 1;
+    }
+    // Extend from fan i while the strip stays simple.
+    let mut j = i + 1;
+    while j + 1 < fans.len()
+        && j + 1 - i < STRIP_FANS
+        && fans[j + 1].stretch == a.stretch
+        && strip_ok(&fans[i..=j + 1])
+    {
+        j += 1;
+    }
+    if j > i + 1 && !strip_ok(&fans[i..=j]) {
+        j = i + 1;
+    }
+    let run = &fans[i..=j];
+    let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
+    for k in 0..STRIP_FANS {
+        let f = &run[k.min(run.len() - 1)];
+        ring[k] = f.port;
+        ring[2 * STRIP_FANS - 1 - k] = f.stbd;
+    }
+    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in &ring {
+        ymin = ymin.min(p[1]);
+        ymax = ymax.max(p[1]);
+    }
+    out.push(Strip {
+        ring,
+        ymin,
+        ymax,
+        s0: run[0].s,
+        s1: run[run.len() - 1].s,
+    });
+    j
 }
 
 /// Is the polygon over `run` (≥ 2 fans) monotone and simple?
@@ -410,44 +567,10 @@ pub(super) fn fill_band(
     }
 }
 
-/// The union of the strips' footprints as a bitset over `grid` (every cell
-/// whose centre a strip covers, valid or not): what swath coverage counts
-/// (≥ 1 pass), without the pass count, a row span at a time. Natively the
-/// strips are shared among [`fill_threads`] threads, each with its own
-/// bitset, OR-ed at the end (a union does not depend on the order).
-pub(super) fn fill_union(grid: &GridSpec, strips: &[Strip]) -> Result<Bitset, CoverageError> {
-    let cells = grid.cells().unwrap_or(0);
-    let fill = |part: &[Strip], swept: &mut Bitset| {
-        let w = grid.width;
-        let mut scratch = RowCrossings::default();
-        for st in part {
-            for_each_span_ring_by_edge(
-                &st.ring,
-                grid,
-                0..grid.height,
-                &mut scratch,
-                |row, c0, c1| swept.set_range(row * w + c0, row * w + c1),
-            );
-        }
-    };
-    let threads = fill_threads().min(strips.len() / 4096).max(1);
-    let mut sets = Vec::with_capacity(threads);
-    for _ in 0..threads {
-        sets.push(Bitset::try_new(cells)?);
-    }
-    if threads == 1 {
-        fill(strips, &mut sets[0]);
-    } else {
-        let chunk = strips.len().div_ceil(threads);
-        std::thread::scope(|sc| {
-            for (part, set) in strips.chunks(chunk).zip(sets.iter_mut()) {
-                sc.spawn(move || fill(part, set));
-            }
-        });
-    }
-    let mut swept = sets.swap_remove(0);
-    for other in &sets {
-        swept.or(other);
-    }
-    Ok(swept)
+/// Sets the cells whose centre `st` covers.
+fn union_strip(grid: &GridSpec, st: &Strip, swept: &mut Bitset, scratch: &mut RowCrossings) {
+    let w = grid.width;
+    for_each_span_ring_by_edge(&st.ring, grid, 0..grid.height, scratch, |row, c0, c1| {
+        swept.set_range(row * w + c0, row * w + c1)
+    });
 }
