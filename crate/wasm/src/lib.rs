@@ -80,7 +80,7 @@ export interface SwathPlanOptions {
   clearanceM?: number; runInM?: number; runOutM?: number; avoid?: (string | { name: string; text: string })[]; avoidBufferM?: number;
   /** Crosslines across the main scheme totalling at least this % of its survey length (0–100; default 0 = none). */
   crosslinesPct?: number;
-  /** Sorties: the most a sortie may last (minutes) and/or sail (km), reserve included; off by default. */
+  /** The most one sortie may last (minutes) and/or sail (km), reserve included; off by default (no split into sorties). */
   enduranceMin?: number; enduranceKm?: number;
   /** Share of the endurance kept back, % (default 20). */
   reservePct?: number;
