@@ -14,6 +14,7 @@ use swathplan_core::input::depth::{DepthModel, ValueConvention};
 use swathplan_core::input::raster::{GeoTransform, Raster};
 use swathplan_core::planners::{plan_area, Plan};
 use swathplan_core::progress::NoProgress;
+use swathplan_core::safety::CHECK_SLACK_M;
 
 /// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
 fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
@@ -379,7 +380,10 @@ fn separate_water_bodies_are_joined_by_transits() {
 }
 
 /// Adaptive lines: logging legs stay on navigable water (no land, nodata or
-/// no-go shallows under the track) and near the ROI (at most a swath
+/// no-go shallows under the track, within the safety check's
+/// [`CHECK_SLACK_M`] of depth: a line clipped at the minimum-depth isobath
+/// ends on it, give or take the round trip through projected coordinates)
+/// and near the ROI (at most a swath
 /// outside it, the run-out a swath needs to reach the boundary).
 fn check_adaptive(p: &Plan, d: &DepthModel, area: &MultiPolygon<f64>) {
     use geo::BoundingRect;
@@ -391,9 +395,11 @@ fn check_adaptive(p: &Plan, d: &DepthModel, area: &MultiPolygon<f64>) {
             let q = d.to_local(q[0], q[1]);
             let depth = d.sample(q[0], q[1]);
             assert!(
-                depth.is_some_and(|z| z + p.config.tide_m >= p.config.min_depth_m),
-                "survey leg {} on land or no-go water at {q:?}",
-                l.leg_id
+                depth.is_some_and(|z| z + p.config.tide_m >= p.config.min_depth_m - CHECK_SLACK_M),
+                "survey leg {} on land or no-go water at {q:?}: depth {depth:?} + tide {} < {}",
+                l.leg_id,
+                p.config.tide_m,
+                p.config.min_depth_m
             );
             assert!(
                 q[0] > r.min().x - w
@@ -477,6 +483,44 @@ fn adaptive_legs_are_contiguous_regression() {
     let mut c = cfg(Planner::Adaptive, Banding::Single);
     c.min_depth_m = 5.388339028804226;
     c.heading_deg = Some(0.0);
+    let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
+    check_adaptive(&p, &d, &area);
+}
+
+/// A survey leg that ends on the minimum-depth isobath, 7e-12 m shallower
+/// after the round trip through projected coordinates — found (unseeded) by
+/// `adaptive_legs_stay_on_water_near_the_roi`, whose check had no slack where
+/// the core's safety check allows `CHECK_SLACK_M`.
+#[test]
+fn adaptive_leg_on_shallow_water_regression() {
+    let bumps = [
+        (
+            130.2305952779186,
+            159.57896182340426,
+            -2.7204843505893823,
+            16.80061366448287,
+        ),
+        (
+            19.78760163065169,
+            14.300410411180108,
+            -5.224856993872982,
+            38.31526637516032,
+        ),
+    ];
+    let d = field(160, 8.0, &bumps);
+    let radii = [
+        0.55,
+        0.9145034439938523,
+        0.55,
+        0.55,
+        0.8614150446512581,
+        0.8829065545359683,
+        0.55,
+    ];
+    let area = star(&d, &radii, None);
+    let mut c = cfg(Planner::Adaptive, Banding::Single);
+    c.min_depth_m = 5.431209030252333;
+    c.heading_deg = Some(75.11036374299272);
     let p = plan_area(&d, &area, &c, &mut NoProgress).unwrap();
     check_adaptive(&p, &d, &area);
 }
