@@ -174,6 +174,49 @@ impl<'a> Router<'a> {
             .get_or_init(|| node_components(water, nw, nh))
     }
 
+    /// One step of the grid search from node `i` (A*'s and the field's
+    /// Dijkstra's): every one of the eight neighbours on water that a safe
+    /// straight line reaches more cheaply than before gets its new distance
+    /// and predecessor, and `push` queues it.
+    fn relax(
+        &self,
+        i: usize,
+        water: &[bool],
+        g: &mut [f64],
+        from: &mut [usize],
+        mut push: impl FnMut(usize, f64),
+    ) {
+        let (nw, nh) = self.node_size();
+        let (c, r) = ((i % nw) as i64, (i / nw) as i64);
+        let pi = self.node_centre(c as usize, r as usize);
+        for (dc, dr) in [
+            (-1i64, 0i64),
+            (1, 0),
+            (0, -1),
+            (0, 1),
+            (-1, -1),
+            (1, -1),
+            (-1, 1),
+            (1, 1),
+        ] {
+            let (nc, nr) = (c + dc, r + dr);
+            if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
+                continue;
+            }
+            let j = nr as usize * nw + nc as usize;
+            if !water[j] {
+                continue;
+            }
+            let pj = self.node_centre(nc as usize, nr as usize);
+            let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
+            if ng < g[j] && self.clear(pi, pj) {
+                g[j] = ng;
+                from[j] = i;
+                push(j, ng);
+            }
+        }
+    }
+
     /// A* from `a` to `b` over node centres on safe water, each step a safe
     /// straight line; the centres visited, without `a` and `b`.
     fn astar(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
@@ -214,34 +257,9 @@ impl<'a> Router<'a> {
                     best = Some((len, i));
                 }
             }
-            let (c, r) = ((i % nw) as i64, (i / nw) as i64);
-            let pi = self.node_centre(c as usize, r as usize);
-            for (dc, dr) in [
-                (-1i64, 0i64),
-                (1, 0),
-                (0, -1),
-                (0, 1),
-                (-1, -1),
-                (1, -1),
-                (-1, 1),
-                (1, 1),
-            ] {
-                let (nc, nr) = (c + dc, r + dr);
-                if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
-                    continue;
-                }
-                let j = nr as usize * nw + nc as usize;
-                if !water[j] {
-                    continue;
-                }
-                let pj = self.node_centre(nc as usize, nr as usize);
-                let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
-                if ng < g[j] && self.clear(pi, pj) {
-                    g[j] = ng;
-                    from[j] = i;
-                    heap.push(Node(ng + h(j), j));
-                }
-            }
+            self.relax(i, water, &mut g, &mut from, |j, ng| {
+                heap.push(Node(ng + h(j), j))
+            });
         }
         let (_, t) = best?;
         let mut out = Vec::new();
@@ -278,34 +296,7 @@ impl<'a> Router<'a> {
             if d > g[i] {
                 continue;
             }
-            let (c, r) = ((i % nw) as i64, (i / nw) as i64);
-            let pi = self.node_centre(c as usize, r as usize);
-            for (dc, dr) in [
-                (-1i64, 0i64),
-                (1, 0),
-                (0, -1),
-                (0, 1),
-                (-1, -1),
-                (1, -1),
-                (-1, 1),
-                (1, 1),
-            ] {
-                let (nc, nr) = (c + dc, r + dr);
-                if nc < 0 || nr < 0 || nc >= nw as i64 || nr >= nh as i64 {
-                    continue;
-                }
-                let j = nr as usize * nw + nc as usize;
-                if !water[j] {
-                    continue;
-                }
-                let pj = self.node_centre(nc as usize, nr as usize);
-                let ng = g[i] + (pj[0] - pi[0]).hypot(pj[1] - pi[1]);
-                if ng < g[j] && self.clear(pi, pj) {
-                    g[j] = ng;
-                    from[j] = i;
-                    heap.push(Node(ng, j));
-                }
-            }
+            self.relax(i, water, &mut g, &mut from, |j, ng| heap.push(Node(ng, j)));
         }
         Some(Field { a, g, from })
     }

@@ -398,21 +398,7 @@ impl<'a> SafeWater<'a> {
     /// The first no-go area the segment touches, tested exactly (a no-go
     /// area narrower than the sample spacing is not missed).
     pub fn nogo_crossed(&self, a: [f64; 2], b: [f64; 2]) -> Option<&NoGo> {
-        let line = Line::new(
-            geo::coord! { x: a[0], y: a[1] },
-            geo::coord! { x: b[0], y: b[1] },
-        );
-        let lb = line.bounding_rect();
-        self.nogo
-            .iter()
-            .find(|(r, n)| {
-                r.min().x <= lb.max().x
-                    && lb.min().x <= r.max().x
-                    && r.min().y <= lb.max().y
-                    && lb.min().y <= r.max().y
-                    && n.area.intersects(&line)
-            })
-            .map(|(_, n)| n)
+        self.nogo_near(a, b, 0.0)
     }
 
     /// The first no-go area the segment passes within `margin` metres of
@@ -430,7 +416,8 @@ impl<'a> SafeWater<'a> {
                     && lb.min().x <= r.max().x + margin
                     && r.min().y - margin <= lb.max().y
                     && lb.min().y <= r.max().y + margin
-                    && (n.area.intersects(&line) || Euclidean.distance(&line, &n.area) <= margin)
+                    && (n.area.intersects(&line)
+                        || (margin > 0.0 && Euclidean.distance(&line, &n.area) <= margin))
             })
             .map(|(_, n)| n)
     }
