@@ -959,3 +959,142 @@ fn rtz_route_is_valid_and_follows_the_legs() {
         );
     }
 }
+
+/// GDAL's raw ENVI copy of band 1 of `src` (overview `ovr` when given) as
+/// little-endian `u16`s with its width.
+fn gdal_u16(src: &Path, ovr: Option<usize>, dst: &Path) -> (usize, Vec<u16>) {
+    let mut args = vec!["-q".to_string(), "-of".into(), "ENVI".into()];
+    if let Some(k) = ovr {
+        args.extend(["-ovr".into(), k.to_string()]);
+    }
+    args.extend([src.display().to_string(), dst.display().to_string()]);
+    let o = Command::new("gdal_translate")
+        .args(&args)
+        .output()
+        .expect("gdal_translate runs");
+    assert!(
+        o.status.success(),
+        "gdal_translate {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let hdr = read(&dst.with_extension("hdr"));
+    let samples = hdr
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("samples")
+                .map(|v| v.trim_start_matches([' ', '=']).trim().parse().unwrap())
+        })
+        .expect("ENVI header gives the width");
+    let bytes = std::fs::read(dst).unwrap();
+    (
+        samples,
+        bytes
+            .chunks_exact(2)
+            .map(|b| u16::from_le_bytes([b[0], b[1]]))
+            .collect(),
+    )
+}
+
+/// coverage.tif is a Cloud Optimized GeoTIFF by GDAL's validator, with
+/// internal overviews down to one tile, and each overview pixel the
+/// fewest passes of the valid pixels beneath it (so a gap shows at every
+/// zoom), as read back by GDAL.
+#[test]
+fn coverage_tif_is_a_cloud_optimized_geotiff_whose_overviews_keep_gaps() {
+    if ogrinfo().is_none() {
+        return;
+    }
+    let t = tempfile::tempdir().unwrap();
+    let out = plan(t.path(), &["--format", "geojson"]);
+    let tif = out.join("coverage.tif");
+    let info: Value = serde_json::from_slice(
+        &Command::new("gdalinfo")
+            .args(["-json"])
+            .arg(&tif)
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    let size = |v: &Value| {
+        (
+            v["size"][0].as_u64().unwrap(),
+            v["size"][1].as_u64().unwrap(),
+        )
+    };
+    let (w, h) = size(&info);
+    let band = &info["bands"][0];
+    assert_eq!(band["block"], serde_json::json!([256, 256]));
+    let ovrs: Vec<(u64, u64)> = band["overviews"]
+        .as_array()
+        .expect("overviews")
+        .iter()
+        .map(size)
+        .collect();
+    assert!(!ovrs.is_empty());
+    let mut prev = (w, h);
+    for &o in &ovrs {
+        assert_eq!(
+            o,
+            (prev.0.div_ceil(2), prev.1.div_ceil(2)),
+            "overviews {ovrs:?} of {w}x{h}"
+        );
+        prev = o;
+    }
+    assert!(
+        prev.0 <= 256 && prev.1 <= 256,
+        "the smallest overview {prev:?} fits one tile"
+    );
+
+    // GDAL's own COG validator (python3-gdal, which Debian's gdal-bin
+    // depends on).
+    let validator = [
+        "/usr/lib/python3/dist-packages/osgeo_utils/samples/validate_cloud_optimized_geotiff.py",
+        "/usr/share/doc/python3-gdal/examples/validate_cloud_optimized_geotiff.py",
+    ]
+    .into_iter()
+    .find(|p| Path::new(p).is_file());
+    match validator {
+        Some(v) => {
+            let o = Command::new("/usr/bin/python3")
+                .arg(v)
+                .arg(&tif)
+                .output()
+                .expect("python3 runs");
+            let text = String::from_utf8_lossy(&o.stdout);
+            assert!(
+                o.status.success() && text.contains("is a valid cloud optimized GeoTIFF"),
+                "{text}{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        None if std::env::var_os("CI").is_some() => {
+            panic!("GDAL's validate_cloud_optimized_geotiff.py is missing in CI (apt-get install python3-gdal)")
+        }
+        None => eprintln!("skipping the COG validator: python3-gdal is not installed"),
+    }
+
+    // Overview 0 from the full resolution, both as GDAL reads them.
+    let (fw, full) = gdal_u16(&tif, None, &t.path().join("full.raw"));
+    let (ow, ovr) = gdal_u16(&tif, Some(0), &t.path().join("ovr0.raw"));
+    let fh = full.len() / fw;
+    assert_eq!((ow as u64, (ovr.len() / ow) as u64), ovrs[0]);
+    let nodata = u16::MAX;
+    let (mut gaps, mut checked) = (0, 0);
+    for (i, &got) in ovr.iter().enumerate() {
+        let (r, c) = (i / ow, i % ow);
+        let want = (2 * r..(2 * r + 2).min(fh))
+            .flat_map(|y| (2 * c..(2 * c + 2).min(fw)).map(move |x| (y, x)))
+            .map(|(y, x)| full[y * fw + x])
+            .filter(|&v| v != nodata)
+            .min()
+            .unwrap_or(nodata);
+        assert_eq!(got, want, "overview pixel ({c}, {r})");
+        checked += 1;
+        gaps += usize::from(got == 0);
+    }
+    assert!(
+        checked > 100_000 && gaps > 0,
+        "{checked} pixels, {gaps} gaps"
+    );
+}

@@ -496,119 +496,6 @@ pub fn write_geotiff<T: GeoTiffSample>(
     Ok(out.into_inner())
 }
 
-/// Side of the square tiles of [`write_geotiff_u16_tiled`], pixels.
-pub const TILE_SIDE: usize = 256;
-
-/// Writes a `u16` GeoTIFF tile by tile: `TILE_SIDE`² tiles (edge tiles
-/// padded with `nodata`), each Deflate-compressed (zlib, level 6, no
-/// predictor) as soon as its band of rows is known. `rows(r0, band)` fills
-/// `band` with rows `r0..r0 + band.len() / width` (row-major), so only one
-/// band of `TILE_SIDE` rows and the compressed file are held, never the
-/// whole raster. The `tiff` crate's encoder writes strips only, and
-/// compresses only through `write_data` of a whole image, so the tiles and
-/// their offsets are written here with its directory encoder.
-#[allow(clippy::too_many_arguments)]
-pub fn write_geotiff_u16_tiled(
-    width: usize,
-    height: usize,
-    transform: &GeoTransform,
-    epsg: Option<u32>,
-    nodata: u16,
-    rows: &mut dyn FnMut(usize, &mut [u16]),
-) -> Result<Vec<u8>, RasterError> {
-    use std::io::Write;
-    let bad = |m: String| RasterError::WriteInput(m);
-    let (w, h) = match (u32::try_from(width), u32::try_from(height)) {
-        (Ok(w), Ok(h)) if w > 0 && h > 0 => (w, h),
-        _ => {
-            return Err(bad(format!(
-                "size {width}×{height} must be between 1 and 2^32−1"
-            )))
-        }
-    };
-    let t = transform;
-    let ok = t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite();
-    if !(ok && t.x0.is_finite() && t.y0.is_finite()) {
-        return Err(bad(format!(
-            "invalid geotransform {t:?} (need finite origin, dx, dy > 0)"
-        )));
-    }
-    let geokeys = geokey_directory(epsg)?;
-    let nodata_text = format_nodata(f64::from(nodata));
-    let n = TILE_SIDE;
-    let (tiles_x, tiles_y) = (width.div_ceil(n), height.div_ceil(n));
-    let mut out = Cursor::new(Vec::new());
-    let encoded = (|| -> Result<(), TiffError> {
-        let mut tiff = TiffEncoder::new(&mut out)?;
-        let mut dir = tiff.image_directory()?;
-        let mut band = vec![nodata; n * width];
-        let mut tile = vec![0u8; 2 * n * n];
-        let mut offsets: Vec<u32> = Vec::with_capacity(tiles_x * tiles_y);
-        let mut counts: Vec<u32> = Vec::with_capacity(tiles_x * tiles_y);
-        let too_big = || {
-            TiffError::IoError(std::io::Error::other(
-                "the compressed coverage GeoTIFF would exceed 4 GB",
-            ))
-        };
-        for ty in 0..tiles_y {
-            let r0 = ty * n;
-            let rows_here = n.min(height - r0);
-            band.fill(nodata);
-            rows(r0, &mut band[..rows_here * width]);
-            for tx in 0..tiles_x {
-                let c0 = tx * n;
-                let cols = n.min(width - c0);
-                let pad = nodata.to_ne_bytes();
-                for (r, out) in tile.chunks_exact_mut(2 * n).enumerate() {
-                    let src: &[u16] = if r < rows_here {
-                        &band[r * width + c0..r * width + c0 + cols]
-                    } else {
-                        &[]
-                    };
-                    for (k, px) in out.chunks_exact_mut(2).enumerate() {
-                        px.copy_from_slice(&src.get(k).map_or(pad, |v| v.to_ne_bytes()));
-                    }
-                }
-                let mut z =
-                    flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(6));
-                z.write_all(&tile)?;
-                let bytes = z.finish()?;
-                let at = dir.write_data(&bytes[..])?;
-                offsets.push(u32::try_from(at).map_err(|_| too_big())?);
-                counts.push(u32::try_from(bytes.len()).map_err(|_| too_big())?);
-            }
-        }
-        dir.write_tag(Tag::ImageWidth, w)?;
-        dir.write_tag(Tag::ImageLength, h)?;
-        dir.write_tag(Tag::BitsPerSample, 16u16)?;
-        dir.write_tag(
-            Tag::Compression,
-            tiff::tags::CompressionMethod::Deflate.to_u16(),
-        )?;
-        dir.write_tag(Tag::PhotometricInterpretation, 1u16)?; // BlackIsZero
-        dir.write_tag(Tag::SamplesPerPixel, 1u16)?;
-        dir.write_tag(Tag::PlanarConfiguration, 1u16)?;
-        dir.write_tag(Tag::SampleFormat, 1u16)?; // unsigned integer
-        dir.write_tag(Tag::XResolution, tiff::encoder::Rational { n: 1, d: 1 })?;
-        dir.write_tag(Tag::YResolution, tiff::encoder::Rational { n: 1, d: 1 })?;
-        dir.write_tag(
-            Tag::ResolutionUnit,
-            tiff::tags::ResolutionUnit::None.to_u16(),
-        )?;
-        dir.write_tag(Tag::TileWidth, n as u32)?;
-        dir.write_tag(Tag::TileLength, n as u32)?;
-        dir.write_tag(Tag::TileOffsets, &offsets[..])?;
-        dir.write_tag(Tag::TileByteCounts, &counts[..])?;
-        dir.write_tag(Tag::ModelPixelScaleTag, &[t.dx, t.dy, 0.0][..])?;
-        dir.write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, t.x0, t.y0, 0.0][..])?;
-        dir.write_tag(Tag::GeoKeyDirectoryTag, &geokeys[..])?;
-        dir.write_tag(Tag::GdalNodata, nodata_text.as_str())?;
-        dir.finish()
-    })();
-    encoded.map_err(|e| bad(e.to_string()))?;
-    Ok(out.into_inner())
-}
-
 /// Writes a [`Raster`] as a float32 GeoTIFF with NaN cells stored as
 /// `nodata` (and declared as such), because many tools mishandle NaN without
 /// a declared nodata value.
@@ -681,6 +568,9 @@ fn is_geographic(code: u16) -> bool {
         None => (4000..5000).contains(&code),
     }
 }
+
+mod cog;
+pub use cog::{write_geotiff_u16_tiled, TILE_SIDE};
 
 #[cfg(test)]
 mod tests;
