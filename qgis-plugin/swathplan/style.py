@@ -1,10 +1,12 @@
 """Styles applied when the results load, through
 ``QgsProcessingLayerPostProcessorInterface`` as QGIS's own algorithms do:
 survey lines graduated by aperture (the KML export's blue-to-red ramp, one
-legend class per aperture when there are few), coverage by pass count with
-gaps in magenta."""
+legend class per aperture when there are few), a plan split into sorties
+categorized by vessel (plan.png's vessel colours), coverage by pass count
+with gaps in magenta."""
 
 from qgis.core import (
+    QgsCategorizedSymbolRenderer,
     QgsClassificationEqualInterval,
     QgsColorRampShader,
     QgsGraduatedSymbolRenderer,
@@ -12,6 +14,7 @@ from qgis.core import (
     QgsProcessingLayerPostProcessorInterface,
     QgsRasterLayer,
     QgsRasterShader,
+    QgsRendererCategory,
     QgsRendererRange,
     QgsSingleBandPseudoColorRenderer,
     QgsVectorLayer,
@@ -64,6 +67,42 @@ def aperture_renderer(layer):
     return r
 
 
+VESSEL_FIELD = "VESSEL"
+#: The vessels' colours in plan.png: vessel v is the region palette's entry
+#: v - 1 (crate/core/src/render/colour.rs, ``region``; render/mod.rs,
+#: ``sortie_colour``), repeating after ten.
+VESSEL_PALETTE = [
+    (230, 159, 0),
+    (148, 103, 189),
+    (213, 94, 0),
+    (240, 228, 66),
+    (140, 86, 75),
+    (204, 121, 167),
+    (23, 190, 207),
+    (188, 189, 34),
+    (127, 127, 127),
+    (214, 39, 40),
+]
+
+
+def vessel_colour(vessel):
+    """plan.png's colour of ``vessel`` (from 1)."""
+    return QColor(*VESSEL_PALETTE[(int(vessel) - 1) % len(VESSEL_PALETTE)])
+
+
+def vessel_renderer(layer):
+    """A categorized renderer on VESSEL, one class per vessel in its
+    plan.png colour (None without the field or values)."""
+    idx = layer.fields().indexOf(VESSEL_FIELD)
+    if idx < 0:
+        return None
+    vessels = sorted(int(v) for v in layer.uniqueValues(idx) if v is not None and not _null(v))
+    if not vessels:
+        return None
+    categories = [QgsRendererCategory(v, _symbol(vessel_colour(v)), "vessel {}".format(v)) for v in vessels]
+    return QgsCategorizedSymbolRenderer(VESSEL_FIELD, categories)
+
+
 def coverage_renderer(layer):
     """Pass counts: 0 magenta (gap), then light to dark blue; 65535 is the
     raster's nodata (outside the survey area)."""
@@ -102,6 +141,24 @@ class ApertureStyler(QgsProcessingLayerPostProcessorInterface):
     def create():
         ApertureStyler.instance = ApertureStyler()
         return ApertureStyler.instance
+
+
+class VesselStyler(QgsProcessingLayerPostProcessorInterface):
+    """Survey lines of a plan split into sorties: by vessel."""
+
+    instance = None
+
+    def postProcessLayer(self, layer, context, feedback):
+        if isinstance(layer, QgsVectorLayer):
+            r = vessel_renderer(layer)
+            if r is not None:
+                layer.setRenderer(r)
+                layer.triggerRepaint()
+
+    @staticmethod
+    def create():
+        VesselStyler.instance = VesselStyler()
+        return VesselStyler.instance
 
 
 class CoverageStyler(QgsProcessingLayerPostProcessorInterface):

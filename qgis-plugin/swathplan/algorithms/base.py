@@ -2,6 +2,7 @@
 text, units and survey meaning), the CLI arguments they become, the
 temporary folder, and ``canExecute()``."""
 
+import math
 import os
 import re
 import shutil
@@ -27,6 +28,9 @@ from qgis.core import (
     QgsProcessingParameterString,
     QgsProcessingUtils,
     QgsCoordinateReferenceSystem,
+    QgsCoordinateTransform,
+    QgsCsException,
+    QgsPointXY,
     QgsVectorLayer,
     QgsWkbTypes,
 )
@@ -75,6 +79,11 @@ PARAM_SETTINGS = {
     "FIRST_LINE": "first_line",
     "RESUME_FROM": "resume_from",
     "SKIP_LANES": "skip_lanes",
+    "ENDURANCE": "endurance_min",
+    "ENDURANCE_KM": "endurance_km",
+    "RESERVE": "reserve_pct",
+    "VESSELS": "vessels",
+    "LAUNCH": "launch",
 }
 _FLAG = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
 
@@ -354,8 +363,9 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         )
         self.add(
             QgsProcessingParameterPoint("START", "Launch point", optional=True),
-            "where the boat is launched: the tour starts and ends nearest to it (any CRS). Empty: a corner. "
-            "With Resume from leg: where the vessel is now.",
+            "where the boat is launched: the tour starts and ends nearest to it (any CRS), and with a sortie "
+            "endurance or several vessels every sortie leaves and returns to it (unless Sortie launch points are "
+            "given). Empty: a corner. With Resume from leg: where the vessel is now.",
         )
         if planner:
             self.add_order_params()
@@ -458,6 +468,97 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         if self.parameterAsBoolean(parameters, "SKIP_LANES", context):
             a.append("--skip-lanes")
         return a
+
+    def add_sortie_params(self):
+        """Sorties and fleets (Plan only; off by default): the CLI's
+        --endurance, --endurance-km, --reserve, --vessels and --launch."""
+        self.number(
+            "ENDURANCE", "Sortie endurance (min)", _NUM.Double, None,
+            "the most one sortie may last, minutes, reserve included (e.g. 90 for a battery USV): the plan is cut "
+            "into sorties that each leave the launch point, sail whole survey lines and come back, the transits "
+            "routed on safe water; fewest sorties, then least time. Empty: no time limit (one sortie per vessel).",
+            optional=True,
+        )
+        self.number(
+            "ENDURANCE_KM", "Sortie endurance (km)", _NUM.Double, None,
+            "the most one sortie may sail, kilometres, reserve included (with Sortie endurance (min) both hold). "
+            "Empty: no distance limit.", optional=True, advanced=True,
+        )
+        self.number(
+            "RESERVE", "Sortie reserve (%)", _NUM.Double, default("reserve_pct"),
+            "share of the sortie endurance kept back, % (0-90).", advanced=True,
+        )
+        self.number(
+            "VESSELS", "Vessels", _NUM.Integer, default("vessels"),
+            "share the survey between this many vessels, in contiguous parts of the area of balanced duration, "
+            "each then cut into sorties with the endurance. With a split plan the survey lines get VESSEL and "
+            "SORTIE fields (from 1) and are styled by vessel.",
+        )
+        self.add(
+            QgsProcessingParameterFeatureSource(
+                "LAUNCH", "Sortie launch points (one per vessel)", [QgsProcessing.TypeVectorPoint], optional=True
+            ),
+            "point layer, any CRS, on safe water; honours 'Selected features only': one point for every vessel, "
+            "or one per vessel in the layer's feature order (vessel 1 = the first). Empty: the Launch point, "
+            "else the plan's first point.",
+        )
+
+    def sortie_args(self, parameters, context):
+        """--endurance, --endurance-km, --reserve, --vessels and one --launch
+        lon,lat (WGS 84) per point of the LAUNCH layer. The values go to the
+        CLI as given: it refuses bad ones (0 vessels, an endurance shorter
+        than the longest return trip, a launch point on land) in one line."""
+        a = []
+        for name, flag in (("ENDURANCE", "--endurance"), ("ENDURANCE_KM", "--endurance-km")):
+            v = self.opt_number(parameters, name, context)
+            if v is not None:
+                a += [flag, v]
+        a += ["--reserve", self.parameterAsDouble(parameters, "RESERVE", context)]
+        a += ["--vessels", self.parameterAsInt(parameters, "VESSELS", context)]
+        for lon, lat in self.launch_points(parameters, context):
+            a += ["--launch", "{:.9f},{:.9f}".format(lon, lat)]
+        return a
+
+    def launch_points(self, parameters, context):
+        """(lon, lat) in WGS 84 of every point of the LAUNCH layer (each part
+        of a multipoint), in feature order; [] when the parameter is empty."""
+        if not self.given(parameters, "LAUNCH"):
+            return []
+        source = self.parameterAsSource(parameters, "LAUNCH", context)
+        what = "Sortie launch points"
+        if source is None:
+            raise QgsProcessingException("{}: the layer cannot be read; check it or leave it empty".format(what))
+        if not source.sourceCrs().isValid():
+            raise QgsProcessingException(
+                "{} has no valid CRS (unknown or missing); assign one (Layer Properties ▸ Source) and run "
+                "again".format(what)
+            )
+        ct = QgsCoordinateTransform(
+            source.sourceCrs(), QgsCoordinateReferenceSystem("EPSG:4326"), context.transformContext()
+        )
+        out = []
+        for f in source.getFeatures():
+            g = f.geometry()
+            if g is None or g.isNull() or g.isEmpty() or QgsWkbTypes.geometryType(g.wkbType()) != QgsWkbTypes.PointGeometry:
+                continue
+            for v in g.vertices():
+                try:
+                    p = ct.transform(QgsPointXY(v.x(), v.y()))
+                except QgsCsException:
+                    p = None
+                if p is None or not (math.isfinite(p.x()) and math.isfinite(p.y())):
+                    raise QgsProcessingException(
+                        "{}: feature {} cannot be reprojected from {} to WGS 84; check the layer's CRS".format(
+                            what, f.id(), source.sourceCrs().authid() or "its CRS"
+                        )
+                    )
+                out.append((p.x(), p.y()))
+        if not out:
+            raise QgsProcessingException(
+                "{} has no points to use (with 'Selected features only', select at least one); leave it empty to "
+                "launch from the Launch point".format(what)
+            )
+        return out
 
     def add_eval_params(self, switch=True):
         if switch:

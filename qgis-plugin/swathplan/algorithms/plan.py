@@ -61,6 +61,16 @@ SUMMARY_NUMBERS = [
 ]
 
 
+#: Sortie figures returned in the results dict (summary.json's ``sorties``;
+#: None for a plan not split into sorties).
+SORTIE_NUMBERS = [
+    ("sorties", "Sorties"),
+    ("makespan_s", "Makespan: longest vessel time (s)"),
+    ("total_s", "Time summed over the sorties (s)"),
+    ("transit_share", "Transit share of the sorties"),
+]
+
+
 #: Safety figures returned in the results dict (summary.json's ``safety``
 #: and ``avoid``; see SwathPlanAlgorithm.safety_report).
 SAFETY_NUMBERS = [
@@ -71,11 +81,33 @@ SAFETY_NUMBERS = [
 ]
 
 
-def leg_fields():
+#: A split plan's fields (sorties, fleet), after LEG_FIELDS: the GeoJSON
+#: properties ``vessel`` and ``sortie`` (from 1), named as the shapefile's.
+SORTIE_FIELDS = [
+    ("VESSEL", QVariant.Int, "vessel"),
+    ("SORTIE", QVariant.Int, "sortie"),
+]
+
+
+def leg_fields(split=False):
+    """The layer's fields; with ``split`` (a plan cut into sorties) VESSEL
+    and SORTIE too."""
     fields = QgsFields()
     for name, kind in LEG_FIELDS:
         fields.append(QgsField(name, kind))
+    if split:
+        for name, kind, _key in SORTIE_FIELDS:
+            fields.append(QgsField(name, kind))
     return fields
+
+
+def read_legs(plan_geojson):
+    """The features of the CLI's plan.geojson and whether the plan is split
+    into sorties (its legs carry ``vessel``)."""
+    with open(plan_geojson, encoding="utf-8") as fh:
+        features = json.load(fh).get("features", [])
+    split = any("vessel" in (f.get("properties") or {}) for f in features)
+    return features, split
 
 
 def summary_results(summary):
@@ -86,22 +118,48 @@ def summary_results(summary):
     return out
 
 
-def add_legs(sink, plan_geojson, crs, context):
+def add_legs(sink, features, split, crs, context):
     """Features of the CLI's plan.geojson (WGS 84) into ``sink`` in ``crs``."""
-    with open(plan_geojson, encoding="utf-8") as fh:
-        doc = json.load(fh)
     ct = QgsCoordinateTransform(QgsCoordinateReferenceSystem("EPSG:4326"), crs, context.transformContext())
-    fields = leg_fields()
+    fields = leg_fields(split)
     n = 0
-    for feat in doc.get("features", []):
+    for feat in features:
         coords = feat["geometry"]["coordinates"]
         f = QgsFeature(fields)
         f.setGeometry(QgsGeometry.fromPolylineXY([ct.transform(QgsPointXY(x, y)) for x, y in coords]))
         props = feat.get("properties") or {}
-        f.setAttributes([props.get(name) for name, _ in LEG_FIELDS])
+        values = [props.get(name) for name, _ in LEG_FIELDS]
+        if split:
+            values += [props.get(key) for _name, _kind, key in SORTIE_FIELDS]
+        f.setAttributes(values)
         sink.addFeature(f, QgsFeatureSink.FastInsert)
         n += 1
     return n
+
+
+def sortie_results(summary):
+    """The split's figures for the results dict (None for an unsplit plan)."""
+    s = summary.get("sorties") or {}
+    return {name: s.get(name) for name, _label in SORTIE_NUMBERS}
+
+
+def report_sorties(summary, feedback):
+    """A feedback line per vessel and one for the fleet (split plans)."""
+    s = summary.get("sorties")
+    if not s:
+        return
+    for v in s.get("vessels") or []:
+        feedback.pushInfo(
+            "Vessel {}: {} sortie(s), {} legs, {:.1f} min ({:.1f} min survey, {:.1f} min transit)".format(
+                v.get("vessel"), len(v.get("sorties") or []), v.get("legs"), (v.get("duration_s") or 0) / 60.0,
+                (v.get("survey_s") or 0) / 60.0, (v.get("transit_s") or 0) / 60.0,
+            )
+        )
+    feedback.pushInfo(
+        "Sorties: {} in all, makespan {:.1f} min (longest vessel time), transit share {:.1f} %".format(
+            s.get("sorties"), (s.get("makespan_s") or 0) / 60.0, 100.0 * (s.get("transit_share") or 0)
+        )
+    )
 
 
 class PlanAlgorithm(SwathPlanAlgorithm):
@@ -124,12 +182,14 @@ class PlanAlgorithm(SwathPlanAlgorithm):
         self.add_roi_param()
         self.add_avoid_params()
         self.add_survey_params()
+        self.add_sortie_params()
         self.add_sensor_params()
         self.add_eval_params()
         self.add(
             QgsProcessingParameterFeatureSink("OUTPUT", "Survey lines", QgsProcessing.TypeVectorLine),
             "one line per leg with its aperture (aperture_deg), swath width, depths, length, heading, speed, "
-            "duration and whether it logs; in the raster's CRS (the UTM zone for geographic rasters).",
+            "duration and whether it logs; in the raster's CRS (the UTM zone for geographic rasters). A plan split "
+            "into sorties (Sortie endurance, Vessels) adds VESSEL and SORTIE (from 1) and is styled by vessel.",
         )
         self.add_coverage_output()
         self.add_json_output(
@@ -143,6 +203,8 @@ class PlanAlgorithm(SwathPlanAlgorithm):
         for name, label in SAFETY_NUMBERS:
             self.addOutput(QgsProcessingOutputNumber(name, label))
         self.addOutput(QgsProcessingOutputString("avoid", "No-go areas"))
+        for name, label in SORTIE_NUMBERS:
+            self.addOutput(QgsProcessingOutputNumber(name, label))
 
     def process(self, parameters, context, feedback):
         tmp = self.temp_dir()
@@ -150,6 +212,7 @@ class PlanAlgorithm(SwathPlanAlgorithm):
         args += self.roi_args(parameters, context, working, tmp)
         args += self.avoid_args(parameters, context, working, tmp)
         args += self.survey_args(parameters, context)
+        args += self.sortie_args(parameters, context)
         args += self.sensor_args(parameters, context)
         args += self.eval_args(parameters, context)
         out = os.path.join(tmp, "out")
@@ -157,17 +220,21 @@ class PlanAlgorithm(SwathPlanAlgorithm):
             ["plan"] + args + ["--out", out, "--format", "geojson", "--progress", "json", "--json", "--png-width", "600"],
             feedback,
         )
+        features, split = read_legs(runner.require(os.path.join(out, "plan.geojson"), "plan.geojson"))
         sink, dest = self.parameterAsSink(
-            parameters, "OUTPUT", context, leg_fields(), QgsWkbTypes.LineString, working.crs
+            parameters, "OUTPUT", context, leg_fields(split), QgsWkbTypes.LineString, working.crs
         )
-        add_legs(sink, runner.require(os.path.join(out, "plan.geojson"), "plan.geojson"), working.crs, context)
+        add_legs(sink, features, split, working.crs, context)
         results = {"OUTPUT": dest}
         results.update(summary_results(summary))
         results.update(self.safety_report(summary, feedback))
+        results.update(sortie_results(summary))
+        report_sorties(summary, feedback)
         if context.willLoadLayerOnCompletion(dest):
             details = context.layerToLoadOnCompletionDetails(dest)
             details.name = "Survey lines ({})".format(summary.get("planner", "swathplan"))
-            details.setPostProcessor(style.ApertureStyler.create())
+            styler = style.VesselStyler if split else style.ApertureStyler
+            details.setPostProcessor(styler.create())
         if summary.get("coverage_pct") is not None:
             self.write_coverage(parameters, context, out, results)
         self.write_json(parameters, "SUMMARY", context, os.path.join(out, "summary.json"), results)
