@@ -18,6 +18,7 @@ gdal.UseExceptions()
 
 from qgis.core import (  # noqa: E402
     QgsApplication,
+    QgsCategorizedSymbolRenderer,
     QgsFeature,
     QgsGeometry,
     QgsGraduatedSymbolRenderer,
@@ -33,6 +34,7 @@ from qgis.core import (  # noqa: E402
 import processing  # noqa: E402
 
 from swathplan import runner  # noqa: E402
+from swathplan import style  # noqa: E402
 from swathplan.algorithms.plan import LEG_FIELDS  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("qgis")
@@ -838,7 +840,25 @@ HOSTILE_PARAMS = {
     "--start": ("START", lambda v: "{} [EPSG:4326]".format(v)),
     "--crosslines": ("CROSSLINES", float),
     "--values": ("VALUES", lambda v: ["auto", "depth", "elevation"].index(v)),
+    "--endurance": ("ENDURANCE", float),
+    "--endurance-km": ("ENDURANCE_KM", float),
+    "--reserve": ("RESERVE", float),
+    "--vessels": ("VESSELS", int),
+    # Repeatable: each --launch is one point of the LAUNCH layer.
+    "--launch": ("LAUNCH", lambda v: [tuple(float(x) for x in v.split(","))]),
 }
+
+
+def point_layer(name, points, crs="EPSG:4326"):
+    """A memory point layer, one feature per (x, y), in that order."""
+    layer = QgsVectorLayer("Point?crs={}".format(crs), name, "memory")
+    feats = []
+    for x, y in points:
+        f = QgsFeature(layer.fields())
+        f.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(x, y)))
+        feats.append(f)
+    layer.dataProvider().addFeatures(feats)
+    return layer
 
 
 def hostile_catalogue(tmp_path):
@@ -855,15 +875,11 @@ def hostile_catalogue(tmp_path):
 def test_hostile_input_catalogue(tmp_path):
     d, cases = hostile_catalogue(tmp_path)
     assert len(cases) >= 30
-    ran = 0
+    ran = sorties = 0
     for i, c in enumerate(cases):
         if "--crs" in c["args"]:
             # In QGIS the CRS is the layer's (fixed with "Assign projection"),
             # not a flag; the CLI and wasm suites run these.
-            continue
-        if any(f in c["args"] for f in ("--endurance", "--vessels", "--reserve", "--launch")):
-            # Sorties and fleets are not QGIS parameters yet (issue 16
-            # item 4); the CLI and wasm suites run these.
             continue
         params = {"DEM": os.path.join(d, c["dem"]), "BANDS": BANDS, "RESOLUTION": 0.5}
         if c.get("avoid"):
@@ -872,11 +888,18 @@ def test_hostile_input_catalogue(tmp_path):
         if c["roi"]:
             params["ROI"] = os.path.join(d, c["roi"])
         args = c["args"]
+        launch = []
         for flag, value in zip(args[::2], args[1::2]):
             name, conv = HOSTILE_PARAMS[flag]
+            if name == "LAUNCH":
+                launch += conv(value)
+                continue
             params[name] = conv(value)
             if name == "DEPTH_BREAKS":
                 params["BANDS"] = None
+        if launch:
+            params["LAUNCH"] = point_layer("launch", launch)
+        sorties += any(f in args for f in ("--endurance", "--endurance-km", "--vessels", "--reserve", "--launch"))
         out = str(tmp_path / "out{}.gpkg".format(i))
         params["OUTPUT"] = out
         if c["expect"] == "ok":
@@ -894,13 +917,17 @@ def test_hostile_input_catalogue(tmp_path):
                 p in msg for p in ("DEM", "ROI", "RESOLUTION", "BEAMS", "APERTURE", "DEPTH_BREAKS", "MIN_DEPTH",
                                    "PING_RATE_MAX", "SOUND_SPEED", "RUN_IN", "RUN_OUT",
                                    "RESUME_FROM", "FIRST_LINE", "START",
-                                   "CROSSLINES", "No-go areas"))
+                                   "CROSSLINES", "ENDURANCE", "RESERVE", "VESSELS", "LAUNCH",
+                                   "No-go areas"))
             assert msg.strip() and named, "{}: {!r}".format(c["name"], msg)
             if msg.startswith("SwathPlan"):
                 assert "\n" not in msg, "{}: one line: {!r}".format(c["name"], msg)
             assert not os.path.exists(out), "{} left {}".format(c["name"], out)
         ran += 1
-    assert ran >= 31, ran
+    # The sorties and fleet cases run through QGIS too (endurance 0 and
+    # too short, vessels 0 and negative, reserve 95, launch point outside).
+    assert sorties >= 6, sorties
+    assert ran >= 37, ran
     assert no_temp_left()
 
 
@@ -1088,4 +1115,157 @@ def test_compare_with_avoid_and_clearance_equals_the_cli(harbour_utm, tmp_path):
         assert row["closest_approach_m"] == s["safety"]["closest_approach_m"] >= 2.0
         assert row["min_depth_m"] == s["safety"]["min_depth_m"]
     assert any(i.startswith("No-go areas: cable (") for i in fb.infos), fb.infos
+    assert no_temp_left()
+
+
+# --- Sorties and fleets (ENDURANCE, ENDURANCE_KM, RESERVE, VESSELS, LAUNCH).
+
+#: Sortie endurance for the harbour at RES (minutes): each of two vessels
+#: needs three sorties (the longest return trip with the reserve: 7.4 min).
+HARBOUR_ENDURANCE = 15
+#: Two launch points on open water in the survey area (EPSG:25830), one
+#: per vessel: near its north-west and south-east corners.
+HARBOUR_LAUNCH = [(586350.0, 4801100.0), (586560.0, 4800850.0)]
+#: A point of the raster without data (the strip east of the ROI).
+HARBOUR_NODATA = (586640.0, 4801000.0)
+
+
+def test_sortie_parameters_take_the_cli_defaults(tmp_path):
+    """RESERVE and VESSELS default to the binary's capabilities (reserve_pct,
+    vessels), as every other default; endurance and launch points are off."""
+    caps = runner.capabilities()
+    alg = QgsApplication.processingRegistry().algorithmById("swathplan:plan")
+    assert alg.parameterDefinition("RESERVE").defaultValue() == caps["defaults"]["reserve_pct"] == 20
+    assert alg.parameterDefinition("VESSELS").defaultValue() == caps["defaults"]["vessels"] == 1
+    for name in ("ENDURANCE", "ENDURANCE_KM", "LAUNCH"):
+        d = alg.parameterDefinition(name)
+        assert d.flags() & d.FlagOptional and d.defaultValue() is None, name
+    # Another binary's defaults are that binary's.
+    newer = dict(caps)
+    newer["defaults"] = dict(caps["defaults"], reserve_pct=15.0, vessels=2)
+    try:
+        set_binary(str(fake_binary(tmp_path, newer)))
+        alg = QgsApplication.processingRegistry().createAlgorithmById("swathplan:plan")
+        assert alg.parameterDefinition("RESERVE").defaultValue() == 15.0
+        assert alg.parameterDefinition("VESSELS").defaultValue() == 2
+    finally:
+        set_binary(cli_binary())
+
+
+def sorties_of(layer):
+    """{vessel: [sortie of each leg in layer order]}."""
+    out = {}
+    for f in layer.getFeatures():
+        out.setdefault(f["VESSEL"], []).append(f["SORTIE"])
+    return out
+
+
+def test_two_vessels_with_an_endurance_give_vessel_and_sortie_fields(harbour_utm, tmp_path):
+    """The harbour with a sortie endurance, two vessels and a launch point
+    each (a layer in the raster's CRS): the lines carry VESSEL and SORTIE,
+    every sortie the CLI reports for each vessel is there with its legs,
+    each sortie leaves from and returns to its vessel's launch point, the
+    layer is styled by vessel, and the figures are the CLI's with the same
+    flags."""
+    tif, roi = harbour_utm
+    project = QgsProject.instance()
+    project.clear()
+    fb = Recorder()
+    launch = point_layer("slipways", HARBOUR_LAUNCH, "EPSG:25830")
+    r = processing.runAndLoadResults("swathplan:plan", plan_params(
+        tif, roi, ENDURANCE=HARBOUR_ENDURANCE, VESSELS=2, LAUNCH=launch, SOUNDINGS=False,
+        SUMMARY=str(tmp_path / "s.json")), feedback=fb)
+    with open(r["SUMMARY"]) as fh:
+        split = json.load(fh)["sorties"]
+    lines = [l for l in project.mapLayers().values() if isinstance(l, QgsVectorLayer)]
+    assert len(lines) == 1
+    layer = lines[0]
+    assert [f.name() for f in layer.fields()] == [n for n, _ in LEG_FIELDS] + ["VESSEL", "SORTIE"]
+    by_vessel = sorties_of(layer)
+    assert sorted(by_vessel) == [1, 2]
+    reported = {v["vessel"]: v for v in split["vessels"]}
+    assert sorted(reported) == [1, 2]
+    for v, sorties in by_vessel.items():
+        want = [s["sortie"] for s in reported[v]["sorties"]]
+        assert want == list(range(1, len(want) + 1)) and len(want) >= 2, (v, want)
+        # Every sortie present, in order, with its legs; none elsewhere.
+        assert sorted(set(sorties)) == want and sorties == sorted(sorties), (v, sorties)
+        for s in reported[v]["sorties"]:
+            assert sorties.count(s["sortie"]) == s["legs"], (v, s)
+        assert len(sorties) == reported[v]["legs"]
+    assert layer.featureCount() == r["legs"] == sum(v["legs"] for v in split["vessels"])
+    assert r["sorties"] == split["sorties"] == sum(len(v) for v in (set(x) for x in by_vessel.values()))
+    assert r["makespan_s"] == split["makespan_s"] > 0
+    # Each sortie starts and ends at its vessel's launch point.
+    for v, (x, y) in zip((1, 2), HARBOUR_LAUNCH):
+        feats = [f for f in layer.getFeatures() if f["VESSEL"] == v]
+        for s in set(f["SORTIE"] for f in feats):
+            legs = [f for f in feats if f["SORTIE"] == s]
+            first, last = legs[0].geometry().asPolyline()[0], legs[-1].geometry().asPolyline()[-1]
+            for p in (first, last):
+                assert abs(p.x() - x) < 0.01 and abs(p.y() - y) < 0.01, (v, s, p)
+    # Styled by vessel: a categorized renderer on VESSEL in plan.png's colours.
+    renderer = layer.renderer()
+    assert isinstance(renderer, QgsCategorizedSymbolRenderer)
+    assert renderer.classAttribute() == "VESSEL"
+    cats = renderer.categories()
+    assert [c.value() for c in cats] == [1, 2] and [c.label() for c in cats] == ["vessel 1", "vessel 2"]
+    assert [c.symbol().color().name() for c in cats] == ["#e69f00", "#9467bd"]
+    assert any(i.startswith("Vessel 2: ") for i in fb.infos) and any(i.startswith("Sorties: ") for i in fb.infos)
+    # The plugin is a thin adapter: the CLI with the same flags splits alike.
+    t = osr.CoordinateTransformation(_srs(25830), _srs(4326))
+    flags = []
+    for x, y in HARBOUR_LAUNCH:
+        lon, lat, _ = t.TransformPoint(x, y)
+        flags += ["--launch", "{:.9f},{:.9f}".format(lon, lat)]
+    out = str(tmp_path / "cli")
+    ref = cli_plan_with(tif, roi, out, "--bands", BANDS, "--endurance", HARBOUR_ENDURANCE, "--vessels", 2,
+                        "--no-soundings", *flags)
+    assert ref["sorties"] == split
+    with open(os.path.join(out, "plan.geojson")) as fh:
+        cli_legs = json.load(fh)["features"]
+    assert [(x["properties"]["vessel"], x["properties"]["sortie"]) for x in cli_legs] == [
+        (f["VESSEL"], f["SORTIE"]) for f in layer.getFeatures()]
+    project.clear()
+    assert no_temp_left()
+
+
+def test_an_unsplit_plan_has_no_sortie_fields(harbour_utm):
+    """Vessels 1 without an endurance (the defaults): no VESSEL or SORTIE,
+    styled by aperture, no sortie figures."""
+    tif, roi = harbour_utm
+    project = QgsProject.instance()
+    project.clear()
+    r = processing.runAndLoadResults("swathplan:plan", plan_params(tif, roi, SOUNDINGS=False))
+    layer = [l for l in project.mapLayers().values() if isinstance(l, QgsVectorLayer)][0]
+    assert "VESSEL" not in layer.fields().names() and "SORTIE" not in layer.fields().names()
+    assert isinstance(layer.renderer(), QgsGraduatedSymbolRenderer)
+    assert r["sorties"] is None and r["makespan_s"] is None
+    project.clear()
+
+
+def test_bad_sortie_settings_give_one_line_and_write_nothing(harbour_utm, tmp_path):
+    """Zero vessels, an endurance shorter than the longest return trip, a
+    launch point on land or outside the raster, and more launch points than
+    vessels: the CLI's one line, naming the parameter, and no layer."""
+    tif, roi = harbour_utm
+    cases = [
+        (dict(VESSELS=0), "VESSELS"),
+        (dict(VESSELS=-2), "VESSELS"),
+        (dict(ENDURANCE=0.01, LAUNCH=point_layer("l", HARBOUR_LAUNCH[:1], "EPSG:25830")), "ENDURANCE"),
+        (dict(ENDURANCE=HARBOUR_ENDURANCE, RESERVE=95), "RESERVE"),
+        (dict(ENDURANCE=HARBOUR_ENDURANCE, LAUNCH=point_layer("l", [(0.0, 0.0)])), "LAUNCH"),
+        (dict(ENDURANCE=HARBOUR_ENDURANCE, LAUNCH=point_layer("l", [HARBOUR_NODATA], "EPSG:25830")), "LAUNCH"),
+        (dict(VESSELS=2, LAUNCH=point_layer("l", HARBOUR_LAUNCH + HARBOUR_LAUNCH[:1], "EPSG:25830")), "LAUNCH"),
+    ]
+    for i, (kw, param) in enumerate(cases):
+        out = str(tmp_path / "out{}.gpkg".format(i))
+        msg = failure(plan_params(tif, roi, SOUNDINGS=False, OUTPUT=out, **kw))
+        print("sorties {}: {}".format(kw, msg))
+        assert msg.startswith("SwathPlan refused the input:") and "\n" not in msg, (kw, msg)
+        assert "({})".format(param) in msg and "--" not in msg, (kw, msg)
+        assert not os.path.exists(out), kw
+    # An empty launch layer is refused before the CLI runs.
+    msg = failure(plan_params(tif, roi, ENDURANCE=HARBOUR_ENDURANCE, LAUNCH=point_layer("l", [])))
+    assert "Sortie launch points has no points" in msg, msg
     assert no_temp_left()
