@@ -539,7 +539,9 @@ class SwathPlanAlgorithm(QgsProcessingAlgorithm):
         out = []
         for f in source.getFeatures():
             g = f.geometry()
-            if g is None or g.isNull() or g.isEmpty() or QgsWkbTypes.geometryType(g.wkbType()) != QgsWkbTypes.PointGeometry:
+            if g is None or g.isNull() or g.isEmpty():
+                continue
+            if QgsWkbTypes.geometryType(g.wkbType()) != QgsWkbTypes.PointGeometry:
                 continue
             for v in g.vertices():
                 try:
