@@ -134,6 +134,34 @@ pub struct SortieReport {
     pub balance: f64,
     /// Legs cut in the middle because one alone is longer than a sortie.
     pub cut_legs: usize,
+    /// How the fleet's work was shared.
+    pub parts: FleetParts,
+}
+
+/// How a fleet's work is shared between its vessels.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FleetParts {
+    /// One vessel: nothing shared.
+    One,
+    /// Sectors around the shared launch point: the vessels' areas do not
+    /// overlap.
+    Sectors,
+    /// Contiguous stretches of the plan's order (a launch point per
+    /// vessel, or sectors would have cost more than [`SECTOR_SLACK`]).
+    PlanOrder,
+}
+
+/// How much longer (a fraction of the makespan) sectors may make the
+/// fleet's makespan than contiguous stretches of the plan's order before
+/// the plan's order is used instead.
+pub const SECTOR_SLACK: f64 = 0.05;
+
+/// Each part's time (`starts` as from [`refine_parts`]).
+fn part_times(starts: &[usize], len: usize, time: &dyn Fn(usize, usize, usize) -> f64) -> Vec<f64> {
+    (0..starts.len())
+        .map(|v| time(v, starts[v], starts.get(v + 1).copied().unwrap_or(len)))
+        .collect()
 }
 
 /// A stretch of consecutive legs sailed without a return in between.
@@ -250,6 +278,9 @@ struct Ctx<'a> {
     cache: std::cell::RefCell<std::collections::HashMap<(usize, [u64; 2]), Trip>>,
     /// Per launch point, its distance field (one Dijkstra each).
     fields: Vec<crate::route::transit::Field>,
+    /// Routed joins between pieces (indices into the fitted pieces) that
+    /// are not consecutive in the plan.
+    joins: std::cell::RefCell<std::collections::HashMap<(usize, usize), Vec<Leg>>>,
 }
 
 impl Ctx<'_> {
@@ -454,6 +485,38 @@ impl Ctx<'_> {
         Ok((out, cut))
     }
 
+    /// The pieces in `order` (indices into `p`, the plan's order). A piece
+    /// that no longer follows the one before it in the plan gets a new
+    /// join: routed on safe water when `routed`, else the straight line's
+    /// length only (for the sector balance, which the routed order then
+    /// replaces).
+    fn reorder(&self, p: &[Piece], order: &[usize], routed: bool) -> Vec<Piece> {
+        let mut out: Vec<Piece> = Vec::with_capacity(order.len());
+        for (k, &i) in order.iter().enumerate() {
+            let mut q = p[i].clone();
+            if k > 0 && order[k - 1] + 1 != i {
+                let prev = &p[order[k - 1]];
+                if routed {
+                    let key = (order[k - 1], i);
+                    let cached = self.joins.borrow().get(&key).cloned();
+                    q.gap = cached.unwrap_or_else(|| {
+                        let ap = prev.legs.last().map_or(0.0, |l| l.aperture_deg);
+                        let gap = self.transit(&self.router.route(prev.b, q.a).points, ap);
+                        self.joins.borrow_mut().insert(key, gap.clone());
+                        gap
+                    });
+                    (q.gap_t, q.gap_m) = sums(&q.gap);
+                } else {
+                    q.gap = Vec::new();
+                    q.gap_m = (q.a[0] - prev.b[0]).hypot(q.a[1] - prev.b[1]);
+                    q.gap_t = q.gap_m / self.cfg.transit_speed_ms;
+                }
+            }
+            out.push(q);
+        }
+        out
+    }
+
     fn trips(&self, pieces: &[Piece]) -> Result<Trips, SortieError> {
         let mut out = Vec::new();
         let mut back = Vec::new();
@@ -482,6 +545,40 @@ impl Ctx<'_> {
         };
         legs::build(&path, self.planner, self.depth, self.legcfg)
     }
+}
+
+/// The pieces ordered by the bearing of their centre (the mean of their
+/// legs' points) from the launch point, starting after the widest empty
+/// arc, so contiguous runs of the order are sectors around the launch
+/// point: a fleet's parts that do not overlap, the transits to each inside
+/// its own sector.
+fn sector_order(depth: &DepthModel, p: &[Piece], launch: [f64; 2]) -> Vec<usize> {
+    let bearing = |q: &Piece| {
+        let pts = q.legs.iter().flat_map(|l| &l.points_proj);
+        let (sx, sy, n) = pts.fold((0.0, 0.0, 0.0), |(x, y, n), pt| {
+            (x + pt[0], y + pt[1], n + 1.0)
+        });
+        let c = depth.to_local(sx / n, sy / n);
+        (c[1] - launch[1]).atan2(c[0] - launch[0])
+    };
+    let mut idx: Vec<(f64, usize)> = p.iter().enumerate().map(|(i, q)| (bearing(q), i)).collect();
+    idx.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let n = idx.len();
+    let widest = (0..n)
+        .max_by(|&i, &j| {
+            let gap = |k: usize| {
+                let next = idx[(k + 1) % n].0
+                    + if k + 1 == n {
+                        std::f64::consts::TAU
+                    } else {
+                        0.0
+                    };
+                next - idx[k].0
+            };
+            gap(i).total_cmp(&gap(j))
+        })
+        .unwrap_or(n - 1);
+    (0..n).map(|k| idx[(widest + 1 + k) % n].1).collect()
 }
 
 /// The pieces `lo..hi` cut into sorties from launch `li`: fewest sorties,
@@ -659,19 +756,27 @@ fn chunk_time(ctx: &Ctx, p: &[Piece], tr: &Trips, li: usize, lo: usize, hi: usiz
 
 /// The bisection's parts improved on the final sortie split: the longest
 /// vessel gives a piece at either end to its neighbour while that lowers
-/// the makespan.
-fn refine_parts(ctx: &Ctx, p: &[Piece], tr: &Trips, mut starts: Vec<usize>) -> Vec<usize> {
+/// the makespan. `time(v, lo, hi)` is vessel `v`'s time for the items
+/// `lo..hi` of the order the parts cut.
+fn refine_parts(
+    len: usize,
+    mut starts: Vec<usize>,
+    time: &dyn Fn(usize, usize, usize) -> f64,
+) -> Vec<usize> {
     let n = starts.len();
     if n <= 1 {
         return starts;
     }
-    let li = |v: usize| v.min(tr.out.len() - 1);
-    let bounds = |st: &[usize], v: usize| (st[v], st.get(v + 1).copied().unwrap_or(p.len()));
+    let bounds = |st: &[usize], v: usize| (st[v], st.get(v + 1).copied().unwrap_or(len));
+    let memo = std::cell::RefCell::new(std::collections::HashMap::new());
     let times = |st: &[usize]| -> Vec<f64> {
         (0..n)
             .map(|v| {
                 let (lo, hi) = bounds(st, v);
-                chunk_time(ctx, p, tr, li(v), lo, hi)
+                *memo
+                    .borrow_mut()
+                    .entry((v, lo, hi))
+                    .or_insert_with(|| time(v, lo, hi))
             })
             .collect()
     };
@@ -744,6 +849,7 @@ pub fn split(
         budget_s: cfg.budget_s(),
         budget_m: cfg.budget_m(),
         cache: Default::default(),
+        joins: Default::default(),
     };
     let mut warnings = Vec::new();
     let raw = pieces(depth, plan_legs);
@@ -753,11 +859,64 @@ pub fn split(
         .map(|(i, p)| p.t + if i > 0 { p.gap_t } else { 0.0 })
         .sum::<f64>();
     let (p, cut_legs) = ctx.fitting(raw, &mut warnings)?;
+    let shared = cfg.launches.windows(2).all(|w| w[0] == w[1]);
+    let makespan = |times: Vec<f64>| times.into_iter().fold(0.0, f64::max);
+    // The plan's order cut into contiguous parts.
     let tr = ctx.trips(&p)?;
+    let li = |v: usize| v.min(tr.out.len().saturating_sub(1));
+    let contiguous = |v: usize, lo: usize, hi: usize| chunk_time(&ctx, &p, &tr, li(v), lo, hi);
     let starts = if p.is_empty() {
         Vec::new()
     } else {
-        refine_parts(&ctx, &p, &tr, balanced_parts(&ctx, &p, &tr))
+        refine_parts(p.len(), balanced_parts(&ctx, &p, &tr), &contiguous)
+    };
+    let tour_makespan = makespan(part_times(&starts, p.len(), &contiguous));
+    let mut sectors = None;
+    if cfg.vessels > 1 && shared && p.len() > 1 {
+        // A fleet from one launch point: each vessel a sector around it
+        // (contiguous bearings, balanced time), its pieces in the plan's
+        // order, joined by routed transits where the plan's are not theirs.
+        let order = sector_order(depth, &p, cfg.launch(0));
+        let q = ctx.reorder(&p, &order, false);
+        let qtr = ctx.trips(&q)?;
+        let first = balanced_parts(&ctx, &q, &qtr);
+        let own = |lo: usize, hi: usize| {
+            let mut part = order[lo..hi].to_vec();
+            part.sort_unstable();
+            part
+        };
+        // The sectors' times as sailed decide the final boundaries.
+        let sailed = |_v: usize, lo: usize, hi: usize| {
+            let q = ctx.reorder(&p, &own(lo, hi), true);
+            match ctx.trips(&q) {
+                Ok(tr) => chunk_time(&ctx, &q, &tr, 0, 0, q.len()),
+                Err(_) => f64::INFINITY,
+            }
+        };
+        let sst = refine_parts(order.len(), first, &sailed);
+        let sector_makespan = makespan(part_times(&sst, order.len(), &sailed));
+        // Sectors keep the vessels apart; they are taken unless they cost
+        // more than SECTOR_SLACK of the makespan of the plan's order.
+        if sector_makespan <= (1.0 + SECTOR_SLACK) * tour_makespan {
+            let mut all = Vec::with_capacity(order.len());
+            for (v, &lo) in sst.iter().enumerate() {
+                all.extend(own(lo, sst.get(v + 1).copied().unwrap_or(order.len())));
+            }
+            sectors = Some((all, sst));
+        }
+    }
+    let parts = match (&sectors, cfg.vessels > 1) {
+        (Some(_), _) => FleetParts::Sectors,
+        (None, true) => FleetParts::PlanOrder,
+        (None, false) => FleetParts::One,
+    };
+    let (p, tr, starts) = match sectors {
+        Some((all, sst)) => {
+            let q = ctx.reorder(&p, &all, true);
+            let qtr = ctx.trips(&q)?;
+            (q, qtr, sst)
+        }
+        None => (p, tr, starts),
     };
     let mut legs_out: Vec<Leg> = Vec::new();
     let mut vessels = Vec::new();
@@ -844,6 +1003,7 @@ pub fn split(
         makespan_s,
         balance: if per > 0.0 { makespan_s / per } else { 1.0 },
         cut_legs,
+        parts,
         vessels,
     };
     Ok(Split {

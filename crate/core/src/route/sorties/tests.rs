@@ -138,16 +138,90 @@ fn check_sorties(d: &DepthModel, s: &Split, c: &SortieConfig) {
     assert!(tags.windows(2).all(|w| w[0] <= w[1]));
 }
 
-/// The survey legs of the split, in order, are the plan's (points and
-/// kind), each exactly once: none lost, none duplicated, order kept.
+/// The survey legs of the split are the plan's (points and kind), each
+/// exactly once: none lost, none duplicated, and each vessel's in the
+/// plan's order (a fleet's parts are sectors, so vessel 2's legs need not
+/// follow vessel 1's in the plan).
 fn check_no_leg_lost(plan: &[Leg], s: &Split) {
-    let work = |ls: &[Leg]| -> Vec<(LegKind, Vec<[f64; 2]>)> {
-        ls.iter()
-            .filter(|l| l.kind != LegKind::Transit)
-            .map(|l| (l.kind, l.points_proj.clone()))
-            .collect()
+    let key = |l: &Leg| (l.kind, l.points_proj.clone());
+    let work: Vec<_> = plan
+        .iter()
+        .filter(|l| l.kind != LegKind::Transit)
+        .map(key)
+        .collect();
+    let rank = |l: &Leg| {
+        let k = key(l);
+        let i = work.iter().position(|w| *w == k);
+        i.unwrap_or_else(|| panic!("leg {} is not the plan's", l.leg_id))
     };
-    assert_eq!(work(plan), work(&s.legs));
+    let mut seen = vec![false; work.len()];
+    let mut last: std::collections::HashMap<u32, usize> = Default::default();
+    for l in s.legs.iter().filter(|l| l.kind != LegKind::Transit) {
+        let i = rank(l);
+        assert!(!seen[i], "plan leg {i} twice");
+        seen[i] = true;
+        let v = l.sortie.map_or(0, |t| t.vessel);
+        if let Some(&j) = last.get(&v) {
+            assert!(i > j, "vessel {v}: plan leg {i} after {j}");
+        }
+        last.insert(v, i);
+    }
+    assert!(seen.iter().all(|&x| x), "legs lost");
+}
+
+/// A plan whose tour alternates between a western and an eastern block of
+/// lines, shared by two vessels from a launch point between them: each
+/// vessel takes one block (sectors around the launch point), where parts
+/// contiguous in the tour would give each vessel lines in both.
+#[test]
+fn a_fleet_from_one_launch_point_takes_sectors_that_do_not_overlap() {
+    let d = model();
+    let mut path = Path::default();
+    for i in 0..12 {
+        let y = 300.0 + (i / 2) as f64 * 60.0;
+        let (x0, x1) = if i % 2 == 0 {
+            (250.0, 550.0)
+        } else {
+            (700.0, 1000.0)
+        };
+        let a = at(&d, x0, y);
+        if let Some(prev) = path.runs.last().and_then(|r| r.points.last().copied()) {
+            path.runs
+                .push(Run::not_logging(vec![prev, a], 120.0, LegKind::Transit));
+        }
+        path.runs.push(Run {
+            points: vec![a, at(&d, x1, y)],
+            region: Some(0),
+            aperture_deg: 120.0,
+            logging: true,
+            kind: LegKind::Survey,
+        });
+    }
+    let plan = legs::build(&path, Planner::Bf, &d, &legcfg());
+    let mut c = cfg(&d, Some(60.0), 2);
+    c.launches = vec![at(&d, 625.0, 20.0)];
+    let s = run(&d, &plan, &c).unwrap();
+    check_sorties(&d, &s, &c);
+    check_no_leg_lost(&plan, &s);
+    let span = |v: u32| {
+        let xs = s
+            .legs
+            .iter()
+            .filter(|l| l.logging && l.sortie.is_some_and(|t| t.vessel == v))
+            .flat_map(|l| l.points_proj.iter().map(|p| d.to_local(p[0], p[1])[0]));
+        xs.fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    };
+    let (a, b) = (span(1), span(2));
+    assert!(
+        a.1 < b.0 || b.1 < a.0,
+        "vessel 1 spans x {a:?}, vessel 2 {b:?}"
+    );
+    let per = s.report.total_s / 2.0;
+    assert!(
+        s.report.makespan_s <= 1.15 * per,
+        "makespan {} vs {per}",
+        s.report.makespan_s
+    );
 }
 
 #[test]
@@ -285,6 +359,7 @@ fn a_launch_point_per_vessel() {
     check_sorties(&d, &s, &c);
     check_no_leg_lost(&plan, &s);
     assert_eq!(s.report.vessels[1].launch, d.to_projected(c.launches[1]));
+    assert_eq!(s.report.parts, FleetParts::PlanOrder);
 }
 
 #[test]
