@@ -195,6 +195,11 @@ fn extent(legs: &[Leg]) -> f64 {
     (b[2] - b[0]).hypot(b[3] - b[1])
 }
 
+/// Do two thinnings of the same legs keep the same vertices?
+fn same_points(a: &[Leg], b: &[Leg]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.points_proj == y.points_proj)
+}
+
 fn vertices(legs: &[Leg]) -> usize {
     legs.iter().map(|l| l.points_proj.len()).sum()
 }
@@ -247,9 +252,17 @@ pub fn thin_for_autopilot(
     if let (Some(pp), Some(e), Some(cov)) = (cost, eval, &out.coverage) {
         if pp > cfg.max_cost_pp {
             let mut best = (pp, tol, None);
+            let mut scored = vec![thinned.clone()];
             for f in [1.15, 1.35, 1.6] {
                 let cand = simplify_legs(legs, tol * f, Some(&water));
+                // A coarser tolerance often gives the same mission (always
+                // when nothing fitted and every leg is down to its ends):
+                // its cost is known, so it is not scored again.
+                if scored.iter().any(|t| same_points(t, &cand)) {
+                    continue;
+                }
                 let cpp = score_cost(&cand, cov, e, progress)?;
+                scored.push(cand.clone());
                 if cpp < best.0 {
                     best = (cpp, tol * f, Some(cand));
                 }
