@@ -14,7 +14,7 @@ use js_sys::{Float32Array, Float64Array, Function, Object, Reflect, Uint32Array,
 use options::{JsOptions, Settings};
 use std::cell::RefCell;
 use swathplan_core::config::{Planner, Setting};
-use swathplan_core::export::bundle::{plan_files, Format};
+use swathplan_core::export::bundle::{plan_files, sortie_files, Format};
 use swathplan_core::pipeline::{coverage_config, score, PlanOutput};
 use swathplan_core::progress::Stage;
 use swathplan_core::report::summary::Summary;
@@ -114,6 +114,23 @@ export interface CrosslineSummary {
   main_lines: number; main_lines_crossed: number; not_crossed: number[]; min_line_m: number;
   depth_min_m: number | null; depth_max_m: number | null;
 }
+/** One sortie of one vessel (`summary.json` → `sorties.vessels[].sorties[]`; times in s). */
+export interface SortieInfo {
+  sortie: number; duration_s: number; length_m: number; survey_s: number; transit_s: number;
+  legs: number; survey_legs: number; first_leg: number; last_leg: number;
+}
+/** One vessel's share (`launch` in the projected CRS). */
+export interface VesselSummary {
+  vessel: number; launch: [number, number]; sorties: SortieInfo[]; survey_s: number; transit_s: number;
+  duration_s: number; length_m: number; legs: number; survey_legs: number;
+}
+/** `summary.json` → `sorties` (only with enduranceMin, enduranceKm or vessels above 1). */
+export interface SortieSummary {
+  endurance_min: number | null; endurance_km: number | null; reserve_pct: number;
+  budget_s: number | null; budget_m: number | null; vessels: VesselSummary[]; sorties: number;
+  unsplit_s: number; total_s: number; survey_s: number; transit_s: number; transit_share: number;
+  makespan_s: number; balance: number; cut_legs: number;
+}
 export interface InfillSummary { gap_area_before_m2: number; combined_coverage_pct: number | null; combined_gap_area_m2: number | null }
 export interface SafetySummary {
   samples: number; min_depth_m: number | null; required_depth_m: number; closest_approach_m: number | null;
@@ -144,6 +161,7 @@ export interface Summary {
   valid_cells?: number; gap_area_m2?: number; evaluate_ms?: number;
   turns: number; compliance: Compliance | null; infill: InfillSummary | null;
   crosslines?: CrosslineSummary;
+  sorties?: SortieSummary;
   safety: SafetySummary; run_in_out: RunInOutSummary; avoid: AvoidSummary[]; cells: CellSummary[];
 }
 /** A GeoJSON FeatureCollection (RFC 7946, WGS 84). */
@@ -547,8 +565,11 @@ pub fn plan(
 }
 
 /// One file of the last `plan`: a `formats()` name; `shp` is a zip of the
-/// shapefile set (`plan.shp .shx .dbf .prj .cpg`), the other formats are
-/// the very bytes `swathplan plan --out` writes for the same inputs.
+/// shapefile set (`plan.shp .shx .dbf .prj .cpg`), `sorties` (a plan split
+/// into sorties: `enduranceMin`, `enduranceKm`, `vessels`) a zip of every
+/// sortie's folder (`vessel1/sortie01/plan.rtz`, …) and `sorties.csv`; the
+/// other formats, and every member of the zips, are the very bytes
+/// `swathplan plan --out` writes for the same inputs.
 #[wasm_bindgen(js_name = exportPlan)]
 pub fn export_plan(format: &str) -> Result<Vec<u8>, JsError> {
     LAST.with(|l| {
@@ -591,9 +612,20 @@ pub fn export_plan(format: &str) -> Result<Vec<u8>, JsError> {
                 Ok(swathplan_core::export::zip::zip(&members)
                     .map_err(|e| Failure(format!("exporting plan.zip: {e}")))?)
             }
+            "sorties" => {
+                let members = sortie_files(&last.files);
+                if members.is_empty() {
+                    return Err(Failure(
+                        "sorties.zip was not made: the plan is not split into sorties; set enduranceMin, enduranceKm or vessels above 1 and plan again".into(),
+                    )
+                    .into());
+                }
+                Ok(swathplan_core::export::zip::zip(&members)
+                    .map_err(|e| Failure(format!("exporting sorties.zip: {e}")))?)
+            }
             f => {
                 let f: Format = f.parse::<Format>().map_err(|e| {
-                    Failure(format!("{e}, summary, roi, coverage, png"))
+                    Failure(format!("{e}, summary, roi, coverage, png, sorties"))
                 })?;
                 file(f.file_name())
             }
@@ -732,6 +764,117 @@ mod tests {
         v.as_object().unwrap().keys().cloned().collect()
     }
 
+    /// The keys of a value of TS interface `name`: every key it has is in
+    /// the interface, and every required key of the interface is in it.
+    fn check_keys(name: &str, v: &serde_json::Value) {
+        let ts = ts_keys(name);
+        let all: BTreeSet<String> = ts.iter().map(|k| k.0.clone()).collect();
+        let required: BTreeSet<String> = ts.iter().filter(|k| !k.1).map(|k| k.0.clone()).collect();
+        let rust = object_keys(v);
+        assert!(
+            rust.is_subset(&all),
+            "{name}: {:?} not in TS",
+            rust.difference(&all).collect::<Vec<_>>()
+        );
+        assert!(
+            required.is_subset(&rust),
+            "{name}: {:?} not in Rust",
+            required.difference(&rust).collect::<Vec<_>>()
+        );
+    }
+
+    /// The half-size harbour scene, its ROI as GeoJSON text, loaded.
+    fn harbour(scale: f64) -> (swathplan_core::Inputs, String) {
+        use swathplan_core::input::scene::{scene, SceneKind};
+        let s = scene(SceneKind::Harbour, scale, None).unwrap();
+        let crs = swathplan_core::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
+        let roi = swathplan_core::export::geojson::polygons_geojson(
+            &geo::MultiPolygon(vec![s.roi.clone()]),
+            &crs,
+        )
+        .unwrap()
+        .to_string();
+        let inputs =
+            swathplan_core::Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap();
+        (inputs, roi)
+    }
+
+    /// A plan split into sorties (options as the page sends them): the
+    /// summary's `sorties` block matches its TS types, and the files the
+    /// sorties zip takes are every sortie folder's route files and
+    /// sorties.csv, the sorties the summary counts, nothing else.
+    #[test]
+    fn a_split_plan_has_typed_sorties_and_their_files() {
+        let (inputs, _) = harbour(0.4);
+        let o: crate::options::JsOptions = serde_json::from_str(
+            r#"{"resolutionM":0.5,"enduranceMin":15,"vessels":2,"noSoundings":true}"#,
+        )
+        .unwrap();
+        let s = crate::options::Settings::try_from(o).unwrap();
+        let out = swathplan_core::plan(&inputs, &s.plan, &mut swathplan_core::NoProgress).unwrap();
+        let (files, summary) = swathplan_core::export::bundle::plan_files(
+            &out,
+            &inputs,
+            &s.bundle,
+            s.plan.evaluate.as_ref(),
+            &mut swathplan_core::NoProgress,
+        )
+        .unwrap();
+        let v = serde_json::to_value(&summary).unwrap();
+        check_keys("Summary", &v);
+        let sv = &v["sorties"];
+        check_keys("SortieSummary", sv);
+        check_keys("VesselSummary", &sv["vessels"][0]);
+        check_keys("SortieInfo", &sv["vessels"][0]["sorties"][0]);
+        assert_eq!(sv["vessels"].as_array().unwrap().len(), 2);
+        let members = swathplan_core::export::bundle::sortie_files(&files);
+        let names: BTreeSet<&str> = members.iter().map(|(n, _)| n.as_str()).collect();
+        let mut want = BTreeSet::from(["sorties.csv".to_string()]);
+        for vessel in sv["vessels"].as_array().unwrap() {
+            for q in vessel["sorties"].as_array().unwrap() {
+                let n = |v: &serde_json::Value| v.as_u64().unwrap();
+                let dir = format!(
+                    "vessel{}/sortie{:02}",
+                    n(&vessel["vessel"]),
+                    n(&q["sortie"])
+                );
+                for f in [
+                    "plan.lnw",
+                    "plan.rtz",
+                    "legs.csv",
+                    "plan.waypoints",
+                    "plan.plan",
+                ] {
+                    want.insert(format!("{dir}/{f}"));
+                }
+            }
+        }
+        let want: BTreeSet<&str> = want.iter().map(String::as_str).collect();
+        assert_eq!(names, want);
+        assert_eq!(
+            sv["sorties"].as_u64().unwrap() as usize * 5 + 1,
+            members.len()
+        );
+        // Each member is the plan file of that name, byte for byte.
+        for (n, b) in &members {
+            assert!(files.iter().any(|(m, c)| m == n && c == b), "{n}");
+        }
+        // An unsplit plan has none.
+        let o: crate::options::JsOptions =
+            serde_json::from_str(r#"{"resolutionM":0.5,"noEvaluate":true}"#).unwrap();
+        let s = crate::options::Settings::try_from(o).unwrap();
+        let out = swathplan_core::plan(&inputs, &s.plan, &mut swathplan_core::NoProgress).unwrap();
+        let (files, _) = swathplan_core::export::bundle::plan_files(
+            &out,
+            &inputs,
+            &s.bundle,
+            None,
+            &mut swathplan_core::NoProgress,
+        )
+        .unwrap();
+        assert!(swathplan_core::export::bundle::sortie_files(&files).is_empty());
+    }
+
     #[test]
     fn the_options_type_has_every_option_key() {
         let rust =
@@ -783,23 +926,7 @@ mod tests {
         opts.config.sensor.resolution_m = 0.5;
         let out = swathplan_core::plan(&inputs, &opts, &mut swathplan_core::NoProgress).unwrap();
         let v = serde_json::to_value(&out.summary).unwrap();
-        let check = |name: &str, v: &serde_json::Value| {
-            let ts = ts_keys(name);
-            let all: BTreeSet<String> = ts.iter().map(|k| k.0.clone()).collect();
-            let required: BTreeSet<String> =
-                ts.iter().filter(|k| !k.1).map(|k| k.0.clone()).collect();
-            let rust = object_keys(v);
-            assert!(
-                rust.is_subset(&all),
-                "{name}: {:?} not in TS",
-                rust.difference(&all).collect::<Vec<_>>()
-            );
-            assert!(
-                required.is_subset(&rust),
-                "{name}: {:?} not in Rust",
-                required.difference(&rust).collect::<Vec<_>>()
-            );
-        };
+        let check = check_keys;
         check("Summary", &v);
         check("RegionSummary", &v["regions"][0]);
         check("ApertureStep", &v["aperture_schedule"][0]);

@@ -81,6 +81,13 @@ fn plan_returns_summary_legs_and_coverage_and_exports_every_format() {
     let kml = String::from_utf8(api::export_plan("kml").map_err(JsValue::from).unwrap()).unwrap();
     assert!(kml.contains("<kml") && kml.contains("SwathPlan mdnuc plan"));
     assert!(api::export_plan("gpx").is_err());
+    // Not split into sorties: no sorties zip, and the message says how.
+    let msg = message(
+        api::export_plan("sorties")
+            .map_err(JsValue::from)
+            .unwrap_err(),
+    );
+    assert!(msg.contains("not split into sorties"), "{msg}");
 }
 
 #[wasm_bindgen_test]

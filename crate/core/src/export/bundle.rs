@@ -269,6 +269,19 @@ pub fn by_sortie(legs: &[Leg]) -> Vec<(String, Vec<Leg>)> {
         .collect()
 }
 
+/// The files of the sorties among a plan's files ([`plan_files`]): every
+/// file of a sortie's folder (`vessel1/sortie01/plan.rtz`, …) and
+/// `sorties.csv`, in writing order; empty for a plan not split into
+/// sorties. The browser zips these as its sorties download, so the folder
+/// layout is the one the CLI writes.
+pub fn sortie_files(files: &[(String, Vec<u8>)]) -> Files {
+    files
+        .iter()
+        .filter(|(n, _)| n.contains('/') || n == "sorties.csv")
+        .cloned()
+        .collect()
+}
+
 /// `sorties.csv`: one row per sortie (vessel, sortie, legs, survey legs,
 /// duration, survey and transit time, length, first and last leg id), then
 /// one row per vessel (`sortie` = `all`) and the fleet (`vessel` = `all`,
