@@ -87,6 +87,8 @@ const footprintSource = new VectorSource();
 const legsSource = new VectorSource();
 const gatesSource = new VectorSource();
 const startSource = new VectorSource();
+/** Launch points (`opt-launch`), numbered; each in its vessel's colour when there is one per vessel. */
+const launchSource = new VectorSource();
 const depthLayer = new ImageLayer();
 const regionsLayer = new ImageLayer({ visible: true });
 const coverageLayer = new ImageLayer();
@@ -129,15 +131,33 @@ const map = new Map({
     new VectorLayer({ source: roiSource, style: roiStyle }),
     new VectorLayer({ source: avoidSource, style: avoidStyle }),
     new VectorLayer({ source: startSource, style: new Style({ image: new CircleStyle({ radius: 7, fill: new Fill({ color: '#ffeb3b' }), stroke: new Stroke({ color: '#000', width: 2 }) }) }) }),
+    new VectorLayer({ source: launchSource, style: launchStyle }),
   ],
   view: new View({ center: [0, 0], zoom: 2 }),
 });
 
+/** A vessel's colour (1-based), the region palette as in plan.png. */
+const vesselColour = (v: number) => REGION_COLOURS[(v - 1) % REGION_COLOURS.length];
+
 function legStyle(f: any) {
   const p = f.getProperties();
   const s = state.result?.summary;
+  // A plan split into sorties: each vessel's legs in its colour (transits dashed).
+  if (s?.sorties && typeof p.vessel === 'number') {
+    const c = vesselColour(p.vessel);
+    return new Style({ stroke: p.logging ? new Stroke({ color: c, width: 2.5 }) : new Stroke({ color: c, width: 1.5, lineDash: [4, 4] }) });
+  }
   if (!p.logging) return new Style({ stroke: new Stroke({ color: 'rgba(60,60,60,0.8)', width: 1.5, lineDash: [4, 4] }) });
   return new Style({ stroke: new Stroke({ color: apertureColour(p.aperture_deg, s?.aperture_min_deg ?? 10, s?.aperture_max_deg ?? 150), width: 2 }) });
+}
+
+function launchStyle(f: any) {
+  const i: number = f.get('index');
+  const perVessel = launchSource.getFeatures().length > 1;
+  return new Style({
+    image: new CircleStyle({ radius: 7, fill: new Fill({ color: perVessel ? vesselColour(i) : '#ffffff' }), stroke: new Stroke({ color: '#000', width: 2 }) }),
+    text: new Text({ text: `L${i}`, offsetY: -14, font: 'bold 12px system-ui, sans-serif', fill: new Fill({ color: '#000' }), stroke: new Stroke({ color: 'rgba(255,255,255,0.9)', width: 3 }) }),
+  });
 }
 
 const viewProj = () => map.getView().getProjection();
@@ -156,7 +176,23 @@ function onProgress(stage: string, f: number) {
 }
 
 // Inputs `opt-<key>`, key the option name; their defaults come from the core (`defaults()`).
-const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'pingRateMaxHz', 'soundSpeedMs', 'bands', 'avoidBufferM', 'clearanceM', 'runInM', 'runOutM', 'turnRadiusM', 'resumeFrom', 'crosslinesPct'] as const;
+const NUM_OPTS = ['beams', 'resolutionM', 'apertureMinDeg', 'apertureMaxDeg', 'draftM', 'tideM', 'speedMs', 'pingRateMaxHz', 'soundSpeedMs', 'bands', 'avoidBufferM', 'clearanceM', 'runInM', 'runOutM', 'turnRadiusM', 'resumeFrom', 'crosslinesPct', 'enduranceMin', 'enduranceKm', 'reservePct', 'vessels'] as const;
+
+/** The launch points typed in `opt-launch` ("lon,lat; lon,lat"), or the
+ * page's one line naming the entry that is not two numbers. Whether they
+ * are on open water, on the raster and one per vessel is the core's to say. */
+function parseLaunch(text = ($('opt-launch') as HTMLInputElement).value): { points: [number, number][]; error?: string } {
+  const points: [number, number][] = [];
+  for (const entry of text.split(/[;\n]/).map((e) => e.trim()).filter(Boolean)) {
+    const n = entry.split(/[,\s]+/).filter(Boolean).map(Number);
+    if (n.length !== 2 || !n.every(Number.isFinite)) {
+      return { points, error: `launch "${entry}" is not lon,lat in degrees; give one lon,lat per vessel (or one for all) separated by ';', e.g. -1.9313,43.358` };
+    }
+    points.push([n[0], n[1]]);
+  }
+  return { points };
+}
+
 
 /** A fixed-angle sonar chosen: `apertureDeg` is sent instead of the limits (the core refuses both). */
 function apertureFixed(): boolean {
@@ -184,6 +220,8 @@ function readOptions(): SwathPlanOptions {
   const br = ($('opt-depthBreaks') as HTMLInputElement).value.trim();
   if (br !== '') { o.depthBreaks = br.split(/[,\s]+/).filter(Boolean).map(Number); delete o.bands; }
   if (state.start) o.start = state.start;
+  const launch = parseLaunch();
+  if (!launch.error && launch.points.length) o.launch = launch.points;
   // Line order: off unless asked (the core refuses a bad first line naming firstLine).
   if (($('opt-reverse') as HTMLInputElement).checked) o.reverse = true;
   if (($('opt-skipLanes') as HTMLInputElement).checked) o.skipLanes = true;
@@ -203,6 +241,8 @@ function writeOptions(o: SwathPlanOptions) {
   ($('opt-reverse') as HTMLInputElement).checked = o.reverse === true;
   ($('opt-skipLanes') as HTMLInputElement).checked = o.skipLanes === true;
   ($('opt-firstLine') as HTMLInputElement).value = o.firstLine !== undefined && o.firstLine !== null ? String(o.firstLine) : '';
+  ($('opt-launch') as HTMLInputElement).value = (o.launch ?? []).map((p) => p.join(',')).join('; ');
+  drawLaunch();
 }
 
 function wasmOptions(avoid = avoidEntries()): SwathPlanOptions {
@@ -352,6 +392,7 @@ async function openRaster(name: string, bytes: Uint8Array, prj?: string, restori
     footprintSource.clear();
     footprintSource.addFeatures(new GeoJSON().readFeatures(info.footprint, { dataProjection: 'EPSG:4326', featureProjection: proj }));
     if (state.start) drawStart();
+    drawLaunch();
     $('dem-info').textContent = `${name}: ${info.width}×${info.height} cells of ${info.dx.toFixed(2)} m, ${info.crsName} (${code}), depth ${info.minM.toFixed(2)}–${info.maxM.toFixed(2)} m`;
     $('drop-hint').hidden = true;
     notes(info.notes);
@@ -372,8 +413,13 @@ function legend() {
   let html = `<div><b>Depth (m)</b></div><div class="bar" style="background:${rampCss()}"></div><div style="display:flex;justify-content:space-between;width:200px"><span>${r.minM.toFixed(1)}</span><span>${r.maxM.toFixed(1)}</span></div>`;
   const areas = new Set(avoidSource.getFeatures().map((f) => f.get('area'))).size;
   if (areas) html += `<div><span class="sw" style="background:repeating-linear-gradient(45deg,#d71920 0 2px,rgba(215,25,32,.2) 2px 5px);border:1px solid #d71920"></span>no-go area${areas > 1 ? `s (${areas})` : ''}</div>`;
+  if (s?.sorties) {
+    html += '<div><b>Vessels</b> (transits dashed)</div>';
+    for (const v of s.sorties.vessels) html += `<div><span class="sw" style="background:${vesselColour(v.vessel)}"></span>vessel ${v.vessel}: ${v.sorties.length} sortie(s), ${min(v.duration_s)}</div>`;
+  }
   if (s) {
-    html += s.aperture_fixed_deg !== null
+    // Split into sorties the path is coloured by vessel; the aperture stays in the regions' lines.
+    html += s.sorties ? '<div><b>Aperture per region</b></div>' : s.aperture_fixed_deg !== null
       ? `<div><b>Path aperture</b> (fixed ${s.aperture_fixed_deg}°)</div>`
       : `<div><b>Path aperture</b> (${s.aperture_min_deg}°–${s.aperture_max_deg}°)</div>`;
     for (const reg of s.regions) {
@@ -396,7 +442,7 @@ map.on('pointermove', (ev) => {
 
 // ---------------------------------------------------------------- ROI drawing
 let draw: Draw | null = null;
-let mode: 'none' | 'roi' | 'hole' | 'start' = 'none';
+let mode: 'none' | 'roi' | 'hole' | 'start' | 'launch' = 'none';
 const modify = new Modify({ source: roiSource });
 modify.on('modifyend', roiChanged);
 map.addInteraction(modify);
@@ -413,7 +459,7 @@ let drawnAreas = 0;
 function setMode(m: typeof mode) {
   if (draw) { map.removeInteraction(draw); draw = null; }
   mode = mode === m ? 'none' : m;
-  for (const [id, k] of [['draw-roi', 'roi'], ['draw-hole', 'hole'], ['pick-start', 'start']] as const) $(id).classList.toggle('active', mode === k);
+  for (const [id, k] of [['draw-roi', 'roi'], ['draw-hole', 'hole'], ['pick-start', 'start'], ['pick-launch', 'launch']] as const) $(id).classList.toggle('active', mode === k);
   if (mode === 'roi' || mode === 'hole') {
     const target = mode === 'roi' ? drawTarget() : 'hole';
     draw = new Draw({ type: 'Polygon', source: target === 'roi' ? roiSource : undefined });
@@ -446,9 +492,39 @@ for (const id of ['draw-target-roi', 'draw-target-avoid']) {
   });
 }
 $('pick-start').onclick = () => setMode('start');
+// Launch points: each click on the map adds one (vessel 1, 2, …) until the button is pressed again.
+$('pick-launch').onclick = () => setMode('launch');
+$('clear-launch').onclick = () => { ($('opt-launch') as HTMLInputElement).value = ''; launchChanged(); };
+$('opt-launch').addEventListener('change', launchChanged);
+
+function launchChanged() {
+  const l = parseLaunch();
+  setError(l.error ?? '');
+  drawLaunch();
+  saveSession({ options: readOptions() });
+}
+
+function drawLaunch() {
+  launchSource.clear();
+  if (!state.raster) return;
+  const { points } = parseLaunch();
+  points.forEach((p, i) => {
+    const f = new Feature(new Point(fromLonLat(p, viewProj())));
+    f.set('index', i + 1);
+    launchSource.addFeature(f);
+  });
+}
 $('clear-roi').onclick = () => { roiSource.clear(); state.roiName = undefined; roiChanged(); };
 
 map.on('singleclick', (ev) => {
+  if (mode === 'launch') {
+    const [lon, lat] = toLonLat(ev.coordinate, viewProj());
+    const input = $('opt-launch') as HTMLInputElement;
+    const prev = input.value.trim().replace(/;\s*$/, '');
+    input.value = `${prev ? `${prev}; ` : ''}${lon.toFixed(7)},${lat.toFixed(7)}`;
+    launchChanged();
+    return;
+  }
   if (mode !== 'start') return;
   const [lon, lat] = toLonLat(ev.coordinate, viewProj());
   state.start = [Number(lon.toFixed(7)), Number(lat.toFixed(7))];
@@ -554,6 +630,35 @@ function safetyRows(s: Summary): string {
   return h;
 }
 
+const min = (s: number) => `${fmt(s / 60, 1)} min`;
+const pct = (x: number) => `${fmt(100 * x, 0)} %`;
+
+/** The sortie list of a split plan (summary.sorties): per vessel its
+ * sorties (duration, legs, transit share), then the fleet's figures. */
+function showSorties(s?: Summary) {
+  const q = s?.sorties;
+  $('sorties-section').hidden = !q;
+  if (!q) { $('sorties').innerHTML = ''; $('sorties-info').textContent = ''; return; }
+  const budget = [q.budget_s != null ? `${min(q.budget_s)}` : null, q.budget_m != null ? `${fmt(q.budget_m / 1000, 2)} km` : null].filter(Boolean).join(' and ');
+  const info = $('sorties-info');
+  info.textContent = `${q.vessels.length} vessel(s), ${q.sorties} sortie(s); makespan ${min(q.makespan_s)} (balance ${fmt(q.balance, 2)}), total ${min(q.total_s)}, transit ${pct(q.transit_share)}` +
+    `${budget ? `; each sortie within ${budget} (endurance less ${fmt(q.reserve_pct, 0)} % reserve)` : ''}${q.cut_legs ? `; ${q.cut_legs} leg(s) cut at the budget` : ''}`;
+  info.dataset.makespan = String(q.makespan_s);
+  info.dataset.sorties = String(q.sorties);
+  const share = (t: { transit_s: number; duration_s: number }) => pct(t.duration_s > 0 ? t.transit_s / t.duration_s : 0);
+  let h = '<tr><th>vessel / sortie</th><th>duration</th><th title="legs (survey legs)">legs</th><th title="share of the time not logging">transit</th><th>leg ids</th></tr>';
+  for (const v of q.vessels) {
+    h += `<tr class="vessel" data-vessel="${v.vessel}" data-sorties="${v.sorties.length}" data-legs="${v.legs}" data-duration="${v.duration_s}"><td><span class="sw" style="background:${vesselColour(v.vessel)}"></span>vessel ${v.vessel} (${v.sorties.length})</td>` +
+      `<td>${min(v.duration_s)}</td><td>${v.legs} (${v.survey_legs})</td><td>${share(v)}</td><td></td></tr>`;
+    for (const t of v.sorties) {
+      h += `<tr class="sortie" data-vessel="${v.vessel}" data-sortie="${t.sortie}" data-legs="${t.legs}" data-duration="${t.duration_s}" title="vessel${v.vessel}/sortie${String(t.sortie).padStart(2, '0')}/ in the sorties zip">` +
+        `<td>sortie ${String(t.sortie).padStart(2, '0')}</td><td>${min(t.duration_s)}</td><td>${t.legs} (${t.survey_legs})</td><td>${share(t)}</td><td>${t.first_leg}–${t.last_leg}</td></tr>`;
+    }
+  }
+  h += `<tr class="fleet"><td>makespan</td><td data-key="sorties.makespan_s" data-value="${q.makespan_s}">${min(q.makespan_s)}</td><td colspan="3">total ${min(q.total_s)}, unsplit ${min(q.unsplit_s)}</td></tr>`;
+  $('sorties').innerHTML = h;
+}
+
 /** The no-go areas sent with the last plan, one feature each with its name. */
 function avoidFileText(list: AvoidEntry[]): string {
   const features = list.flatMap((a) => (JSON.parse(a.text).features as any[]).map((f) => ({ ...f, properties: { name: a.name } })));
@@ -565,6 +670,7 @@ function avoidFileText(list: AvoidEntry[]): string {
 function clearResult() {
   state.result = undefined;
   $('stats-section').hidden = true;
+  showSorties(undefined);
   legsSource.clear(); gatesSource.clear();
   regionsLayer.setSource(null); coverageLayer.setSource(null);
   notes(state.raster?.notes ?? []); // the raster's, not the last plan's
@@ -579,6 +685,7 @@ function showResult(r: PlanResult, t0: number) {
   $('safety').innerHTML = safetyRows(s);
   for (const [i, el] of Array.from($('safety').querySelectorAll('tr.avoid .name')).entries()) el.textContent = s.avoid[i].name;
   $('summary-json').textContent = JSON.stringify(s, null, 2);
+  showSorties(s);
   const proj = viewProj();
   legsSource.clear();
   legsSource.addFeatures(new GeoJSON().readFeatures(r.legs, { dataProjection: 'EPSG:4326', featureProjection: proj }));
@@ -600,6 +707,13 @@ function showResult(r: PlanResult, t0: number) {
     b.textContent = f; b.dataset.format = f;
     b.onclick = () => download(f);
     $('downloads').appendChild(b);
+  }
+  if (s.sorties) {
+    const z = document.createElement('button');
+    z.textContent = 'sorties (zip)'; z.dataset.format = 'sorties';
+    z.title = `${s.sorties.sorties} sortie(s): vesselV/sortieSS/ route and autopilot files and sorties.csv, as swathplan plan --out writes them`;
+    z.onclick = () => download('sorties');
+    $('downloads').appendChild(z);
   }
   const b = document.createElement('button');
   b.textContent = 'roi as drawn'; b.dataset.format = 'roi-input';
@@ -628,7 +742,7 @@ function showResult(r: PlanResult, t0: number) {
   map.render();
 }
 
-const FILE_NAMES: Record<string, string> = { shp: 'plan_shp.zip', kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', rtz: 'plan.rtz', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', summary: 'summary.json', roi: 'roi.geojson', coverage: 'coverage.tif', png: 'plan.png' };
+const FILE_NAMES: Record<string, string> = { shp: 'plan_shp.zip', kml: 'plan.kml', geojson: 'plan.geojson', lnw: 'plan.lnw', rtz: 'plan.rtz', waypoints: 'plan.waypoints', plan: 'plan.plan', csv: 'legs.csv', sorties: 'sorties.zip', summary: 'summary.json', roi: 'roi.geojson', coverage: 'coverage.tif', png: 'plan.png' };
 
 function save(bytes: Uint8Array, name: string) {
   const a = document.createElement('a');
@@ -647,6 +761,8 @@ async function download(format: string) {
 async function runPlan() {
   if (!state.dem) return;
   const t0 = performance.now();
+  const launch = parseLaunch();
+  if (launch.error) { clearResult(); setError(launch.error); return; }
   setError(''); busy(true);
   const roi = roiText();
   const avoid = avoidEntries();
@@ -708,4 +824,4 @@ for (const el of document.querySelectorAll('#side input, #side select')) el.addE
 
 
 // For the browser tests and the benchmark: read-only hooks into the page.
-(window as any).swathplan = { map, state, lonLat: (c: number[]) => toLonLat(c, viewProj()), proj4 };
+(window as any).swathplan = { map, state, lonLat: (c: number[]) => toLonLat(c, viewProj()), fromLonLat: (c: number[]) => fromLonLat(c, viewProj()), launchCount: () => launchSource.getFeatures().length, proj4 };
