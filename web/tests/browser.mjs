@@ -183,6 +183,124 @@ try {
   check('fixed aperture: every leg is set to 120°', legApertures.length === fixedSummary.legs && legApertures.every((a) => a === '120.0°'), JSON.stringify(legApertures.slice(0, 5)));
   await page.selectOption('#opt-apertureMode', 'range');
 
+  // 5c. Sorties and a fleet of two: endurance, vessels and a launch point
+  // picked on the map; the sortie list against the summary and the CLI,
+  // the sorties zip against the CLI's folders, byte for byte.
+  const sortieDefaults = await page.evaluate(() => window.swathplan.state.defaults);
+  check('sortie inputs show the core defaults (reserve, vessels; endurance off)',
+    Number(await page.inputValue('#opt-reservePct')) === sortieDefaults.reservePct && Number(await page.inputValue('#opt-vessels')) === sortieDefaults.vessels &&
+    (await page.inputValue('#opt-enduranceMin')) === '' && (await page.inputValue('#opt-enduranceKm')) === '' && (await page.inputValue('#opt-launch')) === '',
+    `${await page.inputValue('#opt-reservePct')} ${await page.inputValue('#opt-vessels')} vs ${JSON.stringify(sortieDefaults)}`);
+  // The launch point: the first point of the last plan (on safe water), clicked on the map.
+  const launchPx = await page.evaluate(() => {
+    const { map, state } = window.swathplan;
+    const f = state.result.legs.features.find((x) => x.properties.logging);
+    const l = f.geometry.type === 'LineString' ? f.geometry.coordinates : f.geometry.coordinates[0];
+    // The middle of its first segment: on the line, away from the ROI's edge.
+    const c = [(l[0][0] + l[1][0]) / 2, (l[0][1] + l[1][1]) / 2];
+    return map.getPixelFromCoordinate(window.swathplan.fromLonLat(c));
+  });
+  const mapBox = await page.locator('#map').boundingBox();
+  await page.click('#pick-launch');
+  await page.mouse.click(mapBox.x + launchPx[0], mapBox.y + launchPx[1]);
+  await page.waitForFunction(() => document.getElementById('opt-launch').value !== '', null, { timeout: 10_000 });
+  await page.click('#pick-launch'); // leave picking mode
+  const launchText = await page.inputValue('#opt-launch');
+  check('launch point picked on the map', /^-?\d+\.\d+,-?\d+\.\d+$/.test(launchText) && (await page.evaluate(() => window.swathplan.launchCount())) === 1, launchText);
+  await page.fill('#opt-enduranceMin', '5');
+  await page.fill('#opt-vessels', '2');
+  await page.click('#run-plan');
+  await page.waitForSelector('#sorties-section:not([hidden])', { timeout: 300_000 });
+  await page.waitForSelector('#timing[data-ms]', { timeout: 60_000 });
+  const splitSummary = JSON.parse(await page.textContent('#summary-json'));
+  const q = splitSummary.sorties;
+  const rows = await page.$$eval('#sorties tr.sortie', (trs) => trs.map((t) => [Number(t.dataset.vessel), Number(t.dataset.sortie), Number(t.dataset.legs), Number(t.dataset.duration)]));
+  const vesselRows = await page.$$eval('#sorties tr.vessel', (trs) => trs.map((t) => [Number(t.dataset.vessel), Number(t.dataset.sorties), Number(t.dataset.legs)]));
+  const want = q ? q.vessels.flatMap((v) => v.sorties.map((t) => [v.vessel, t.sortie, t.legs, t.duration_s])) : [];
+  check('sortie list: one row per sortie of the summary, with its legs and duration',
+    q && q.vessels.length === 2 && rows.length === q.sorties && q.sorties >= 3 && JSON.stringify(rows) === JSON.stringify(want),
+    `${JSON.stringify(rows)} vs ${JSON.stringify(want)}`);
+  check('sortie list: per vessel its sortie count and legs, and the makespan',
+    JSON.stringify(vesselRows) === JSON.stringify(q.vessels.map((v) => [v.vessel, v.sorties.length, v.legs])) &&
+    Number(await page.getAttribute('#sorties-info', 'data-makespan')) === q.makespan_s && /makespan/.test(await page.textContent('#sorties-info')),
+    JSON.stringify(vesselRows));
+  check('the legend shows the vessels', /vessel 1:.*vessel 2:/s.test(await page.textContent('#legend')));
+  check('every sortie within the endurance less the reserve', q.vessels.every((v) => v.sorties.every((t) => t.duration_s <= q.budget_s + 1e-6)) && Math.abs(q.budget_s - 5 * 60 * (1 - q.reserve_pct / 100)) < 1e-6, JSON.stringify(q && q.budget_s));
+  await page.locator('#sorties-section').scrollIntoViewIfNeeded();
+  await page.screenshot({ path: join(out, '4b-sorties.png') });
+  const roiSplit = await download('roi-input', 'roi_split.geojson');
+  const cliSplit = join(out, 'cli-sorties');
+  run(cli, ['plan', '--dem', tif, '--roi', roiSplit, '--planner', 'mdnuc', '--resolution', '0.1', '--depth-breaks', '15',
+    '--endurance', '5', '--vessels', '2', '--launch', launchText, '--out', cliSplit, '--quiet']);
+  const cliSplitSummary = JSON.parse(readFileSync(join(cliSplit, 'summary.json'), 'utf8'));
+  // The sortie figures to 12 significant digits: sums over routed trips
+  // differ in the last bit between wasm and the native CLI (hypot); every
+  // other key, and every file, is compared exactly.
+  const digits12 = (v) => (typeof v === 'number' ? Number(v.toPrecision(12)) : Array.isArray(v) ? v.map(digits12) : v && typeof v === 'object' ? Object.fromEntries(Object.entries(v).map(([k, x]) => [k, digits12(x)])) : v);
+  const stripSorties = (x) => ({ ...strip(x), sorties: digits12(x.sorties) });
+  check('sorties: page summary equals the CLI with --endurance 5 --vessels 2 --launch (timings aside; sortie figures to 12 digits)', JSON.stringify(stripSorties(splitSummary)) === JSON.stringify(stripSorties(cliSplitSummary)),
+    `page ${JSON.stringify(splitSummary.sorties).slice(0, 300)} vs cli ${JSON.stringify(cliSplitSummary.sorties).slice(0, 300)}`);
+  const zipPath = await download('sorties');
+  const entries = unzip(readFileSync(zipPath));
+  const names = Object.keys(entries).sort();
+  const cliNames = ['sorties.csv'];
+  for (const v of cliSplitSummary.sorties.vessels) for (const t of v.sorties) {
+    const dir = `vessel${v.vessel}/sortie${String(t.sortie).padStart(2, '0')}`;
+    for (const f of ['plan.rtz', 'plan.lnw', 'legs.csv', 'plan.waypoints', 'plan.plan']) if (existsSync(join(cliSplit, dir, f))) cliNames.push(`${dir}/${f}`);
+  }
+  cliNames.sort();
+  check('sorties.zip: named sorties.zip, the CLI\'s vesselV/sortieSS files and sorties.csv', zipPath.endsWith('sorties.zip') && JSON.stringify(names) === JSON.stringify(cliNames) && names.length === 5 * q.sorties + 1,
+    `${names.join(',')} vs ${cliNames.join(',')}`);
+  const differ = names.filter((n) => !entries[n].equals(readFileSync(join(cliSplit, n))));
+  check('sorties.zip members are byte-identical to the CLI files', differ.length === 0, differ.join(','));
+
+  // Bad sortie settings: the core's one line naming the option key, no
+  // result and no download left on the page.
+  const refused = async (what, re) => {
+    await page.click('#run-plan');
+    await page.waitForFunction(() => document.getElementById('error').textContent.length > 0, null, { timeout: 300_000 });
+    const e = await page.textContent('#error');
+    const gone = await page.locator('#stats-section').isHidden() && (await page.evaluate(() => window.swathplan.state.result === undefined)) &&
+      (await page.locator('#downloads button[data-format="sorties"]').isVisible()) === false;
+    check(`${what}: one line naming the setting, nothing to download`, re.test(e) && !e.includes('\n') && /; give /.test(e) && gone, e);
+    return e;
+  };
+  await page.fill('#opt-vessels', '0');
+  await refused('vessels 0', /^vessel count 0 .*give vessels /);
+  await page.fill('#opt-vessels', '2');
+  await page.fill('#opt-enduranceMin', '0.2');
+  await refused('endurance too short', /^endurance 0\.2 min is too short.*give enduranceMin /);
+  await page.fill('#opt-enduranceMin', '5');
+  await page.fill('#opt-launch', '0,0');
+  await refused('launch outside the raster', /^launch point 1 is outside the raster; give launch /);
+  // A launch point on land: a land cell of the raster (negative depth or no data), by its lon/lat.
+  const landLonLat = await page.evaluate(() => {
+    const { state, proj4 } = window.swathplan;
+    const r = state.raster;
+    for (let row = 0; row < r.height; row += 3) for (let col = 0; col < r.width; col += 3) {
+      const d = r.depth[row * r.width + col];
+      if (!(d > 0)) return proj4(`EPSG:${r.epsg}`, 'EPSG:4326', [r.x0 + (col + 0.5) * r.dx, r.y0 - (row + 0.5) * r.dy]);
+    }
+    return null;
+  });
+  if (landLonLat) {
+    await page.fill('#opt-launch', `${landLonLat[0].toFixed(7)},${landLonLat[1].toFixed(7)}`);
+    await refused('launch on land', /^launch point 1 is on land.*give launch /);
+  } else check('launch on land (a land cell in the scene)', false, 'no land cell found');
+  await page.fill('#opt-launch', 'west quay');
+  await page.click('#run-plan');
+  const typo = await page.textContent('#error');
+  check('a launch entry that is not lon,lat: one line naming it', /^launch "west quay" is not lon,lat.*; give /.test(typo) && await page.locator('#stats-section').isHidden(), typo);
+  await page.screenshot({ path: join(out, '4c-sorties-refused.png') });
+  // Back to one unsplit plan for the rest (the settings are kept in the session).
+  await page.click('#clear-launch');
+  await page.fill('#opt-enduranceMin', '');
+  await page.fill('#opt-vessels', String(sortieDefaults.vessels));
+  await page.click('#run-plan');
+  await page.waitForFunction(() => document.getElementById('stage').textContent.startsWith('done'), null, { timeout: 300_000 });
+  check('cleared sortie settings plan one unsplit plan again', (await page.textContent('#error')) === '' && JSON.parse(await page.textContent('#summary-json')).sorties === undefined &&
+    await page.locator('#sorties-section').isHidden() && (await page.locator('#downloads button[data-format="sorties"]').count()) === 0);
+
   // 6. A broken TIFF: one readable line, and the app keeps working.
   await page.setInputFiles('#dem-file', broken);
   await page.waitForFunction(() => document.getElementById('error').textContent.length > 0, null, { timeout: 60_000 });

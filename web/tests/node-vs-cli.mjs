@@ -2,7 +2,8 @@
 // byte-identical, summary.json equal but for the timings.
 //   node tests/node-vs-cli.mjs   (env: SWATHPLAN = CLI binary, OUT, COUNTS)
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { inflateRawSync } from 'node:zlib';
 import { createRequire } from 'node:module';
 import { join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -41,6 +42,43 @@ const strip = (s) => { const c = { ...s }; delete c.plan_ms; delete c.evaluate_m
 const cliSummary = JSON.parse(readFileSync(join(dir, 'summary.json'), 'utf8'));
 check('plan().summary equals summary.json (timings aside)', strip(r.summary) === strip(cliSummary));
 check('plan().legs equals plan.geojson', JSON.stringify(r.legs) === JSON.stringify(JSON.parse(readFileSync(join(dir, 'plan.geojson'), 'utf8'))));
+
+// Split into sorties (5 min, two vessels, launched at the start point):
+// exportPlan('sorties') holds the CLI's vesselV/sortieSS files and
+// sorties.csv, each byte for byte, and nothing else.
+const unzip = (buf) => {
+  const files = {};
+  let eocd = buf.length - 22;
+  while (buf.readUInt32LE(eocd) !== 0x06054b50) eocd--;
+  let p = buf.readUInt32LE(eocd + 16);
+  for (let n = buf.readUInt16LE(eocd + 10); n > 0; n--) {
+    const method = buf.readUInt16LE(p + 10), size = buf.readUInt32LE(p + 20);
+    const nameLen = buf.readUInt16LE(p + 28), extra = buf.readUInt16LE(p + 30), comment = buf.readUInt16LE(p + 32);
+    const local = buf.readUInt32LE(p + 42);
+    const name = buf.subarray(p + 46, p + 46 + nameLen).toString();
+    const start = local + 30 + buf.readUInt16LE(local + 26) + buf.readUInt16LE(local + 28);
+    const body = buf.subarray(start, start + size);
+    files[name] = method === 8 ? inflateRawSync(body) : Buffer.from(body);
+    p += 46 + nameLen + extra + comment;
+  }
+  return files;
+};
+const rs = wasm.plan(readFileSync(tif), sc.roi, { resolutionM: 0.1, depthBreaks: [15], start, planner: 'mdnuc', enduranceMin: 5, vessels: 2, noSoundings: true });
+const sdir = join(out, 'cli-sorties');
+execFileSync(cli, ['plan', '--dem', tif, '--roi', roi, '--resolution', '0.1', '--depth-breaks', '15', '--start', start.join(','),
+  '--endurance', '5', '--vessels', '2', '--no-soundings', '--out', sdir, '--quiet']);
+// The sortie figures to 12 significant digits: sums over routed trips
+// differ in the last bit between wasm and the native CLI (hypot); the
+// rest of the summary, and every file, is compared exactly.
+const digits12 = (v) => (typeof v === 'number' ? Number(v.toPrecision(12)) : Array.isArray(v) ? v.map(digits12) : v && typeof v === 'object' ? Object.fromEntries(Object.entries(v).map(([k, x]) => [k, digits12(x)])) : v);
+const stripSorties = (x) => strip({ ...x, sorties: digits12(x.sorties) });
+check('split plan: plan().summary equals summary.json (timings aside; sortie figures to 12 digits)', stripSorties(rs.summary) === stripSorties(JSON.parse(readFileSync(join(sdir, 'summary.json'), 'utf8'))));
+const members = unzip(Buffer.from(wasm.exportPlan('sorties')));
+const onDisk = ['sorties.csv', ...readdirSync(sdir).filter((d) => d.startsWith('vessel')).flatMap((v) =>
+  readdirSync(join(sdir, v)).flatMap((k) => readdirSync(join(sdir, v, k)).map((f) => `${v}/${k}/${f}`)))].sort();
+const names = Object.keys(members).sort();
+check(`exportPlan('sorties') has the CLI's ${onDisk.length} sortie files`, JSON.stringify(names) === JSON.stringify(onDisk) && rs.summary.sorties.sorties >= 2, `${names} vs ${onDisk}`);
+check("exportPlan('sorties') members equal the CLI's files", names.every((n) => members[n].equals(readFileSync(join(sdir, n)))));
 
 console.log(`\nnode vs CLI: ${passed} passed, ${failed} failed`);
 if (process.env.COUNTS) writeFileSync(process.env.COUNTS, `${passed} ${failed} 0\n`);
