@@ -138,13 +138,20 @@ const map = new Map({
 
 /** A vessel's colour (1-based), the region palette as in plan.png. */
 const vesselColour = (v: number) => REGION_COLOURS[(v - 1) % REGION_COLOURS.length];
+/** A sortie's colour: its vessel's, sorties alternating in three shades (as plan.png). */
+function sortieColour(vessel: number, sortie: number): string {
+  const f = [1.0, 0.7, 1.25][(sortie - 1) % 3];
+  const hex = vesselColour(vessel);
+  const c = [1, 3, 5].map((i) => Math.max(0, Math.min(255, Math.round(parseInt(hex.slice(i, i + 2), 16) * f))));
+  return `rgb(${c.join(',')})`;
+}
 
 function legStyle(f: any) {
   const p = f.getProperties();
   const s = state.result?.summary;
   // A plan split into sorties: each vessel's legs in its colour (transits dashed).
   if (s?.sorties && typeof p.vessel === 'number') {
-    const c = vesselColour(p.vessel);
+    const c = sortieColour(p.vessel, typeof p.sortie === 'number' ? p.sortie : 1);
     return new Style({ stroke: p.logging ? new Stroke({ color: c, width: 2.5 }) : new Stroke({ color: c, width: 1.5, lineDash: [4, 4] }) });
   }
   if (!p.logging) return new Style({ stroke: new Stroke({ color: 'rgba(60,60,60,0.8)', width: 1.5, lineDash: [4, 4] }) });
@@ -414,7 +421,7 @@ function legend() {
   const areas = new Set(avoidSource.getFeatures().map((f) => f.get('area'))).size;
   if (areas) html += `<div><span class="sw" style="background:repeating-linear-gradient(45deg,#d71920 0 2px,rgba(215,25,32,.2) 2px 5px);border:1px solid #d71920"></span>no-go area${areas > 1 ? `s (${areas})` : ''}</div>`;
   if (s?.sorties) {
-    html += '<div><b>Vessels</b> (transits dashed)</div>';
+    html += '<div><b>Vessels</b> (sorties in shades, transits dashed)</div>';
     for (const v of s.sorties.vessels) html += `<div><span class="sw" style="background:${vesselColour(v.vessel)}"></span>vessel ${v.vessel}: ${v.sorties.length} sortie(s), ${min(v.duration_s)}</div>`;
   }
   if (s) {
@@ -699,8 +706,10 @@ function showResult(r: PlanResult, t0: number) {
   regionsLayer.setSource(tri.length ? new ImageStatic({ url: regionsCanvas(tri, r.regions.faceRegion, rext).toDataURL(), imageExtent: rext, projection: proj }) : null);
   const c: CoverageGrid | null = r.coverage;
   coverageLayer.setSource(c ? new ImageStatic({ url: coverageCanvas(c).toDataURL(), imageExtent: [c.x0, c.y0 - c.height * c.cellM, c.x0 + c.width * c.cellM, c.y0], projection: proj, interpolate: false }) : null);
-  $('legs').innerHTML = '<tr><th>leg</th><th>kind</th><th>region</th><th>set aperture</th><th>depth (m)</th><th>length (m)</th><th>heading</th></tr>' +
-    r.legs.features.map((f) => { const p = f.properties; return `<tr><td>${p.leg_id}</td><td>${p.logging ? 'survey' : 'transit'}</td><td>${p.region ?? '–'}</td><td>${fmt(p.aperture_deg, 1)}°</td><td>${fmt(p.depth_min_m, 1)}–${fmt(p.depth_max_m, 1)}</td><td>${fmt(p.length_m, 0)}</td><td>${fmt(p.heading_deg, 1)}°</td></tr>`; }).join('');
+  // Split into sorties: a last column, vessel/sortie of each leg.
+  const split = !!s.sorties;
+  $('legs').innerHTML = `<tr><th>leg</th><th>kind</th><th>region</th><th>set aperture</th><th>depth (m)</th><th>length (m)</th><th>heading</th>${split ? '<th title="vessel/sortie">sortie</th>' : ''}</tr>` +
+    r.legs.features.map((f) => { const p = f.properties; return `<tr><td>${p.leg_id}</td><td>${p.logging ? 'survey' : 'transit'}</td><td>${p.region ?? '–'}</td><td>${fmt(p.aperture_deg, 1)}°</td><td>${fmt(p.depth_min_m, 1)}–${fmt(p.depth_max_m, 1)}</td><td>${fmt(p.length_m, 0)}</td><td>${fmt(p.heading_deg, 1)}°</td>${split ? `<td class="sortie">${p.vessel ?? '–'}/${p.sortie ?? '–'}</td>` : ''}</tr>`; }).join('');
   $('downloads').innerHTML = '';
   for (const f of state.formats) {
     const b = document.createElement('button');

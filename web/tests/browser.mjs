@@ -224,6 +224,9 @@ try {
     JSON.stringify(vesselRows) === JSON.stringify(q.vessels.map((v) => [v.vessel, v.sorties.length, v.legs])) &&
     Number(await page.getAttribute('#sorties-info', 'data-makespan')) === q.makespan_s && /makespan/.test(await page.textContent('#sorties-info')),
     JSON.stringify(vesselRows));
+  const legSorties = await page.$$eval('#legs td.sortie', (tds) => tds.map((t) => t.textContent));
+  const wantLegSorties = await page.evaluate(() => window.swathplan.state.result.legs.features.map((f) => `${f.properties.vessel}/${f.properties.sortie}`));
+  check('legs table: each leg\'s vessel/sortie', legSorties.length === splitSummary.legs && JSON.stringify(legSorties) === JSON.stringify(wantLegSorties), JSON.stringify(legSorties.slice(0, 5)));
   check('the legend shows the vessels', /vessel 1:.*vessel 2:/s.test(await page.textContent('#legend')));
   check('every sortie within the endurance less the reserve', q.vessels.every((v) => v.sorties.every((t) => t.duration_s <= q.budget_s + 1e-6)) && Math.abs(q.budget_s - 5 * 60 * (1 - q.reserve_pct / 100)) < 1e-6, JSON.stringify(q && q.budget_s));
   await page.locator('#sorties-section').scrollIntoViewIfNeeded();
