@@ -130,6 +130,8 @@ export interface SortieSummary {
   budget_s: number | null; budget_m: number | null; vessels: VesselSummary[]; sorties: number;
   unsplit_s: number; total_s: number; survey_s: number; transit_s: number; transit_share: number;
   makespan_s: number; balance: number; cut_legs: number;
+  /** How the fleet's work is shared (newer cores): one vessel, sectors around a shared launch point, or stretches of the plan's order. */
+  parts?: 'one' | 'sectors' | 'plan_order';
 }
 export interface InfillSummary { gap_area_before_m2: number; combined_coverage_pct: number | null; combined_gap_area_m2: number | null }
 export interface SafetySummary {
