@@ -906,17 +906,7 @@ mod tests {
     /// is in the TS types, and every required TS key is in the summary.
     #[test]
     fn the_summary_types_match_a_real_summary() {
-        use swathplan_core::input::scene::{scene, SceneKind};
-        let s = scene(SceneKind::Harbour, 0.4, None).unwrap();
-        let crs = swathplan_core::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
-        let roi = swathplan_core::export::geojson::polygons_geojson(
-            &geo::MultiPolygon(vec![s.roi.clone()]),
-            &crs,
-        )
-        .unwrap()
-        .to_string();
-        let inputs =
-            swathplan_core::Inputs::from_raster(s.raster, Default::default(), Some(&roi)).unwrap();
+        let (inputs, _) = harbour(0.4);
         let mut opts = swathplan_core::PlanOptions {
             evaluate: Some(swathplan_core::pipeline::EvaluateOptions {
                 sounding: false,

@@ -429,6 +429,32 @@ impl GeoTiffSample for u32 {
     }
 }
 
+/// What both writers refuse: a size outside 1..2^32−1 or a geotransform
+/// without a finite origin and positive cell sides. Returns the size as
+/// TIFF's `u32`s.
+fn check_write_input(
+    width: usize,
+    height: usize,
+    t: &GeoTransform,
+) -> Result<(u32, u32), RasterError> {
+    let bad = |m: String| RasterError::WriteInput(m);
+    let (w, h) = match (u32::try_from(width), u32::try_from(height)) {
+        (Ok(w), Ok(h)) if w > 0 && h > 0 => (w, h),
+        _ => {
+            return Err(bad(format!(
+                "size {width}×{height} must be between 1 and 2^32−1"
+            )))
+        }
+    };
+    let valid = t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite();
+    if !(valid && t.x0.is_finite() && t.y0.is_finite()) {
+        return Err(bad(format!(
+            "invalid geotransform {t:?} (need finite origin, dx, dy > 0)"
+        )));
+    }
+    Ok((w, h))
+}
+
 /// Writes a single-band, Deflate-compressed GeoTIFF that GDAL and QGIS read
 /// with the right CRS, pixel-edge (PixelIsArea) georeferencing and nodata.
 ///
@@ -445,14 +471,7 @@ pub fn write_geotiff<T: GeoTiffSample>(
     nodata: Option<f64>,
 ) -> Result<Vec<u8>, RasterError> {
     let bad = |m: String| RasterError::WriteInput(m);
-    let (w, h) = match (u32::try_from(width), u32::try_from(height)) {
-        (Ok(w), Ok(h)) if w > 0 && h > 0 => (w, h),
-        _ => {
-            return Err(bad(format!(
-                "size {width}×{height} must be between 1 and 2^32−1"
-            )))
-        }
-    };
+    let (w, h) = check_write_input(width, height, transform)?;
     if width.checked_mul(height) != Some(data.len()) {
         return Err(bad(format!(
             "{} values for a {width}×{height} grid",
@@ -460,12 +479,6 @@ pub fn write_geotiff<T: GeoTiffSample>(
         )));
     }
     let t = transform;
-    let valid = t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite();
-    if !(valid && t.x0.is_finite() && t.y0.is_finite()) {
-        return Err(bad(format!(
-            "invalid geotransform {t:?} (need finite origin, dx, dy > 0)"
-        )));
-    }
     let geokeys = geokey_directory(epsg)?;
     let nodata_text = nodata.map(format_nodata);
 

@@ -21,7 +21,7 @@
 //! instead of vanishing as it would with nearest or mean resampling.
 
 use super::super::{GeoTransform, RasterError};
-use super::{format_nodata, geokey_directory};
+use super::{check_write_input, format_nodata, geokey_directory};
 use std::io::Write;
 
 /// Side of the square tiles of [`write_geotiff_u16_tiled`], pixels.
@@ -174,30 +174,41 @@ struct Entry {
     bytes: Vec<u8>,
 }
 
-fn shorts(tag: u16, v: &[u16]) -> Entry {
+/// An entry of `count` values of field type `kind`, their bytes in order.
+fn entry<const N: usize>(
+    tag: u16,
+    kind: u16,
+    values: impl ExactSizeIterator<Item = [u8; N]>,
+) -> Entry {
     Entry {
         tag,
-        kind: SHORT,
-        count: v.len() as u32,
-        bytes: v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+        kind,
+        count: values.len() as u32,
+        bytes: values.flatten().collect(),
     }
+}
+
+fn shorts(tag: u16, v: &[u16]) -> Entry {
+    entry(tag, SHORT, v.iter().map(|x| x.to_le_bytes()))
 }
 
 fn longs(tag: u16, v: &[u32]) -> Entry {
-    Entry {
-        tag,
-        kind: LONG,
-        count: v.len() as u32,
-        bytes: v.iter().flat_map(|x| x.to_le_bytes()).collect(),
-    }
+    entry(tag, LONG, v.iter().map(|x| x.to_le_bytes()))
 }
 
 fn doubles(tag: u16, v: &[f64]) -> Entry {
+    entry(tag, DOUBLE, v.iter().map(|x| x.to_le_bytes()))
+}
+
+/// One RATIONAL `n / d`.
+fn rational(tag: u16, n: u32, d: u32) -> Entry {
+    let mut bytes = n.to_le_bytes().to_vec();
+    bytes.extend(d.to_le_bytes());
     Entry {
         tag,
-        kind: DOUBLE,
-        count: v.len() as u32,
-        bytes: v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+        kind: RATIONAL,
+        count: 1,
+        bytes,
     }
 }
 
@@ -269,18 +280,8 @@ pub fn write_geotiff_u16_tiled(
     rows: &mut dyn FnMut(usize, &mut [u16]),
 ) -> Result<Vec<u8>, RasterError> {
     let bad = |m: String| RasterError::WriteInput(m);
-    if width == 0 || height == 0 || u32::try_from(width.max(height)).is_err() {
-        return Err(bad(format!(
-            "size {width}×{height} must be between 1 and 2^32−1"
-        )));
-    }
+    check_write_input(width, height, transform)?;
     let t = transform;
-    let ok = t.dx > 0.0 && t.dy > 0.0 && t.dx.is_finite() && t.dy.is_finite();
-    if !(ok && t.x0.is_finite() && t.y0.is_finite()) {
-        return Err(bad(format!(
-            "invalid geotransform {t:?} (need finite origin, dx, dy > 0)"
-        )));
-    }
     let geokeys = geokey_directory(epsg)?;
     let nodata_text = format_nodata(f64::from(nodata));
     let n = TILE_SIDE;
@@ -337,18 +338,8 @@ pub fn write_geotiff_u16_tiled(
             ascii(42113, &nodata_text),
         ];
         if k == 0 {
-            e.push(Entry {
-                tag: 282,
-                kind: RATIONAL,
-                count: 1,
-                bytes: [1u32, 1].iter().flat_map(|x| x.to_le_bytes()).collect(),
-            });
-            e.push(Entry {
-                tag: 283,
-                kind: RATIONAL,
-                count: 1,
-                bytes: [1u32, 1].iter().flat_map(|x| x.to_le_bytes()).collect(),
-            });
+            e.push(rational(282, 1, 1));
+            e.push(rational(283, 1, 1));
             e.push(shorts(296, &[1])); // no resolution unit
             e.push(doubles(33550, &[t.dx, t.dy, 0.0]));
             e.push(doubles(33922, &[0.0, 0.0, 0.0, t.x0, t.y0, 0.0]));
