@@ -125,51 +125,46 @@ def _null(v):
     return hasattr(v, "isNull") and v.isNull()
 
 
-class ApertureStyler(QgsProcessingLayerPostProcessorInterface):
-    # The interface object must outlive the algorithm run (Python would
-    # collect it), so the class keeps the last one, as QGIS's algorithms do.
+class _Styler(QgsProcessingLayerPostProcessorInterface):
+    """Gives a loaded layer of ``layer_type`` the renderer ``render(layer)``
+    returns (None leaves its style). The interface object must outlive the
+    algorithm run (Python would collect it), so each class keeps the last
+    one, as QGIS's algorithms do."""
+
     instance = None
+    layer_type = QgsVectorLayer
+
+    @staticmethod
+    def render(layer):
+        return None
 
     def postProcessLayer(self, layer, context, feedback):
-        if isinstance(layer, QgsVectorLayer):
-            r = aperture_renderer(layer)
+        if isinstance(layer, self.layer_type):
+            r = self.render(layer)
             if r is not None:
                 layer.setRenderer(r)
                 layer.triggerRepaint()
 
-    @staticmethod
-    def create():
-        ApertureStyler.instance = ApertureStyler()
-        return ApertureStyler.instance
+    @classmethod
+    def create(cls):
+        cls.instance = cls()
+        return cls.instance
 
 
-class VesselStyler(QgsProcessingLayerPostProcessorInterface):
+class ApertureStyler(_Styler):
+    """Survey lines of a plan: by aperture."""
+
+    render = staticmethod(aperture_renderer)
+
+
+class VesselStyler(_Styler):
     """Survey lines of a plan split into sorties: by vessel."""
 
-    instance = None
-
-    def postProcessLayer(self, layer, context, feedback):
-        if isinstance(layer, QgsVectorLayer):
-            r = vessel_renderer(layer)
-            if r is not None:
-                layer.setRenderer(r)
-                layer.triggerRepaint()
-
-    @staticmethod
-    def create():
-        VesselStyler.instance = VesselStyler()
-        return VesselStyler.instance
+    render = staticmethod(vessel_renderer)
 
 
-class CoverageStyler(QgsProcessingLayerPostProcessorInterface):
-    instance = None
+class CoverageStyler(_Styler):
+    """The coverage raster: by pass count."""
 
-    def postProcessLayer(self, layer, context, feedback):
-        if isinstance(layer, QgsRasterLayer):
-            layer.setRenderer(coverage_renderer(layer))
-            layer.triggerRepaint()
-
-    @staticmethod
-    def create():
-        CoverageStyler.instance = CoverageStyler()
-        return CoverageStyler.instance
+    layer_type = QgsRasterLayer
+    render = staticmethod(coverage_renderer)
