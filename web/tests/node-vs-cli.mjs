@@ -3,7 +3,7 @@
 //   node tests/node-vs-cli.mjs   (env: SWATHPLAN = CLI binary, OUT, COUNTS)
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { inflateRawSync } from 'node:zlib';
+import { unzip } from './unzip.mjs';
 import { createRequire } from 'node:module';
 import { join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -46,23 +46,6 @@ check('plan().legs equals plan.geojson', JSON.stringify(r.legs) === JSON.stringi
 // Split into sorties (5 min, two vessels, launched at the start point):
 // exportPlan('sorties') holds the CLI's vesselV/sortieSS files and
 // sorties.csv, each byte for byte, and nothing else.
-const unzip = (buf) => {
-  const files = {};
-  let eocd = buf.length - 22;
-  while (buf.readUInt32LE(eocd) !== 0x06054b50) eocd--;
-  let p = buf.readUInt32LE(eocd + 16);
-  for (let n = buf.readUInt16LE(eocd + 10); n > 0; n--) {
-    const method = buf.readUInt16LE(p + 10), size = buf.readUInt32LE(p + 20);
-    const nameLen = buf.readUInt16LE(p + 28), extra = buf.readUInt16LE(p + 30), comment = buf.readUInt16LE(p + 32);
-    const local = buf.readUInt32LE(p + 42);
-    const name = buf.subarray(p + 46, p + 46 + nameLen).toString();
-    const start = local + 30 + buf.readUInt16LE(local + 26) + buf.readUInt16LE(local + 28);
-    const body = buf.subarray(start, start + size);
-    files[name] = method === 8 ? inflateRawSync(body) : Buffer.from(body);
-    p += 46 + nameLen + extra + comment;
-  }
-  return files;
-};
 const rs = wasm.plan(readFileSync(tif), sc.roi, { resolutionM: 0.1, depthBreaks: [15], start, planner: 'mdnuc', enduranceMin: 5, vessels: 2, noSoundings: true });
 const sdir = join(out, 'cli-sorties');
 execFileSync(cli, ['plan', '--dem', tif, '--roi', roi, '--resolution', '0.1', '--depth-breaks', '15', '--start', start.join(','),
