@@ -1,10 +1,10 @@
 //! Sorties and fleets (issue 16; docs/algorithm.md §3.12): a finished plan
 //! cut into sorties that each leave a launch point, sail consecutive work
-//! of the plan and come back within the endurance less its reserve, and
-//! shared between vessels in contiguous parts of balanced duration.
+//! and come back within the endurance less its reserve, and shared
+//! between vessels in parts of balanced duration.
 //!
-//! The plan's leg order is kept (it is already a tour; contiguous stretches
-//! of it are compact pieces of the area). The work is cut into *pieces*:
+//! One vessel keeps the plan's leg order (it is already a tour; contiguous
+//! stretches of it are compact pieces of the area). The work is cut into *pieces*:
 //! the stretches between the plan's transits (a line with its run-in and
 //! run-out and the turns that join it to the next without a transit);
 //! a piece that does not fit one sortie is cut at its leg boundaries, and a
@@ -19,7 +19,11 @@
 //! - a fleet: the pieces are cut into `N` contiguous parts by a bisection
 //!   on the longest vessel time (each part's time from a greedy sortie cut,
 //!   which is what the programme refines), vessel `v` taking part `v` and
-//!   launch point `v` (or the shared one).
+//!   launch point `v` (or the shared one);
+//! - a fleet from one launch point: sectors of bearing around it instead,
+//!   when they cost at most [`SECTOR_SLACK`] more makespan, each sailing
+//!   its pieces in its own order ([`local_order`]: nearest first, then
+//!   Or-opt), cut by a bisection on their time as sailed ([`bisect_parts`]).
 //!
 //! Owns: [`split`], the per-vessel report ([`SortieReport`]).
 
@@ -581,6 +585,110 @@ fn sector_order(depth: &DepthModel, p: &[Piece], launch: [f64; 2]) -> Vec<usize>
     (0..n).map(|k| idx[(widest + 1 + k) % n].1).collect()
 }
 
+/// Longest chain of pieces an Or-opt move of [`local_order`] relocates.
+const OR_CHAIN: usize = 3;
+/// Improvement passes of [`local_order`].
+const OR_PASSES: usize = 8;
+/// How far along the tour (in pieces, either side) an Or-opt move of
+/// [`local_order`] looks for a new place for its chain in a sector of more
+/// than [`OR_FULL`] pieces; smaller ones search every place. The
+/// nearest-neighbour tour keeps neighbours in space close in the tour, so
+/// a window finds most good moves while a pass stays linear in the pieces
+/// (the full search is quadratic: 5 minutes for the 10^4-leg benchmark,
+/// whose sectors are bisected over; 8 s windowed).
+const OR_WINDOW: usize = 48;
+/// Sectors up to this many pieces get the full Or-opt search.
+const OR_FULL: usize = 400;
+
+/// A sector's own order of its pieces `idx` (indices into `p`): each
+/// sailed the way the plan sails it, nearest start first from the launch
+/// point, then Or-opt (move a chain of one to three pieces to where it
+/// shortens the path; within [`OR_WINDOW`] places in a large sector) until no move gains.
+/// Costs are straight distances from a piece's end to the next one's start
+/// (the plan's own transit length where the next piece follows it in the
+/// plan), the first from the launch point; the routed joins replace them
+/// afterwards ([`Ctx::reorder`]). The plan's order of a sector's pieces
+/// jumps to the other sectors' pieces between them, so its joins are long;
+/// this is the classic nearest-neighbour + Or-opt heuristic for the
+/// asymmetric travelling-salesman path (pieces are not reversed: their
+/// run-ins, run-outs and turns are built for the plan's direction). The
+/// nearest start is found in an R-tree (`rstar`, the index `geo` uses).
+fn local_order(p: &[Piece], idx: &[usize], launch: [f64; 2]) -> Vec<usize> {
+    use rstar::primitives::GeomWithData;
+    use rstar::RTree;
+    let d = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);
+    let join = |i: Option<usize>, j: usize| match i {
+        None => d(launch, p[j].a),
+        Some(i) if i + 1 == j && !p[j].gap.is_empty() => p[j].gap_m,
+        Some(i) => d(p[i].b, p[j].a),
+    };
+    let mut tree = RTree::bulk_load(idx.iter().map(|&j| GeomWithData::new(p[j].a, j)).collect());
+    let mut tour: Vec<usize> = Vec::with_capacity(idx.len());
+    while tree.size() > 0 {
+        let prev = tour.last().copied();
+        let from = prev.map_or(launch, |i| p[i].b);
+        // Straight distance is a lower bound of every join, so the search
+        // stops once the next start is farther than the best join found.
+        let mut best: Option<(f64, GeomWithData<[f64; 2], usize>)> = None;
+        for (item, d2) in tree.nearest_neighbor_iter_with_distance_2(from) {
+            if best.is_some_and(|(c, _)| d2.sqrt() > c) {
+                break;
+            }
+            let c = join(prev, item.data);
+            if best.is_none_or(|(b, it)| c < b || (c == b && item.data < it.data)) {
+                best = Some((c, *item));
+            }
+        }
+        let (_, item) = best.expect("a piece left");
+        tree.remove(&item);
+        tour.push(item.data);
+    }
+    let n = tour.len();
+    let window = if n <= OR_FULL { n } else { OR_WINDOW };
+    for _ in 0..OR_PASSES {
+        let mut gained = false;
+        for len in 1..=OR_CHAIN.min(n.saturating_sub(1)) {
+            let mut i = 0;
+            while i + len <= n {
+                let (first, last) = (tour[i], tour[i + len - 1]);
+                let prev = i.checked_sub(1).map(|k| tour[k]);
+                let next = tour.get(i + len).copied();
+                // What taking the chain out saves (its inner joins stay).
+                let out =
+                    join(prev, first) + next.map_or(0.0, |q| join(Some(last), q) - join(prev, q));
+                // Put it between tour[s - 1] and tour[s]; s in i..=i + len
+                // is where it is.
+                let lo = i.saturating_sub(window);
+                let hi = (i + len + window).min(n);
+                let mut moved: Option<(f64, usize)> = None;
+                for s in (lo..i).chain(i + len + 1..=hi) {
+                    let a = s.checked_sub(1).map(|k| tour[k]);
+                    let b = tour.get(s).copied();
+                    let add = join(a, first) + b.map_or(0.0, |q| join(Some(last), q) - join(a, q));
+                    if add < out - 1e-6 && moved.is_none_or(|(g, _)| add < g) {
+                        moved = Some((add, s));
+                    }
+                }
+                match moved {
+                    Some((_, s)) if s < i => {
+                        tour[s..i + len].rotate_right(len);
+                        gained = true;
+                    }
+                    Some((_, s)) => {
+                        tour[i..s].rotate_left(len);
+                        gained = true;
+                    }
+                    None => i += 1,
+                }
+            }
+        }
+        if !gained {
+            break;
+        }
+    }
+    tour
+}
+
 /// The pieces `lo..hi` cut into sorties from launch `li`: fewest sorties,
 /// then least total time (exact for this order). Returns the sorties as
 /// inclusive index ranges.
@@ -737,6 +845,69 @@ fn balanced_parts(ctx: &Ctx, p: &[Piece], tr: &Trips) -> Vec<usize> {
     best.unwrap_or_else(|| vec![0])
 }
 
+/// Contiguous parts of an order of `len` items for `n` vessels with the
+/// least longest time, by bisection on that time: for a cap, each vessel
+/// in turn takes the longest run that fits it (found by bisection, so
+/// `time(v, lo, hi)` is taken as growing with `hi`); `whole` = one
+/// vessel's time for everything, a cap that always fits. Each part has at
+/// least one item: fewer than `n` parts when `len < n`.
+fn bisect_parts(
+    len: usize,
+    n: usize,
+    whole: f64,
+    time: &dyn Fn(usize, usize, usize) -> f64,
+) -> Vec<usize> {
+    let within = |cap: f64| -> Option<Vec<usize>> {
+        let mut starts = vec![0];
+        let mut lo = 0;
+        while starts.len() < n && lo + 1 < len {
+            let v = starts.len() - 1;
+            // Leave at least one item to each vessel after this one.
+            let max_hi = len.saturating_sub(n - 1 - v).clamp(lo + 1, len - 1);
+            if time(v, lo, lo + 1) > cap {
+                return None;
+            }
+            let (mut ok, mut bad) = (lo + 1, max_hi + 1);
+            while bad - ok > 1 {
+                let mid = (ok + bad) / 2;
+                if time(v, lo, mid) <= cap {
+                    ok = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            lo = ok;
+            starts.push(lo);
+        }
+        (time(starts.len() - 1, lo, len) <= cap).then_some(starts)
+    };
+    if n <= 1 || len <= 1 {
+        return vec![0];
+    }
+    let (mut lo, mut hi) = (0.0, whole);
+    let mut best = within(hi);
+    let mut cap = hi;
+    while best.is_none() && cap.is_finite() {
+        cap *= 2.0;
+        best = within(cap);
+        hi = cap;
+    }
+    for _ in 0..40 {
+        if hi - lo < 1e-3 * hi.max(1.0) {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        match within(mid) {
+            Some(s) => {
+                hi = mid;
+                best = Some(s);
+            }
+            None => lo = mid,
+        }
+    }
+    best.unwrap_or_else(|| vec![0])
+}
+
 /// Time of the sortie `s..=e` from launch `li`.
 fn sortie_time(p: &[Piece], tr: &Trips, li: usize, s: usize, e: usize) -> f64 {
     let inner: f64 = (s..=e)
@@ -876,23 +1047,26 @@ pub fn split(
         // A fleet from one launch point: each vessel a sector around it
         // (contiguous bearings, balanced time), its pieces in the plan's
         // order, joined by routed transits where the plan's are not theirs.
-        let order = sector_order(depth, &p, cfg.launch(0));
-        let q = ctx.reorder(&p, &order, false);
-        let qtr = ctx.trips(&q)?;
-        let first = balanced_parts(&ctx, &q, &qtr);
-        let own = |lo: usize, hi: usize| {
-            let mut part = order[lo..hi].to_vec();
-            part.sort_unstable();
-            part
-        };
-        // The sectors' times as sailed decide the final boundaries.
+        let launch = cfg.launch(0);
+        let order = sector_order(depth, &p, launch);
+        let own = |lo: usize, hi: usize| local_order(&p, &order[lo..hi], launch);
+        // The sectors' times as sailed (their own order, routed joins)
+        // decide the boundaries.
+        let memo = std::cell::RefCell::new(std::collections::HashMap::new());
         let sailed = |_v: usize, lo: usize, hi: usize| {
+            if let Some(&t) = memo.borrow().get(&(lo, hi)) {
+                return t;
+            }
             let q = ctx.reorder(&p, &own(lo, hi), true);
-            match ctx.trips(&q) {
+            let t = match ctx.trips(&q) {
                 Ok(tr) => chunk_time(&ctx, &q, &tr, 0, 0, q.len()),
                 Err(_) => f64::INFINITY,
-            }
+            };
+            memo.borrow_mut().insert((lo, hi), t);
+            t
         };
+        let whole = sailed(0, 0, order.len());
+        let first = bisect_parts(order.len(), cfg.vessels, whole, &sailed);
         let sst = refine_parts(order.len(), first, &sailed);
         let sector_makespan = makespan(part_times(&sst, order.len(), &sailed));
         // Sectors keep the vessels apart; they are taken unless they cost

@@ -139,9 +139,10 @@ fn check_sorties(d: &DepthModel, s: &Split, c: &SortieConfig) {
 }
 
 /// The survey legs of the split are the plan's (points and kind), each
-/// exactly once: none lost, none duplicated, and each vessel's in the
-/// plan's order (a fleet's parts are sectors, so vessel 2's legs need not
-/// follow vessel 1's in the plan).
+/// exactly once: none lost, none duplicated; a leg that follows another
+/// with no transit between them follows it in the plan too (the pieces
+/// are kept whole; a fleet's sectors sail their pieces in their own
+/// order).
 fn check_no_leg_lost(plan: &[Leg], s: &Split) {
     let key = |l: &Leg| (l.kind, l.points_proj.clone());
     let work: Vec<_> = plan
@@ -155,16 +156,19 @@ fn check_no_leg_lost(plan: &[Leg], s: &Split) {
         i.unwrap_or_else(|| panic!("leg {} is not the plan's", l.leg_id))
     };
     let mut seen = vec![false; work.len()];
-    let mut last: std::collections::HashMap<u32, usize> = Default::default();
-    for l in s.legs.iter().filter(|l| l.kind != LegKind::Transit) {
+    let mut last: Option<usize> = None;
+    for l in &s.legs {
+        if l.kind == LegKind::Transit {
+            last = None;
+            continue;
+        }
         let i = rank(l);
         assert!(!seen[i], "plan leg {i} twice");
         seen[i] = true;
-        let v = l.sortie.map_or(0, |t| t.vessel);
-        if let Some(&j) = last.get(&v) {
-            assert!(i > j, "vessel {v}: plan leg {i} after {j}");
+        if let Some(j) = last {
+            assert_eq!(i, j + 1, "plan leg {i} straight after {j}");
         }
-        last.insert(v, i);
+        last = Some(i);
     }
     assert!(seen.iter().all(|&x| x), "legs lost");
 }
@@ -373,6 +377,22 @@ fn without_endurance_a_fleet_sails_one_sortie_each() {
     check_no_leg_lost(&plan, &s);
 }
 
+/// The bisection of a fleet's parts: more vessels than items gives one
+/// item a part (the property test's one-line plan for four vessels once
+/// asked it for an empty part and sliced out of range); otherwise each
+/// vessel at least one item, and the longest part least.
+#[test]
+fn bisected_parts_are_balanced_and_never_empty() {
+    let time = |_v: usize, lo: usize, hi: usize| (hi - lo) as f64;
+    assert_eq!(bisect_parts(2, 4, 2.0, &time), vec![0, 1]);
+    assert_eq!(bisect_parts(1, 3, 1.0, &time), vec![0]);
+    assert_eq!(bisect_parts(9, 3, 9.0, &time), vec![0, 3, 6]);
+    // One heavy item: it gets a vessel to itself.
+    let heavy =
+        |_v: usize, lo: usize, hi: usize| (lo..hi).map(|i| if i == 0 { 10.0 } else { 1.0 }).sum();
+    assert_eq!(bisect_parts(6, 2, 15.0, &heavy), vec![0, 1]);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 48,
@@ -383,7 +403,7 @@ proptest! {
 
     /// Any plan, endurance, reserve, fleet and launch point: every sortie
     /// within the budget, from and back to its launch point, continuous;
-    /// the work legs exactly once, in order.
+    /// the work legs exactly once, each piece whole.
     #[test]
     fn budget_held_and_no_leg_lost_or_duplicated(
         n in 1usize..14,
