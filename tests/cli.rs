@@ -2261,4 +2261,62 @@ fn sorties_and_fleets_keep_the_budget_the_launch_points_and_the_coverage() {
     // Unsplit plans have no such fields.
     let g = read_json(&whole.join("plan.geojson"));
     assert!(g["features"][0]["properties"].get("vessel").is_none());
+    // `export` of the split plan's GeoJSON (a plan edited elsewhere) writes
+    // the same sortie folders, each with its sortie's legs.
+    let nav = t.path().join("nav");
+    let o = run(&[
+        "export",
+        "--plan",
+        split.join("plan.geojson").to_str().unwrap(),
+        "--dem",
+        dem,
+        "--out",
+        nav.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["sorties"].as_u64(), Some(n));
+    for (v, k) in by.keys() {
+        let dir = format!("vessel{v}/sortie{k:02}");
+        let names = |root: &Path| {
+            folder_files(&root.join(&dir))
+                .into_keys()
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(names(&nav), names(&split), "{dir}");
+        let legs = |root: &Path| {
+            std::fs::read_to_string(root.join(&dir).join("legs.csv"))
+                .unwrap()
+                .lines()
+                .count()
+        };
+        assert_eq!(legs(&nav), legs(&split), "{dir}: legs.csv rows");
+    }
+    assert!(!nav.join("vessel1/sortie00").exists());
+    // A feature with a vessel and no sortie, or vessel 0: one line, no output.
+    let text = std::fs::read_to_string(split.join("plan.geojson")).unwrap();
+    for (from, to, needle) in [
+        ("\"sortie\":1", "\"sortie\":null", "a vessel and no sortie"),
+        ("\"vessel\":1", "\"vessel\":0", "vessel 0"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let bad = t.path().join("bad.geojson");
+        std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
+        let out = t.path().join("bad-out");
+        refuses(
+            &[
+                "export",
+                "--plan",
+                bad.to_str().unwrap(),
+                "--dem",
+                dem,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            needle,
+            &out,
+        );
+    }
 }

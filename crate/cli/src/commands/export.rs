@@ -8,7 +8,9 @@ use crate::failure::Failure;
 use crate::io::{read_file, write_atomic};
 use crate::progress::Reporter;
 use swathplan_core::export::autopilot::mission_len;
-use swathplan_core::export::bundle::{autopilot_files, leg_files, BundleError};
+use swathplan_core::export::bundle::{
+    autopilot_files, by_sortie, leg_files, per_sortie, sortie_route_formats, BundleError,
+};
 use swathplan_core::export::kml::KmlExtras;
 use swathplan_core::export::thin::{fit_mission, Water};
 use swathplan_core::input::crs::{parse_crs, utm_epsg_for, Crs};
@@ -85,6 +87,7 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
     let bundle_failure = |e: BundleError| Failure::internal(e.to_string());
     let mut files =
         leg_files(&legs, &crs, &formats, &extras, "SwathPlan line plan").map_err(bundle_failure)?;
+    let sorties = by_sortie(&legs).len();
     let water = inputs.as_ref().map(|i| Water::new(&i.depth, 0.0, 0.0));
     let (tolerance_m, thinned, warning) =
         fit_mission(&legs, a.max_waypoints as usize, water.as_ref());
@@ -96,6 +99,16 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::internal(e.to_string()))?;
     }
     files.extend(autopilot_files(&thinned, &crs, &formats).map_err(bundle_failure)?);
+    // A split plan (lines with vessel and sortie): each sortie's folder,
+    // as `plan` writes it.
+    let route = sortie_route_formats(&formats);
+    let name = "SwathPlan line plan";
+    files.extend(
+        per_sortie(&legs, |l| leg_files(l, &crs, &route, &extras, name)).map_err(bundle_failure)?,
+    );
+    files.extend(
+        per_sortie(&thinned, |l| autopilot_files(l, &crs, &formats)).map_err(bundle_failure)?,
+    );
     let written = write_atomic(&a.out, &files)?;
     let vertices = |l: &[Leg]| -> usize { l.iter().map(|x| x.points_proj.len()).sum() };
     let report = serde_json::json!({
@@ -107,9 +120,15 @@ pub fn run_export(a: &ExportArgs) -> Result<(), Failure> {
         "waypoints": mission_len(&thinned),
         "waypoints_dropped": vertices(&legs) - vertices(&thinned),
         "thinning_tolerance_m": (tolerance_m * 1000.0).round() / 1000.0,
+        "sorties": sorties,
     });
+    let in_sorties = match sorties {
+        0 => String::new(),
+        1 => " in 1 sortie".into(),
+        n => format!(" in {n} sorties"),
+    };
     rep.note(&format!(
-        "wrote {} files to {} ({} legs, EPSG:{})",
+        "wrote {} files to {} ({} legs{in_sorties}, EPSG:{})",
         written.len(),
         a.out.display(),
         legs.len(),

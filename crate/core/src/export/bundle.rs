@@ -219,23 +219,18 @@ pub fn plan_files(
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
         files.extend(autopilot_files(&t.legs, crs, &opts.formats)?);
         if summary.sorties.is_some() {
-            for (dir, legs) in by_sortie(&t.legs) {
-                for (n, b) in autopilot_files(&legs, crs, &opts.formats)? {
-                    files.push((format!("{dir}/{n}"), b));
-                }
-            }
+            files.extend(per_sortie(&t.legs, |l| {
+                autopilot_files(l, crs, &opts.formats)
+            })?);
         }
         watch.lap(progress, "autopilot");
     }
     if let Some(s) = &summary.sorties {
         // Route formats per sortie, and the summary table.
-        let route = [Format::Lnw, Format::Rtz, Format::Csv];
-        let formats: Vec<Format> = route.into_iter().filter(|f| want(*f)).collect();
-        for (dir, legs) in by_sortie(legs) {
-            for (n, b) in leg_files(&legs, crs, &formats, &extras, &name)? {
-                files.push((format!("{dir}/{n}"), b));
-            }
-        }
+        let formats = sortie_route_formats(&opts.formats);
+        files.extend(per_sortie(legs, |l| {
+            leg_files(l, crs, &formats, &extras, &name)
+        })?);
         files.push(("sorties.csv".into(), sorties_csv(s)));
         watch.lap(progress, "sorties");
     }
@@ -254,19 +249,45 @@ pub fn plan_files(
 }
 
 /// The legs of each sortie, in order, with its folder
-/// (`vessel1/sortie01`); legs outside a sortie are left out.
+/// (`vessel1/sortie01`), the sorties by vessel then sortie; legs outside a
+/// sortie are left out. A sortie's legs need not be consecutive (a line
+/// plan edited elsewhere): each keeps its place among its sortie's.
 pub fn by_sortie(legs: &[Leg]) -> Vec<(String, Vec<Leg>)> {
-    let mut out: Vec<(crate::route::legs::SortieTag, Vec<Leg>)> = Vec::new();
+    let mut out: std::collections::BTreeMap<crate::route::legs::SortieTag, Vec<Leg>> =
+        Default::default();
     for l in legs {
-        let Some(t) = l.sortie else { continue };
-        match out.last_mut() {
-            Some((u, v)) if *u == t => v.push(l.clone()),
-            _ => out.push((t, vec![l.clone()])),
+        if let Some(t) = l.sortie {
+            out.entry(t).or_default().push(l.clone());
         }
     }
     out.into_iter()
         .map(|(t, v)| (format!("vessel{}/sortie{:02}", t.vessel, t.sortie), v))
         .collect()
+}
+
+/// The formats written again in each sortie's folder: the route files
+/// (`plan.lnw`, `plan.rtz`, `legs.csv`) among `formats`; the autopilot
+/// missions are added from the thinned legs.
+pub fn sortie_route_formats(formats: &[Format]) -> Vec<Format> {
+    [Format::Lnw, Format::Rtz, Format::Csv]
+        .into_iter()
+        .filter(|f| formats.contains(f))
+        .collect()
+}
+
+/// `files(legs)` for each sortie of `legs` ([`by_sortie`]), named inside
+/// the sortie's folder (`vessel1/sortie01/plan.rtz`).
+pub fn per_sortie(
+    legs: &[Leg],
+    mut files: impl FnMut(&[Leg]) -> Result<Files, BundleError>,
+) -> Result<Files, BundleError> {
+    let mut out = Files::new();
+    for (dir, l) in by_sortie(legs) {
+        for (n, b) in files(&l)? {
+            out.push((format!("{dir}/{n}"), b));
+        }
+    }
+    Ok(out)
 }
 
 /// The files of the sorties among a plan's files ([`plan_files`]): every

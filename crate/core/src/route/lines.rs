@@ -13,7 +13,7 @@
 use crate::config::Planner;
 use crate::input::crs::{Crs, Transformer, WGS84};
 use crate::input::roi::{legacy_crs, RoiError};
-use crate::route::legs::{Leg, LegKind};
+use crate::route::legs::{Leg, LegKind, SortieTag};
 use serde_json::Value;
 use thiserror::Error;
 
@@ -29,6 +29,12 @@ pub enum LinesError {
     BadAperture { index: usize, value: f64 },
     #[error("line feature {0} has a non-finite or out-of-range coordinate")]
     BadCoordinate(usize),
+    #[error("line feature {index} has {what} {value}; give vessel and sortie as whole numbers from 1, both or neither")]
+    BadSortie {
+        index: usize,
+        what: &'static str,
+        value: String,
+    },
     #[error("plan CRS: {0}")]
     Crs(String),
 }
@@ -44,7 +50,50 @@ fn number(props: &Value, keys: &[&str]) -> Option<f64> {
         .find_map(|k| props.get(*k).and_then(Value::as_f64))
 }
 
-/// Reads line features into legs in `target`'s projected coordinates.
+/// A feature's vessel and sortie (`vessel`/`sortie`, or the shapefile's
+/// `VESSEL`/`SORTIE`, as a split plan writes them): both whole numbers
+/// from 1, or neither (null or absent).
+fn sortie_tag(props: &Value, index: usize) -> Result<Option<SortieTag>, LinesError> {
+    let field = |keys: [&'static str; 2]| -> Result<Option<u32>, LinesError> {
+        let Some(v) = keys
+            .iter()
+            .find_map(|k| props.get(*k))
+            .filter(|v| !v.is_null())
+        else {
+            return Ok(None);
+        };
+        v.as_u64()
+            .or_else(|| {
+                v.as_f64()
+                    .filter(|x| x.fract() == 0.0 && *x >= 1.0)
+                    .map(|x| x as u64)
+            })
+            .filter(|&n| (1..=u32::MAX as u64).contains(&n))
+            .map(|n| Some(n as u32))
+            .ok_or_else(|| LinesError::BadSortie {
+                index,
+                what: keys[0],
+                value: v.to_string(),
+            })
+    };
+    match (field(["vessel", "VESSEL"])?, field(["sortie", "SORTIE"])?) {
+        (Some(vessel), Some(sortie)) => Ok(Some(SortieTag { vessel, sortie })),
+        (None, None) => Ok(None),
+        (Some(v), None) => Err(LinesError::BadSortie {
+            index,
+            what: "a vessel and no sortie: vessel",
+            value: v.to_string(),
+        }),
+        (None, Some(s)) => Err(LinesError::BadSortie {
+            index,
+            what: "a sortie and no vessel: sortie",
+            value: s.to_string(),
+        }),
+    }
+}
+
+/// Reads line features into legs in `target`'s projected coordinates,
+/// with their vessel and sortie when the features carry them.
 pub fn parse_lines(
     text: &str,
     target: &Crs,
@@ -103,6 +152,7 @@ pub fn parse_lines(
         let kind = kind
             .filter(|k| k.logs() == logging)
             .unwrap_or(LegKind::plain(logging));
+        let sortie = sortie_tag(&props, i)?;
         let speed = number(&props, &["speed_ms", "SPEED_MS"])
             .filter(|s| *s > 0.0)
             .unwrap_or(default_speed_ms);
@@ -145,7 +195,7 @@ pub fn parse_lines(
                 duration_s: length_m / speed,
                 logging,
                 kind,
-                sortie: None,
+                sortie,
                 points_proj: pts,
             });
         }
@@ -189,5 +239,47 @@ mod tests {
             parse_lines("nope", &utm, None, 2.0),
             Err(LinesError::Syntax(_))
         ));
+    }
+
+    #[test]
+    fn reads_vessel_and_sortie_both_or_neither() {
+        let utm = Crs::from_epsg(32631).unwrap();
+        let line = |props: &str| {
+            format!(
+                r#"{{"type":"Feature","properties":{{"aperture_deg":120{props}}},"geometry":{{"type":"LineString","coordinates":[[3.2,42.04],[3.201,42.04]]}}}}"#
+            )
+        };
+        let tag = |props: &str| parse_lines(&line(props), &utm, None, 2.0).map(|l| l[0].sortie);
+        assert_eq!(tag(""), Ok(None));
+        assert_eq!(tag(r#","vessel":null,"sortie":null"#), Ok(None));
+        assert_eq!(
+            tag(r#","vessel":2,"sortie":3"#),
+            Ok(Some(SortieTag {
+                vessel: 2,
+                sortie: 3
+            }))
+        );
+        // The shapefile's field names, a whole number written as a float.
+        assert_eq!(
+            tag(r#","VESSEL":1.0,"SORTIE":4"#),
+            Ok(Some(SortieTag {
+                vessel: 1,
+                sortie: 4
+            }))
+        );
+        for bad in [
+            r#","vessel":0,"sortie":1"#,
+            r#","vessel":1.5,"sortie":1"#,
+            r#","vessel":"a","sortie":1"#,
+            r#","vessel":1"#,
+            r#","sortie":1"#,
+        ] {
+            let e = tag(bad).unwrap_err();
+            assert!(
+                matches!(e, LinesError::BadSortie { index: 0, .. }),
+                "{bad}: {e:?}"
+            );
+            assert!(e.to_string().contains("whole numbers from 1"), "{e}");
+        }
     }
 }
