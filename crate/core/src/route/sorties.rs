@@ -815,18 +815,24 @@ fn balanced_parts(ctx: &Ctx, p: &[Piece], tr: &Trips) -> Vec<usize> {
     if ctx.cfg.vessels <= 1 || p.len() <= 1 {
         return vec![0];
     }
-    let mut hi = 0.0;
     let mut g = Greedy::start(tr, 0, p, 0, 0.0);
     for i in 1..p.len() {
         g = g.add(ctx, tr, 0, p, i);
     }
-    hi += g.time(tr, 0, p.len() - 1);
+    let hi = g.time(tr, 0, p.len() - 1);
     // One launch for all: one vessel's whole time is feasible; with a
     // launch per vessel, grow until it is.
-    let mut best = parts_within(ctx, p, tr, hi);
-    while best.is_none() {
+    least_cap(hi, |cap| parts_within(ctx, p, tr, cap))
+}
+
+/// The parts for the least cap on the longest vessel time that `within`
+/// accepts (to 0.1 %), by bisection: from `hi`, doubled until it fits;
+/// one part when none does.
+fn least_cap(mut hi: f64, within: impl Fn(f64) -> Option<Vec<usize>>) -> Vec<usize> {
+    let mut best = within(hi);
+    while best.is_none() && hi.is_finite() {
         hi *= 2.0;
-        best = parts_within(ctx, p, tr, hi);
+        best = within(hi);
     }
     let mut lo = 0.0;
     for _ in 0..60 {
@@ -834,7 +840,7 @@ fn balanced_parts(ctx: &Ctx, p: &[Piece], tr: &Trips) -> Vec<usize> {
             break;
         }
         let mid = 0.5 * (lo + hi);
-        match parts_within(ctx, p, tr, mid) {
+        match within(mid) {
             Some(s) => {
                 hi = mid;
                 best = Some(s);
@@ -884,28 +890,7 @@ fn bisect_parts(
     if n <= 1 || len <= 1 {
         return vec![0];
     }
-    let (mut lo, mut hi) = (0.0, whole);
-    let mut best = within(hi);
-    let mut cap = hi;
-    while best.is_none() && cap.is_finite() {
-        cap *= 2.0;
-        best = within(cap);
-        hi = cap;
-    }
-    for _ in 0..40 {
-        if hi - lo < 1e-3 * hi.max(1.0) {
-            break;
-        }
-        let mid = 0.5 * (lo + hi);
-        match within(mid) {
-            Some(s) => {
-                hi = mid;
-                best = Some(s);
-            }
-            None => lo = mid,
-        }
-    }
-    best.unwrap_or_else(|| vec![0])
+    least_cap(whole, within)
 }
 
 /// Time of the sortie `s..=e` from launch `li`.
