@@ -118,25 +118,19 @@ fn main() {
         std::process::exit(2);
     }
     let tmp = std::env::temp_dir().join(format!("swathplan-run-bench-{}", std::process::id()));
-    let base = |res: &str, out: &str, extra: &[&str]| -> Vec<String> {
-        let mut a: Vec<String> = ["plan", "--dem"].iter().map(|s| s.to_string()).collect();
-        a.push(dem.display().to_string());
-        a.push("--roi".into());
-        a.push(roi.display().to_string());
-        for s in [
-            "--resolution",
-            res,
-            "--depth-breaks",
-            "15",
-            "--progress",
-            "json",
-            "--out",
-        ] {
-            a.push(s.into());
-        }
+    // `plan` on a raster and ROI into tmp/out, timing lines on, then `flags`.
+    let plan = |dem: &Path, roi: &Path, out: &str, flags: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = vec!["plan".into(), "--dem".into(), dem.display().to_string()];
+        a.extend(["--roi".into(), roi.display().to_string()]);
+        a.extend(["--progress".into(), "json".into(), "--out".into()]);
         a.push(tmp.join(out).display().to_string());
-        a.extend(extra.iter().map(|s| s.to_string()));
+        a.extend(flags.iter().map(|s| s.to_string()));
         a
+    };
+    let base = |res: &str, out: &str, extra: &[&str]| -> Vec<String> {
+        let mut flags = vec!["--resolution", res, "--depth-breaks", "15"];
+        flags.extend_from_slice(extra);
+        plan(&dem, &roi, out, &flags)
     };
     // (label, args, the figures when it was filed)
     let mut cases: Vec<(String, Vec<String>, &str)> = vec![
@@ -172,25 +166,18 @@ fn main() {
             .arg(&groi)
             .status();
         if made.is_ok_and(|s| s.success()) {
-            let mut a: Vec<String> = vec!["plan".into(), "--dem".into(), tif.display().to_string()];
-            a.extend(["--roi".into(), groi.display().to_string()]);
-            for s in [
-                "--resolution",
-                "0.25",
-                "--bands",
-                "4",
-                "--progress",
-                "json",
-                "--out",
-            ] {
-                a.push(s.into());
-            }
-            a.push(tmp.join("big").display().to_string());
             cases.push((
                 "saddle 50 km² at 25 cm (8·10⁸ cells), --bands 4".into(),
-                a,
+                plan(
+                    &tif,
+                    &groi,
+                    "big",
+                    &["--resolution", "0.25", "--bands", "4"],
+                ),
                 "refused / out of memory",
             ));
+        } else {
+            eprintln!("BIG=1: `swathplan scene saddle --scale 88.4 --cell 5` failed; the 50 km² case is left out");
         }
     }
     println!(
