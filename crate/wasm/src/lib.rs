@@ -158,7 +158,7 @@ export interface Summary {
   reversed: boolean; first_line: string | null; resumed_from_leg: number | null; skip_lanes: boolean;
   draft_m: number; tide_m: number; min_depth_m: number; epsg: number | null; value_convention: string | null;
   warnings: string[]; aperture_schedule: ApertureStep[]; waypoints: number | null; waypoints_dropped: number | null;
-  thinning_tolerance_m: number | null; thinning_coverage_cost_pp: number | null;
+  thinning_tolerance_m: number | null; thinning_swath_exponent: number | null; thinning_coverage_cost_pp: number | null;
   coverage_pct?: number; sounding_coverage_pct?: number; overlap_pct?: number; soundings_per_cell?: number;
   valid_cells?: number; gap_area_m2?: number; evaluate_ms?: number;
   turns: number; compliance: Compliance | null; infill: InfillSummary | null;

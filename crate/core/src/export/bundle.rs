@@ -200,11 +200,19 @@ pub fn plan_files(
         watch.lap(progress, "thinning");
         if t.waypoints_dropped > 0 {
             progress.message(&format!(
-                "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}",
+                "autopilot files thinned to {} items (--max-waypoints {}): {} vertices dropped at {:.3} m tolerance{}{}",
                 t.waypoints,
                 cfg.max_waypoints,
                 t.waypoints_dropped,
                 t.tolerance_m,
+                if t.swath_exponent > 0.0 {
+                    format!(
+                        " where the swath is widest, × (swath / widest)^{} elsewhere",
+                        t.swath_exponent
+                    )
+                } else {
+                    String::new()
+                },
                 t.coverage_cost_pp
                     .map_or(String::new(), |pp| format!(", coverage cost {pp:.3} pp"))
             ));
@@ -216,6 +224,7 @@ pub fn plan_files(
         summary.waypoints = Some(t.waypoints);
         summary.waypoints_dropped = Some(t.waypoints_dropped);
         summary.thinning_tolerance_m = Some(t.tolerance_m);
+        summary.thinning_swath_exponent = Some(t.swath_exponent);
         summary.thinning_coverage_cost_pp = t.coverage_cost_pp;
         files.extend(autopilot_files(&t.legs, crs, &opts.formats)?);
         if summary.sorties.is_some() {

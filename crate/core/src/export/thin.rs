@@ -1,8 +1,25 @@
 //! Thinning the path for autopilots, which store a limited number of
 //! mission items (ArduPilot Rover: 700 on many boards with the default
-//! storage): Douglas–Peucker ([`geo::Simplify`]) on each leg in the
-//! projected CRS, with the smallest tolerance whose mission fits, and the
-//! coverage cost of the thinned path measured with the real coverage model.
+//! storage): Douglas–Peucker on each leg in the projected CRS, with the
+//! smallest tolerance whose mission fits, and the coverage cost of the
+//! thinned path measured with the real coverage model.
+//!
+//! How far a line may stray from its planned track before the swath edges
+//! stop meeting grows with its swath, so the plan's thinning
+//! ([`thin_for_autopilot`]) gives each vertex of a logging leg a tolerance
+//! that narrows with the swath the sonar paints there ([`SwathScale`]:
+//! `t · (w / w_widest)^p`, `w = 2·z·tan(θ/2)` at the local range `z` with
+//! the leg's aperture `θ`), and searches the smallest `t` that fits: a
+//! line in 2 m of water keeps its bends while one in 40 m is straightened.
+//! It tries the square root of the swath first and one tolerance for all
+//! (`p = 0`, the classic thinning) when that costs more coverage than
+//! allowed, and keeps the cheaper ([`SWATH_EXPONENTS`]). Transits and
+//! run-ins do not log, so they are reduced to the fewest vertices that
+//! keep them on safe water. [`geo::Simplify`] has one tolerance for a
+//! whole line, hence the own Douglas–Peucker with a tolerance per vertex
+//! ([`simplify_idx_scaled`]); lines without a depth model (the `export`
+//! command on edited lines) use [`geo::Simplify`] with one tolerance in
+//! metres ([`fit_mission`]).
 //!
 //! Each leg is simplified on its own, so its first and last points — where
 //! the aperture and speed change — are never removed. A simplified segment
@@ -50,8 +67,12 @@ pub struct Thinning {
     pub waypoints: usize,
     /// Vertices removed by thinning.
     pub waypoints_dropped: usize,
-    /// Douglas–Peucker tolerance used, metres (0 = not thinned).
+    /// Douglas–Peucker tolerance at the widest swath, metres (0 = survey
+    /// lines not thinned); the largest a survey vertex got.
     pub tolerance_m: f64,
+    /// How the tolerance narrows with the swath ([`SwathScale`]): 0.5 its
+    /// square root, 0 one tolerance everywhere.
+    pub swath_exponent: f64,
     /// Swath coverage of the unthinned minus the thinned path, percentage
     /// points; `None` when not thinned or not evaluated.
     pub coverage_cost_pp: Option<f64>,
@@ -78,6 +99,210 @@ pub fn simplify_legs(legs: &[Leg], tol_m: f64, water: Option<&Water>) -> Vec<Leg
         })
         .collect()
 }
+
+/// Douglas–Peucker with a tolerance per vertex: the indices kept of `pts`
+/// (first and last always), where a dropped vertex `i` lies within
+/// `tol[i]` of the kept segment that replaces it. Where the farthest
+/// vertex of a stretch (measured in multiples of its own tolerance) is out
+/// of tolerance it is kept and both halves are simplified again, as in the
+/// classic algorithm, which this is when every tolerance is the same.
+pub fn simplify_idx_scaled(pts: &[[f64; 2]], tol: &[f64]) -> Vec<usize> {
+    let n = pts.len();
+    if n <= 2 {
+        return (0..n).collect();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let mut worst = (1.0, None);
+        for i in a + 1..b {
+            let r = seg_dist(pts[i], pts[a], pts[b]) / tol[i];
+            if r > worst.0 {
+                worst = (r, Some(i));
+            }
+        }
+        if let (_, Some(i)) = worst {
+            keep[i] = true;
+            stack.push((a, i));
+            stack.push((i, b));
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+fn seg_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+/// How the thinning tolerance follows the swath: vertex `i` of a logging
+/// leg may move `t · (wᵢ / w_widest)^p` from the thinned line, `wᵢ` the
+/// flat-bottom swath of the leg's aperture at the range below the
+/// transducer there (the leg's mean-depth swath where the vertex has no
+/// depth; at least one resolution) and `t` the tolerance at the widest
+/// swath, metres. `p = 0` is the classic single tolerance. Vertices of
+/// legs that do not log have no tolerance limit (they keep what the water
+/// needs).
+#[derive(Clone, Debug)]
+pub struct SwathScale {
+    /// `(wᵢ / w_widest)^p` per vertex per leg; infinite off logging legs.
+    weights: Vec<Vec<f64>>,
+    /// Narrowest weight of a logging vertex.
+    min_weight: f64,
+    pub exponent: f64,
+}
+
+impl SwathScale {
+    pub fn new(
+        legs: &[Leg],
+        depth: &DepthModel,
+        config: &crate::config::PlanConfig,
+        exponent: f64,
+    ) -> Self {
+        use crate::config::sensor::swath_width_m;
+        let floor = config.sensor.resolution_m.max(1e-3);
+        let widths: Vec<Vec<f64>> = legs
+            .iter()
+            .map(|l| {
+                l.points_proj
+                    .iter()
+                    .map(|p| {
+                        if !l.logging {
+                            return f64::INFINITY;
+                        }
+                        let q = depth.to_local(p[0], p[1]);
+                        depth
+                            .sample(q[0], q[1])
+                            .map(|d| {
+                                swath_width_m(d - config.draft_m + config.tide_m, l.aperture_deg)
+                            })
+                            .filter(|w| w.is_finite() && *w > 0.0)
+                            .unwrap_or(l.swath_m)
+                            .max(floor)
+                    })
+                    .collect()
+            })
+            .collect();
+        let widest = widths
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|w| w.is_finite())
+            .fold(floor, f64::max);
+        let weights: Vec<Vec<f64>> = widths
+            .iter()
+            .map(|ws| {
+                ws.iter()
+                    .map(|&w| {
+                        if w.is_finite() {
+                            (w / widest).powf(exponent)
+                        } else {
+                            w
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let min_weight = weights.iter().flatten().copied().fold(1.0, f64::min);
+        SwathScale {
+            weights,
+            min_weight,
+            exponent,
+        }
+    }
+
+    /// A tolerance that reduces every logging leg to its ends.
+    fn reach(&self, legs: &[Leg]) -> f64 {
+        extent(legs).max(1.0) / self.min_weight
+    }
+}
+
+/// Simplifies every leg with tolerance `t` at the widest swath, scaled per
+/// vertex by `scale` ([`simplify_idx_scaled`]); with `water`, a simplified
+/// segment that leaves it gets dropped vertices back.
+pub fn simplify_legs_scaled(
+    legs: &[Leg],
+    scale: &SwathScale,
+    t: f64,
+    water: Option<&Water>,
+) -> Vec<Leg> {
+    legs.iter()
+        .zip(&scale.weights)
+        .map(|(l, w)| {
+            if t <= 0.0 || l.points_proj.len() <= 2 {
+                return l.clone();
+            }
+            let tol: Vec<f64> = w.iter().map(|w| t * w).collect();
+            let mut keep = simplify_idx_scaled(&l.points_proj, &tol);
+            if let Some(w) = water {
+                keep = w.repair(&l.points_proj, keep);
+            }
+            Leg {
+                points_proj: keep.iter().map(|&i| l.points_proj[i]).collect(),
+                ..l.clone()
+            }
+        })
+        .collect()
+}
+
+/// The smallest tolerance `t` at the widest swath (to 1 mm, by bisection)
+/// whose mission has at most `max` items, with the thinned legs; the legs
+/// as they are when they fit. Transits and run-ins are straightened first
+/// (they cost no coverage), survey lines only as far as the limit needs.
+/// `None` when even every logging leg reduced to its ends (plus the
+/// vertices kept to stay on water) does not fit.
+pub fn fit_scaled(
+    legs: &[Leg],
+    scale: &SwathScale,
+    max: usize,
+    water: Option<&Water>,
+) -> Option<(f64, Vec<Leg>)> {
+    use super::autopilot::mission_len;
+    if mission_len(legs) <= max {
+        return Some((0.0, legs.to_vec()));
+    }
+    let legs: Vec<Leg> = simplify_legs_scaled(legs, scale, 1.0, water)
+        .into_iter()
+        .zip(legs)
+        .map(|(t, l)| if l.logging { l.clone() } else { t })
+        .collect();
+    if mission_len(&legs) <= max {
+        return Some((0.0, legs));
+    }
+    let mut hi = scale.reach(&legs);
+    let thinned_hi = simplify_legs_scaled(&legs, scale, hi, water);
+    if mission_len(&thinned_hi) > max {
+        return None;
+    }
+    let (mut lo, mut best) = (0.0, thinned_hi);
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        let t = simplify_legs_scaled(&legs, scale, mid, water);
+        if mission_len(&t) <= max {
+            hi = mid;
+            best = t;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi, best))
+}
+
+/// Exponents `p` of [`SwathScale`] the plan's thinning tries, in order:
+/// the square root of the swath first (on the Medes islands at 25 cm it
+/// costs 0.80 points where one tolerance costs 1.30 and the plain swath
+/// share 0.89), then the classic single tolerance (cheaper where the limit
+/// leaves a few vertices per kilometre: 12.9 points against 15.0 at 10 cm).
+pub const SWATH_EXPONENTS: [f64; 2] = [0.5, 0.0];
 
 /// The navigable water of the plan, for keeping thinned segments wet.
 pub struct Water<'a> {
@@ -227,63 +452,65 @@ pub fn thin_for_autopilot(
         c.clearance_m,
     ));
     let mut warnings = Vec::new();
-    let (tol, thinned, warning) = fit_mission(legs, cfg.max_waypoints, Some(&water));
-    warnings.extend(warning);
-    let (mut tol, mut thinned) = (tol, thinned);
     // Swath coverage is what thinning can lose: scored only where the
     // thinned legs depart from the plan's, against the plan's evaluation.
-    let score_cost = |cand: &[Leg],
-                      cov: &crate::coverage::Coverage,
-                      e: &EvaluateOptions,
-                      progress: &mut dyn Progress|
-     -> Result<f64, ExportError> {
-        Ok(cov.stats.coverage_pct - thinned_coverage_pct(inputs, out, cov, cand, e, progress)?)
-    };
-    let mut cost = match (eval, &out.coverage) {
-        (Some(e), Some(cov)) if vertices(legs) > vertices(&thinned) => {
-            Some(score_cost(&thinned, cov, e, progress)?)
+    let score = |cand: &[Leg], progress: &mut dyn Progress| -> Result<Option<f64>, ExportError> {
+        let survey_thinned = legs
+            .iter()
+            .zip(cand)
+            .any(|(a, b)| a.logging && a.points_proj.len() > b.points_proj.len());
+        match (eval, &out.coverage) {
+            (Some(e), Some(cov)) if survey_thinned => Ok(Some(
+                cov.stats.coverage_pct - thinned_coverage_pct(inputs, out, cov, cand, e, progress)?,
+            )),
+            // Only transits thinned: they do not log, so nothing is lost.
+            (Some(_), Some(_)) if vertices(legs) > vertices(cand) => Ok(Some(0.0)),
+            _ => Ok(None),
         }
-        _ => None,
     };
-    // The cost is not monotone in the tolerance (a coarser line can fall
-    // where the swath edges still meet): when the smallest fitting
-    // tolerance costs too much, try a few coarser ones (which fit too) and
-    // keep the cheapest.
-    if let (Some(pp), Some(e), Some(cov)) = (cost, eval, &out.coverage) {
-        if pp > cfg.max_cost_pp {
-            let mut best = (pp, tol, None);
-            let mut scored = vec![thinned.clone()];
-            for f in [1.15, 1.35, 1.6] {
-                let cand = simplify_legs(legs, tol * f, Some(&water));
-                // A coarser tolerance often gives the same mission (always
-                // when nothing fitted and every leg is down to its ends):
-                // its cost is known, so it is not scored again.
-                if scored.iter().any(|t| same_points(t, &cand)) {
-                    continue;
-                }
-                let cpp = score_cost(&cand, cov, e, progress)?;
-                scored.push(cand.clone());
-                if cpp < best.0 {
-                    best = (cpp, tol * f, Some(cand));
-                }
-                if cpp <= cfg.max_cost_pp {
-                    break;
-                }
+    // The smallest fitting tolerance of each exponent in turn, until one
+    // costs at most the allowance; the cheapest is kept (the first when
+    // the plan is not evaluated).
+    let mut best: Option<(Option<f64>, f64, f64, Vec<Leg>)> = None;
+    for p in SWATH_EXPONENTS {
+        let scale = SwathScale::new(legs, &inputs.depth, c, p);
+        let (t, cand) = match fit_scaled(legs, &scale, cfg.max_waypoints, Some(&water)) {
+            Some(fit) => fit,
+            None => {
+                // Nothing fits: the smallest mission thinning can make,
+                // with a warning giving its size; the budget is never met
+                // by leaving the water.
+                let t = scale.reach(legs);
+                let cand = simplify_legs_scaled(legs, &scale, t, Some(&water));
+                let n = super::autopilot::mission_len(&cand);
+                warnings.push(format!(
+                    "the autopilot mission needs at least {n} items (leg ends and the vertices that keep it on water), more than --max-waypoints {}; written with {n}: split the plan or raise the limit if the autopilot stores more",
+                    cfg.max_waypoints
+                ));
+                best = Some((score(&cand, progress)?, t, p, cand));
+                break;
             }
-            if let (cpp, t, Some(cand)) = best {
-                cost = Some(cpp);
-                tol = t;
-                thinned = cand;
-            }
+        };
+        if t == 0.0 || best.as_ref().is_some_and(|b| same_points(&b.3, &cand)) {
+            best = best.or(Some((score(&cand, progress)?, t, p, cand)));
+            break;
+        }
+        let pp = score(&cand, progress)?;
+        if best.as_ref().is_none_or(|b| pp < b.0) {
+            best = Some((pp, t, p, cand));
+        }
+        if pp.is_none_or(|pp| pp <= cfg.max_cost_pp) {
+            break;
         }
     }
+    let (cost, tol, exponent, thinned) = best.expect("at least one exponent is tried");
     // Kept segments are clear or the plan's own (which passed the check),
     // so this fails only on a bug; the mission is never written unchecked.
     water.check(&thinned)?;
     let dropped = vertices(legs) - vertices(&thinned);
     if let Some(pp) = cost.filter(|pp| *pp > cfg.max_cost_pp) {
         warnings.push(format!(
-            "thinning the autopilot path to {} items (tolerance {:.2} m) costs {:.2} percentage points of coverage, more than {:.2} (the cheapest of the tolerances tried); raise --max-waypoints if the autopilot stores more",
+            "thinning the autopilot path to {} items (tolerance {:.2} m at the widest swath) costs {:.2} percentage points of coverage, more than {:.2} (the cheapest of the tolerances tried); raise --max-waypoints if the autopilot stores more",
             super::autopilot::mission_len(&thinned), tol, pp, cfg.max_cost_pp
         ));
     }
@@ -291,6 +518,7 @@ pub fn thin_for_autopilot(
         waypoints: super::autopilot::mission_len(&thinned),
         waypoints_dropped: dropped,
         tolerance_m: (tol * 1000.0).round() / 1000.0,
+        swath_exponent: exponent,
         coverage_cost_pp: cost.map(|pp| (pp * 1000.0).round() / 1000.0),
         legs: thinned,
         warnings,
@@ -363,6 +591,39 @@ mod tests {
             "below the leg ends"
         );
         assert_eq!(fit_tolerance(&legs, 1000, None).unwrap().0, 0.0);
+    }
+
+    #[test]
+    fn scaled_douglas_peucker_is_the_classic_one_at_one_tolerance() {
+        let legs = wiggly();
+        let pts = &legs[0].points_proj;
+        let ls: LineString<f64> = pts.iter().map(|p| (p[0], p[1])).collect();
+        for tol in [0.05, 0.2, 0.35, 1.0, 80.0] {
+            let same = simplify_idx_scaled(pts, &vec![tol; pts.len()]);
+            assert_eq!(same, ls.simplify_idx(tol), "tolerance {tol}");
+        }
+    }
+
+    #[test]
+    fn scaled_tolerance_keeps_bends_where_the_swath_is_narrow() {
+        // Two identical 1 m bumps, one where the swath is 2 m wide and one
+        // where it is 40 m: at a quarter of the swath only the first stays.
+        let pts: Vec<[f64; 2]> = [0.0, 10.0, 20.0, 30.0, 40.0]
+            .iter()
+            .map(|&x| [x, if x == 10.0 || x == 30.0 { 1.0 } else { 0.0 }])
+            .collect();
+        let tol: Vec<f64> = [2.0, 2.0, 2.0, 40.0, 40.0]
+            .iter()
+            .map(|w| 0.25 * w)
+            .collect();
+        assert_eq!(simplify_idx_scaled(&pts, &tol), vec![0, 1, 2, 4]);
+        // Every dropped vertex lies within its own tolerance of the result.
+        let keep = simplify_idx_scaled(&pts, &tol);
+        for w in keep.windows(2) {
+            for i in w[0] + 1..w[1] {
+                assert!(seg_dist(pts[i], pts[w[0]], pts[w[1]]) <= tol[i]);
+            }
+        }
     }
 
     #[test]
@@ -461,5 +722,65 @@ mod rescore_tests {
         }
         // Thinning harder costs coverage here: the comparison is not 0 = 0.
         assert!(costs[2] > 0.01, "{costs:?}");
+    }
+
+    /// The plan's thinning (a tolerance per vertex, a share of the swath
+    /// there): the mission fits the limit, keeps every leg's ends and the
+    /// transits that need no thinning, stays on safe water, and reports the
+    /// cost a second full evaluation of the thinned legs gives.
+    #[test]
+    fn plan_thinning_fits_and_reports_the_full_rescore_cost() {
+        let s = scene(SceneKind::Harbour, 1.0, None).unwrap();
+        let crs = crate::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
+        let roi =
+            super::super::geojson::polygons_geojson(&geo::MultiPolygon(vec![s.roi.clone()]), &crs)
+                .unwrap()
+                .to_string();
+        let inputs = Inputs::from_raster(s.raster.clone(), Default::default(), Some(&roi)).unwrap();
+        let mut config = PlanConfig::default();
+        config.sensor.resolution_m = 0.5;
+        let e = EvaluateOptions {
+            sounding: false,
+            ..Default::default()
+        };
+        let opts = PlanOptions {
+            config,
+            evaluate: Some(e.clone()),
+            ..Default::default()
+        };
+        let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+        let cov = out.coverage.as_ref().unwrap();
+        let n = super::super::autopilot::mission_len(&out.plan.legs);
+        let unthinned = ThinConfig {
+            max_waypoints: n,
+            ..Default::default()
+        };
+        let t = thin_for_autopilot(&inputs, &out, Some(&e), &unthinned, &mut NoProgress).unwrap();
+        assert!(
+            same_points(&t.legs, &out.plan.legs),
+            "a fitting plan is left as it is"
+        );
+        assert_eq!((t.waypoints_dropped, t.tolerance_m), (0, 0.0));
+        for max in [n / 2, n / 4] {
+            let cfg = ThinConfig {
+                max_waypoints: max,
+                ..Default::default()
+            };
+            let t = thin_for_autopilot(&inputs, &out, Some(&e), &cfg, &mut NoProgress).unwrap();
+            assert!(t.waypoints <= max, "{} > {max}", t.waypoints);
+            assert!(t.tolerance_m > 0.0 && SWATH_EXPONENTS.contains(&t.swath_exponent));
+            for (a, b) in out.plan.legs.iter().zip(&t.legs) {
+                assert_eq!(a.points_proj.first(), b.points_proj.first());
+                assert_eq!(a.points_proj.last(), b.points_proj.last());
+            }
+            let ccfg = coverage_config(&out.plan.config, &e);
+            let (full, _) = score(&inputs, &t.legs, &ccfg, &mut NoProgress).unwrap();
+            let cost = cov.stats.coverage_pct - full.stats.coverage_pct;
+            assert!(
+                (t.coverage_cost_pp.unwrap() - cost).abs() < 1.5e-3,
+                "max {max}: reported {:?}, full re-score {cost}",
+                t.coverage_cost_pp
+            );
+        }
     }
 }

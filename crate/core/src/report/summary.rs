@@ -90,8 +90,13 @@ pub struct Summary {
     pub waypoints: Option<usize>,
     /// Path vertices the autopilot thinning removed.
     pub waypoints_dropped: Option<usize>,
-    /// Douglas–Peucker tolerance of the autopilot thinning, metres.
+    /// Douglas–Peucker tolerance of the autopilot thinning at the widest
+    /// swath, metres (the largest a survey vertex got).
     pub thinning_tolerance_m: Option<f64>,
+    /// How that tolerance narrows with the local swath `w`: a vertex may
+    /// move `tolerance · (w / w_widest)^exponent` (0.5: with the square
+    /// root of the swath; 0: one tolerance everywhere).
+    pub thinning_swath_exponent: Option<f64>,
     /// Swath coverage lost by the thinned autopilot path, percentage points;
     /// `null` when not thinned or not evaluated.
     pub thinning_coverage_cost_pp: Option<f64>,
@@ -426,6 +431,7 @@ impl Summary {
             waypoints: None,
             waypoints_dropped: None,
             thinning_tolerance_m: None,
+            thinning_swath_exponent: None,
             thinning_coverage_cost_pp: None,
             coverage: None,
             turns: turn_count(&plan.legs),
