@@ -678,11 +678,8 @@ mod rescore_tests {
     use crate::pipeline::{plan, score, PlanOptions};
     use crate::progress::NoProgress;
 
-    /// The thinning cost scored where the thinned mission departs from the
-    /// plan equals the cost from a second full evaluation (what thinning
-    /// did before), on a planned harbour at several waypoint budgets.
-    #[test]
-    fn thinning_cost_matches_a_full_rescore() {
+    /// The harbour scene planned (MDNUC, 0.5 m) and swath-evaluated.
+    fn harbour() -> (Inputs, PlanOutput, EvaluateOptions) {
         let s = scene(SceneKind::Harbour, 1.0, None).unwrap();
         let crs = crate::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
         let roi =
@@ -702,6 +699,15 @@ mod rescore_tests {
             ..Default::default()
         };
         let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+        (inputs, out, e)
+    }
+
+    /// The thinning cost scored where the thinned mission departs from the
+    /// plan equals the cost from a second full evaluation (what thinning
+    /// did before), on a planned harbour at several waypoint budgets.
+    #[test]
+    fn thinning_cost_matches_a_full_rescore() {
+        let (inputs, out, e) = harbour();
         let cov = out.coverage.as_ref().unwrap();
         let water = Water::on(SafeWater::new(&inputs.depth, 0.0, 0.0, Vec::new(), 0.0));
         let n = super::super::autopilot::mission_len(&out.plan.legs);
@@ -730,25 +736,7 @@ mod rescore_tests {
     /// cost a second full evaluation of the thinned legs gives.
     #[test]
     fn plan_thinning_fits_and_reports_the_full_rescore_cost() {
-        let s = scene(SceneKind::Harbour, 1.0, None).unwrap();
-        let crs = crate::input::crs::Crs::from_epsg(s.raster.epsg.unwrap()).unwrap();
-        let roi =
-            super::super::geojson::polygons_geojson(&geo::MultiPolygon(vec![s.roi.clone()]), &crs)
-                .unwrap()
-                .to_string();
-        let inputs = Inputs::from_raster(s.raster.clone(), Default::default(), Some(&roi)).unwrap();
-        let mut config = PlanConfig::default();
-        config.sensor.resolution_m = 0.5;
-        let e = EvaluateOptions {
-            sounding: false,
-            ..Default::default()
-        };
-        let opts = PlanOptions {
-            config,
-            evaluate: Some(e.clone()),
-            ..Default::default()
-        };
-        let out = plan(&inputs, &opts, &mut NoProgress).unwrap();
+        let (inputs, out, e) = harbour();
         let cov = out.coverage.as_ref().unwrap();
         let n = super::super::autopilot::mission_len(&out.plan.legs);
         let unthinned = ThinConfig {
