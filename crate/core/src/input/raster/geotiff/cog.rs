@@ -54,33 +54,73 @@ impl Level {
     }
 
     /// Compresses the band's tiles (rows past `rows_in_band` and columns
-    /// past the width padded with `nodata`).
+    /// past the width padded with `nodata`), on the machine's cores: each
+    /// tile is one zlib stream, so the bytes do not depend on how many.
     fn flush(&mut self, nodata: u16) -> std::io::Result<()> {
         let n = TILE_SIDE;
-        let mut tile = vec![0u8; 2 * n * n];
         let pad = nodata.to_le_bytes();
-        for tx in 0..self.width.div_ceil(n) {
-            let c0 = tx * n;
-            let cols = n.min(self.width - c0);
-            for (r, out) in tile.chunks_exact_mut(2 * n).enumerate() {
-                let src: &[u16] = if r < self.rows_in_band {
-                    &self.band[r * self.width + c0..r * self.width + c0 + cols]
-                } else {
-                    &[]
-                };
-                for (k, px) in out.chunks_exact_mut(2).enumerate() {
-                    px.copy_from_slice(&src.get(k).map_or(pad, |v| v.to_le_bytes()));
+        let raw: Vec<Vec<u8>> = (0..self.width.div_ceil(n))
+            .map(|tx| {
+                let mut tile = vec![0u8; 2 * n * n];
+                let c0 = tx * n;
+                let cols = n.min(self.width - c0);
+                for (r, out) in tile.chunks_exact_mut(2 * n).enumerate() {
+                    let src: &[u16] = if r < self.rows_in_band {
+                        &self.band[r * self.width + c0..r * self.width + c0 + cols]
+                    } else {
+                        &[]
+                    };
+                    for (k, px) in out.chunks_exact_mut(2).enumerate() {
+                        px.copy_from_slice(&src.get(k).map_or(pad, |v| v.to_le_bytes()));
+                    }
                 }
+                tile
+            })
+            .collect();
+        let deflate = |tiles: &[Vec<u8>]| -> std::io::Result<Vec<Vec<u8>>> {
+            tiles
+                .iter()
+                .map(|t| {
+                    let mut z =
+                        flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(6));
+                    z.write_all(t)?;
+                    z.finish()
+                })
+                .collect()
+        };
+        let threads = deflate_threads().min(raw.len());
+        if threads <= 1 {
+            self.tiles.extend(deflate(&raw)?);
+        } else {
+            let chunk = raw.len().div_ceil(threads);
+            let parts: Vec<std::io::Result<Vec<Vec<u8>>>> = std::thread::scope(|sc| {
+                let handles: Vec<_> = raw
+                    .chunks(chunk)
+                    .map(|c| sc.spawn(move || deflate(c)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a deflate thread panicked"))
+                    .collect()
+            });
+            for p in parts {
+                self.tiles.extend(p?);
             }
-            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(6));
-            z.write_all(&tile)?;
-            self.tiles.push(z.finish()?);
         }
         self.rows_in_band = 0;
         self.bands_done += 1;
         self.band.fill(nodata);
         Ok(())
     }
+}
+
+/// Threads compressing a band's tiles: the machine's cores natively (at
+/// most 8), one in wasm (no threads there).
+fn deflate_threads() -> usize {
+    if cfg!(target_arch = "wasm32") {
+        return 1;
+    }
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
 }
 
 /// The smaller of two pass counts, `nodata` counting as none.
