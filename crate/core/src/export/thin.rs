@@ -82,13 +82,30 @@ pub struct Thinning {
 /// Simplifies every leg with tolerance `tol_m` (metres). With `water`, a
 /// simplified segment that leaves it gets dropped vertices back.
 pub fn simplify_legs(legs: &[Leg], tol_m: f64, water: Option<&Water>) -> Vec<Leg> {
+    if tol_m <= 0.0 {
+        return legs.to_vec();
+    }
+    thin_legs(legs, water, |_, l| {
+        let ls: LineString<f64> = l.points_proj.iter().map(|p| (p[0], p[1])).collect();
+        ls.simplify_idx(tol_m)
+    })
+}
+
+/// Every leg of more than two vertices reduced to the vertices `select`
+/// keeps (given the leg's index), plus, with `water`, the dropped vertices
+/// a kept segment needs to stay on it.
+fn thin_legs(
+    legs: &[Leg],
+    water: Option<&Water>,
+    select: impl Fn(usize, &Leg) -> Vec<usize>,
+) -> Vec<Leg> {
     legs.iter()
-        .map(|l| {
-            if tol_m <= 0.0 || l.points_proj.len() <= 2 {
+        .enumerate()
+        .map(|(i, l)| {
+            if l.points_proj.len() <= 2 {
                 return l.clone();
             }
-            let ls: LineString<f64> = l.points_proj.iter().map(|p| (p[0], p[1])).collect();
-            let mut keep = ls.simplify_idx(tol_m);
+            let mut keep = select(i, l);
             if let Some(w) = water {
                 keep = w.repair(&l.points_proj, keep);
             }
@@ -98,6 +115,33 @@ pub fn simplify_legs(legs: &[Leg], tol_m: f64, water: Option<&Water>) -> Vec<Leg
             }
         })
         .collect()
+}
+
+/// The smallest tolerance in `(0, hi]` (to 1 mm, by bisection) whose
+/// thinning `thin` has at most `max` mission items, with those legs;
+/// `None` when `hi` itself does not fit.
+fn smallest_fitting(
+    mut hi: f64,
+    max: usize,
+    thin: impl Fn(f64) -> Vec<Leg>,
+) -> Option<(f64, Vec<Leg>)> {
+    use super::autopilot::mission_len;
+    let thinned_hi = thin(hi);
+    if mission_len(&thinned_hi) > max {
+        return None;
+    }
+    let (mut lo, mut best) = (0.0, thinned_hi);
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        let t = thin(mid);
+        if mission_len(&t) <= max {
+            hi = mid;
+            best = t;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi, best))
 }
 
 /// Douglas–Peucker with a tolerance per vertex: the indices kept of `pts`
@@ -235,23 +279,13 @@ pub fn simplify_legs_scaled(
     t: f64,
     water: Option<&Water>,
 ) -> Vec<Leg> {
-    legs.iter()
-        .zip(&scale.weights)
-        .map(|(l, w)| {
-            if t <= 0.0 || l.points_proj.len() <= 2 {
-                return l.clone();
-            }
-            let tol: Vec<f64> = w.iter().map(|w| t * w).collect();
-            let mut keep = simplify_idx_scaled(&l.points_proj, &tol);
-            if let Some(w) = water {
-                keep = w.repair(&l.points_proj, keep);
-            }
-            Leg {
-                points_proj: keep.iter().map(|&i| l.points_proj[i]).collect(),
-                ..l.clone()
-            }
-        })
-        .collect()
+    if t <= 0.0 {
+        return legs.to_vec();
+    }
+    thin_legs(legs, water, |i, l| {
+        let tol: Vec<f64> = scale.weights[i].iter().map(|w| t * w).collect();
+        simplify_idx_scaled(&l.points_proj, &tol)
+    })
 }
 
 /// The smallest tolerance `t` at the widest swath (to 1 mm, by bisection)
@@ -278,23 +312,9 @@ pub fn fit_scaled(
     if mission_len(&legs) <= max {
         return Some((0.0, legs));
     }
-    let mut hi = scale.reach(&legs);
-    let thinned_hi = simplify_legs_scaled(&legs, scale, hi, water);
-    if mission_len(&thinned_hi) > max {
-        return None;
-    }
-    let (mut lo, mut best) = (0.0, thinned_hi);
-    while hi - lo > 1e-3 {
-        let mid = 0.5 * (lo + hi);
-        let t = simplify_legs_scaled(&legs, scale, mid, water);
-        if mission_len(&t) <= max {
-            hi = mid;
-            best = t;
-        } else {
-            lo = mid;
-        }
-    }
-    Some((hi, best))
+    smallest_fitting(scale.reach(&legs), max, |t| {
+        simplify_legs_scaled(&legs, scale, t, water)
+    })
 }
 
 /// Exponents `p` of [`SwathScale`] the plan's thinning tries, in order:
@@ -366,24 +386,9 @@ pub fn fit_tolerance(legs: &[Leg], max: usize, water: Option<&Water>) -> Option<
     if mission_len(legs) <= max {
         return Some((0.0, legs.to_vec()));
     }
-    let b = extent(legs);
-    let mut hi = b.max(1.0);
-    let thinned_hi = simplify_legs(legs, hi, water);
-    if mission_len(&thinned_hi) > max {
-        return None;
-    }
-    let (mut lo, mut best) = (0.0, thinned_hi);
-    while hi - lo > 1e-3 {
-        let mid = 0.5 * (lo + hi);
-        let t = simplify_legs(legs, mid, water);
-        if mission_len(&t) <= max {
-            hi = mid;
-            best = t;
-        } else {
-            lo = mid;
-        }
-    }
-    Some((hi, best))
+    smallest_fitting(extent(legs).max(1.0), max, |t| {
+        simplify_legs(legs, t, water)
+    })
 }
 
 /// [`fit_tolerance`], or when nothing fits `max`, the smallest mission
