@@ -72,8 +72,12 @@ fuzz_target!(|data: &[u8]| {
         for i in 0..=k {
             let t = i as f64 / k as f64;
             let p = [s[0][0] + t * (s[1][0] - s[0][0]), s[0][1] + t * (s[1][1] - s[0][1])];
+            // A nanometre of slack: the check passes water exactly at the
+            // minimum depth, which the resampling's bilinear weights can
+            // round to 1e-15 m below it (fuzz/regressions/
+            // safety-exactly-minimum-depth-rounds-below.bin).
             let z = depth.sample(p[0], p[1]);
-            assert!(z.is_some_and(|z| z >= min_depth), "{p:?}: depth {z:?} < {min_depth}");
+            assert!(z.is_some_and(|z| z >= min_depth - 1e-9), "{p:?}: depth {z:?} < {min_depth}");
             assert!(!area.contains(&Point::new(p[0], p[1])), "{p:?} inside the no-go area");
         }
     }
