@@ -63,6 +63,17 @@ const names = Object.keys(members).sort();
 check(`exportPlan('sorties') has the CLI's ${onDisk.length} sortie files`, JSON.stringify(names) === JSON.stringify(onDisk) && rs.summary.sorties.sorties >= 2, `${names} vs ${onDisk}`);
 check("exportPlan('sorties') members equal the CLI's files", names.every((n) => members[n].equals(readFileSync(join(sdir, n)))));
 
+// A mission too long for the autopilot: thinned to 30 items, the thinning
+// re-scored where the thinned path departs (one thread in wasm), and the
+// same files as the CLI's.
+const rt = wasm.plan(readFileSync(tif), sc.roi, { resolutionM: 0.25, depthBreaks: [15], planner: 'mdnuc', maxWaypoints: 30, noSoundings: true });
+const tdir = join(out, 'cli-thin');
+execFileSync(cli, ['plan', '--dem', tif, '--roi', roi, '--resolution', '0.25', '--depth-breaks', '15', '--max-waypoints', '30', '--no-soundings', '--out', tdir, '--quiet']);
+check('thinned mission: plan().summary equals summary.json (timings aside)', strip(rt.summary) === strip(JSON.parse(readFileSync(join(tdir, 'summary.json'), 'utf8'))) && rt.summary.thinning_tolerance_m > 0);
+for (const [f, name] of [['waypoints', 'plan.waypoints'], ['plan', 'plan.plan']]) {
+  check(`thinned mission: exportPlan('${f}') equals the CLI's ${name}`, Buffer.from(wasm.exportPlan(f)).equals(readFileSync(join(tdir, name))));
+}
+
 console.log(`\nnode vs CLI: ${passed} passed, ${failed} failed`);
 if (process.env.COUNTS) writeFileSync(process.env.COUNTS, `${passed} ${failed} 0\n`);
 process.exit(failed ? 1 : 0);

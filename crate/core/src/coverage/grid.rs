@@ -60,6 +60,33 @@ impl Bitset {
         }
     }
 
+    /// The 8 bits from bit `i`, bit `i` lowest; bits past the end read 0.
+    #[inline]
+    pub(super) fn byte_at(&self, i: usize) -> u8 {
+        let (w, o) = (i >> 6, i & 63);
+        let lo = self.words.get(w).map_or(0, |x| x >> o);
+        let hi = if o > 56 {
+            self.words.get(w + 1).map_or(0, |x| x << (64 - o))
+        } else {
+            0
+        };
+        (lo | hi) as u8
+    }
+
+    /// Sets the bits of `b` in the 8 bits from bit `i`; the set bits must
+    /// lie within the length.
+    #[inline]
+    pub(super) fn or_byte_at(&mut self, i: usize, b: u8) {
+        let (w, o) = (i >> 6, i & 63);
+        self.words[w] |= (b as u64) << o;
+        if o > 56 {
+            let hi = (b as u64) >> (64 - o);
+            if hi != 0 {
+                self.words[w + 1] |= hi;
+            }
+        }
+    }
+
     /// Sets every bit set in `other` (of the same length).
     pub(super) fn or(&mut self, other: &Bitset) {
         for (a, b) in self.words.iter_mut().zip(&other.words) {

@@ -49,7 +49,12 @@
 //! follow at `speed · 2R/c`, R the slant range to the outer beam. Each side
 //! of a fan walks the across-track seabed profile once and assigns all its
 //! beams in angle order (O(profile samples + beams) per ping); each sounding
-//! marks its cell. A cell is sounded with ≥ 1 sounding.
+//! marks its cell. A cell is sounded with ≥ 1 sounding. Natively the walk
+//! runs on the machine's cores: it is cut only where it starts afresh (a
+//! logging leg that does not continue the one before and whose first ping
+//! is over water, so no ping depends on the pings before the cut), and
+//! the sounded cells are bits that are only ever set, so the result does
+//! not depend on the threads (tested against the single walk).
 //!
 //! *Tracking error.* An Ornstein–Uhlenbeck (AR(1)) cross-track offset with
 //! standard deviation `track_error_m` and correlation length
@@ -60,6 +65,7 @@
 //! the transducer; the heading is taken from the planned track.
 
 mod grid;
+mod par;
 mod passes;
 mod rescore;
 mod soundings;
@@ -73,8 +79,10 @@ use crate::seabed::Caster;
 use geo::MultiPolygon;
 use grid::{grid_over, valid_cells};
 use serde::Serialize;
-use soundings::{sound, SoundingSink};
-use swath::{fill_passes, fill_threads, swath_strips, Fan, Strip, STRIP_FANS};
+use soundings::sound;
+use swath::{
+    fill_passes, fill_threads, swath_strips, Fan, FanCast, Strip, SwathStrips, STRIP_FANS,
+};
 use thiserror::Error;
 use track::{Track, TrackError};
 
@@ -346,23 +354,33 @@ pub(crate) fn evaluate_banded(
     // Strips are built as the fans are cast (a few fans buffered); one
     // strip per STRIP_FANS − 1 fans on straight lines.
     let strips_est = (fans_est / (STRIP_FANS - 1) as f64) as usize;
+    let track_bytes = track.memory_bytes() + TrackError::memory_bytes(&track, cfg);
+    // The sounding walk, first, holds the valid cells, its two block
+    // bitsets and the sounded cells; the swath fill after it the valid and
+    // the sounded cells, the fans and strips, and its bands.
+    let sound_peak = if cfg.sounding {
+        4 * bits + track_bytes
+    } else {
+        0
+    };
     let fixed = bits * if cfg.sounding { 2 } else { 1 }
         + (STRIP_FANS * 4 * std::mem::size_of::<Fan>()) as u64
         + (strips_est * std::mem::size_of::<Strip>()) as u64
-        + track.memory_bytes()
-        + TrackError::memory_bytes(&track, cfg);
+        + track_bytes;
+    let too_large = |need: u64| CoverageError::TooLarge {
+        estimate_bytes: need.max(sound_peak),
+        limit_bytes: cfg.max_memory_bytes.unwrap_or(0),
+        width: grid.width,
+        height: grid.height,
+        resolution_m: res,
+    };
     let bands = match force {
         Some(b) => b,
-        None => banding(grid.width, grid.height, fixed, cfg.max_memory_bytes).map_err(|need| {
-            CoverageError::TooLarge {
-                estimate_bytes: need,
-                limit_bytes: cfg.max_memory_bytes.unwrap_or(0),
-                width: grid.width,
-                height: grid.height,
-                resolution_m: res,
-            }
-        })?,
+        None => banding(grid.width, grid.height, fixed, cfg.max_memory_bytes).map_err(too_large)?,
     };
+    if cfg.max_memory_bytes.is_some_and(|l| l < sound_peak) {
+        return Err(too_large(sound_peak));
+    }
 
     let sounding_share = if cfg.sounding { 0.4 } else { 0.0 };
     let mut stage = Stage {
@@ -382,11 +400,46 @@ pub(crate) fn evaluate_banded(
     let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, res);
     let terr = TrackError::new(&track, cfg)?;
 
+    // Sounding coverage, first: it needs no strips nor passes, so its own
+    // working set (two more bitsets) never meets the fill's.
+    let (mut sounded, mut pings, mut soundings, mut in_valid) =
+        (Bitset::default(), 0u64, 0u64, 0u64);
+    if cfg.sounding {
+        stage.next(sounding_share);
+        let s = sound(
+            &track,
+            legs,
+            &caster,
+            &terr,
+            cfg,
+            &grid,
+            &valid,
+            bands.threads,
+            &mut stage,
+        )?;
+        (sounded, pings, soundings, in_valid) = (s.sounded, s.pings, s.all, s.in_valid);
+    }
+
     // Swath coverage: fans → strips (as they are cast) → row bands.
-    stage.next(0.15 * (1.0 - sounding_share) / 0.6);
-    let (strips, swath_fans, reach_m) =
-        swath_strips(&track, legs, &caster, &terr, ds_max, strips_est, &mut stage)?;
-    stage.next(1.0 - sounding_share - stage.from);
+    let swath_share = 1.0 - stage.from - stage.span;
+    stage.next(0.2 * swath_share);
+    let SwathStrips {
+        strips,
+        fans: swath_fans,
+        reach: reach_m,
+    } = swath_strips(
+        &FanCast {
+            track: &track,
+            legs,
+            caster: &caster,
+            terr: &terr,
+            ds_max,
+        },
+        strips_est,
+        bands.threads,
+        &mut stage,
+    )?;
+    stage.next(0.8 * swath_share);
     let passes = fill_passes(
         &grid,
         &valid,
@@ -397,25 +450,6 @@ pub(crate) fn evaluate_banded(
         &mut stage,
     )?;
     drop(strips);
-
-    // Sounding coverage.
-    let (mut sounded, mut pings, mut soundings, mut in_valid) =
-        (Bitset::default(), 0u64, 0u64, 0u64);
-    if cfg.sounding {
-        stage.next(sounding_share);
-        sounded = Bitset::try_new(cells)?;
-        let mut sink = SoundingSink {
-            grid: &grid,
-            inv: 1.0 / grid.cell_m,
-            valid: &valid,
-            sounded: &mut sounded,
-            all: 0,
-            in_valid: 0,
-        };
-        pings = sound(&track, legs, &caster, &terr, cfg, &mut sink, &mut stage)?;
-        soundings = sink.all;
-        in_valid = sink.in_valid;
-    }
     stage.report(1.0)?;
 
     // Integer counts, so the percentages do not depend on the banding.

@@ -29,7 +29,7 @@
 //! fan is cast and every cell compared (still without the valid cells, the
 //! soundings and the pass count).
 
-use super::swath::swath_union_parallel;
+use super::swath::{swath_union_parallel, FanCast};
 use super::track::{Track, TrackError};
 use super::{check_config, Coverage, CoverageConfig, CoverageError, Stage};
 use crate::geom::mask::GridSpec;
@@ -127,7 +127,14 @@ pub fn rescore_changed(
         }
     };
     stage.report(0.0)?;
-    let (swept, cast, _) = swath_union_parallel(grid, &track, legs, &caster, &terr, ds_max, &want)?;
+    let fc = FanCast {
+        track: &track,
+        legs,
+        caster: &caster,
+        terr: &terr,
+        ds_max,
+    };
+    let (swept, cast, _) = swath_union_parallel(grid, &fc, &want)?;
     stage.report(0.8)?;
     stage.next(0.2);
 

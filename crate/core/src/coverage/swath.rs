@@ -1,12 +1,14 @@
 //! Swath coverage: edge-beam fans along the track, grouped into strips and
 //! filled band by band into the passes raster.
 
+use super::par::run_jobs;
 use super::passes::PassRaster;
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
 use crate::geom::mask::{for_each_span_ring, for_each_span_ring_by_edge, GridSpec, RowCrossings};
 use crate::route::legs::Leg;
 use crate::seabed::{Cast, Caster};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// The two edge points of one fan of the swath model.
 #[derive(Clone, Copy, Debug)]
@@ -39,158 +41,189 @@ const SKIPPED: Fan = Fan {
 /// so the fans kept are exactly those of the whole track at the same
 /// places.
 pub(super) fn swath_fans(
-    track: &Track,
-    legs: &[Leg],
-    caster: &Caster,
-    terr: &TrackError,
-    ds_max: f64,
+    fc: &FanCast,
     stage: &mut Stage,
     want: &dyn Fn(usize, [f64; 2]) -> bool,
 ) -> Result<(Vec<Fan>, Vec<f64>), CoverageError> {
-    let all = 0..track.spans.len();
+    let all = 0..fc.track.spans.len();
     let mut fans = Vec::new();
+    let total = fc.track.logging_length_m.max(1e-9);
     let (_, reach) = fans_of_spans(
-        track,
-        legs,
-        caster,
-        terr,
-        ds_max,
+        fc,
         all,
-        0,
-        Some(stage),
+        Some(&mut |m| stage.at(m / total)),
         want,
         &mut |f| fans.push(f),
     )?;
     Ok((fans, reach))
 }
 
-/// The strips of the fans of [`fans_of_spans`] over the whole track, built as the fans are cast so the
-/// fans are never all held (a fan is 48 bytes, a strip of up to
-/// [`STRIP_FANS`] fans 288), with the number of fans and the reach.
+/// The strips of the fans of [`fans_of_spans`] over the whole track, in
+/// track order, as parts (one list each), with the number of fans and the
+/// reach. The strips are built as the fans are cast so the fans are never
+/// all held (a fan is 48 bytes, a strip of up to [`STRIP_FANS`] fans 288).
+/// Natively the parts are cast on up to `threads` threads (the calling
+/// one reports progress); the track is cut only where a footprint breaks
+/// anyway ([`footprint_parts`]), so the strips are those of one pass over
+/// the whole track.
 pub(super) fn swath_strips(
-    track: &Track,
-    legs: &[Leg],
-    caster: &Caster,
-    terr: &TrackError,
-    ds_max: f64,
+    fc: &FanCast,
     strips_est: usize,
+    threads: usize,
     stage: &mut Stage,
-) -> Result<(Vec<Strip>, u64, Vec<f64>), CoverageError> {
-    let all = 0..track.spans.len();
-    let mut b = StripBuilder::default();
-    b.out
-        .try_reserve(strips_est)
-        .map_err(|_| CoverageError::OutOfMemory {
-            estimate_bytes: (strips_est * std::mem::size_of::<Strip>()) as u64,
-        })?;
-    let (n, reach) = fans_of_spans(
-        track,
-        legs,
-        caster,
-        terr,
-        ds_max,
-        all,
-        0,
-        Some(stage),
-        &|_, _| true,
-        &mut |f| b.push(f),
+) -> Result<SwathStrips, CoverageError> {
+    let (track, legs) = (fc.track, fc.legs);
+    let parts = if threads > 1 {
+        footprint_parts(track, legs, threads * PARTS_PER_THREAD)
+    } else {
+        vec![(0..track.spans.len(), track.logging_length_m)]
+    };
+    let total = track.logging_length_m.max(1e-9);
+    // Logging length cast by all threads, millimetres.
+    let done_mm = AtomicU64::new(0);
+    let cancelled = AtomicBool::new(false);
+    let cast = |k: usize, tick: &mut dyn FnMut(f64) -> Result<(), CoverageError>| {
+        let (spans, len) = &parts[k];
+        let mut b = StripBuilder::default();
+        let est = (strips_est as f64 * len / total) as usize + 1;
+        b.out
+            .try_reserve(est)
+            .map_err(|_| CoverageError::OutOfMemory {
+                estimate_bytes: (est * std::mem::size_of::<Strip>()) as u64,
+            })?;
+        let mut last = 0.0;
+        let (n, reach) = fans_of_spans(
+            fc,
+            spans.clone(),
+            Some(&mut |m| {
+                let d = m - last;
+                last = m;
+                tick(d)
+            }),
+            &|_, _| true,
+            &mut |f| b.push(f),
+        )?;
+        tick(len - last)?;
+        Ok((b.finish(), n, reach))
+    };
+    let count = |m: f64| {
+        done_mm.fetch_add((m.max(0.0) * 1e3) as u64, Ordering::Relaxed);
+        if cancelled.load(Ordering::Relaxed) {
+            Err(CoverageError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
+    let done = run_jobs(
+        parts.len(),
+        threads,
+        &mut |k| {
+            cast(k, &mut |m| {
+                count(m)?;
+                let r = stage.at(done_mm.load(Ordering::Relaxed) as f64 * 1e-3 / total);
+                if r.is_err() {
+                    cancelled.store(true, Ordering::Relaxed);
+                }
+                r
+            })
+        },
+        &|k| cast(k, &mut |m| count(m)),
     )?;
-    Ok((b.finish(), n as u64, reach))
+    let mut strips = Vec::with_capacity(done.len());
+    let mut fans = 0u64;
+    let mut reach = vec![0.0f64; legs.len()];
+    for (st, n, r) in done {
+        strips.push(st);
+        fans += n as u64;
+        for (a, b) in reach.iter_mut().zip(r) {
+            *a = a.max(b);
+        }
+    }
+    Ok(SwathStrips {
+        strips,
+        fans,
+        reach,
+    })
 }
 
-/// The union of the footprints of the fans `want` keeps (every cell whose
-/// centre a strip covers, valid or not: what the thinning cost counts), on up to [`fill_threads`]
-/// threads, without progress, with the number of fans cast and the reach:
-/// the spans are cut where a footprint breaks anyway (a logging leg that
-/// does not continue the one before), each part numbers its stretches from
-/// its own base, builds its strips as its fans are cast and fills them
-/// into its own bitset as they are built, and the bitsets are OR-ed. No
-/// strip spans a cut (the stretch changes there), so the strips are those
-/// of the whole track's fans; neither the fans nor the strips are held.
-pub(super) fn swath_union_parallel(
-    grid: &GridSpec,
-    track: &Track,
-    legs: &[Leg],
-    caster: &Caster,
-    terr: &TrackError,
-    ds_max: f64,
-    want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
-) -> Result<(Bitset, u64, Vec<f64>), CoverageError> {
-    let cells = grid.cells().unwrap_or(0);
-    // Where a part may start, with the logging length before it.
-    let mut cuts = vec![(0usize, 0.0f64)];
+/// What [`swath_strips`] makes.
+pub(super) struct SwathStrips {
+    /// The strips in track order, one list per part of the track.
+    pub(super) strips: Vec<Vec<Strip>>,
+    /// Fans cast.
+    pub(super) fans: u64,
+    /// Per leg, the largest distance from a fan's position to its edges.
+    pub(super) reach: Vec<f64>,
+}
+
+/// Parts of the track per thread for the swath cast: enough that the
+/// threads finish together although the parts differ in length.
+const PARTS_PER_THREAD: usize = 4;
+
+/// The spans cut into about `n` parts of equal logging length, only where
+/// a footprint breaks anyway (a logging leg that does not continue the
+/// logging leg before it), with each part's logging length. No strip
+/// spans a cut, so strips built per part are those of the whole track.
+fn footprint_parts(track: &Track, legs: &[Leg], n: usize) -> Vec<(std::ops::Range<usize>, f64)> {
+    let total = track.logging_length_m;
+    let mut parts = Vec::new();
+    let (mut start, mut done, mut before) = (0, 0.0, 0.0);
     let mut prev: Option<(usize, f64)> = None;
-    let mut done = 0.0;
     for (i, sp) in track.spans.iter().enumerate() {
         if !legs[sp.leg].logging {
             continue;
         }
-        if i > 0 && !prev.is_some_and(|(run, s1)| run == sp.run && s1 == sp.s0) {
-            cuts.push((i, done));
+        let goal = total * (parts.len() + 1) as f64 / n as f64;
+        if i > 0 && done >= goal && !prev.is_some_and(|(run, s1)| run == sp.run && s1 == sp.s0) {
+            parts.push((start..i, done - before));
+            (start, before) = (i, done);
         }
         prev = Some((sp.run, sp.s1));
         done += sp.s1 - sp.s0;
     }
-    let threads = fill_threads().min(cuts.len()).max(1);
-    let mut starts = vec![0];
-    for k in 1..threads {
-        let goal = done * k as f64 / threads as f64;
-        let at = cuts.partition_point(|c| c.1 < goal).min(cuts.len() - 1);
-        if cuts[at].0 > *starts.last().unwrap_or(&0) {
-            starts.push(cuts[at].0);
+    parts.push((start..track.spans.len(), done - before));
+    parts
+}
+
+/// The union of the footprints of the fans `want` keeps (every cell whose
+/// centre a strip covers, valid or not: what the thinning cost counts), on
+/// up to [`fill_threads`] threads, without progress, with the number of
+/// fans cast and the reach: the spans are cut into [`footprint_parts`],
+/// each part builds its strips as its fans are cast and fills them into
+/// its own bitset as they are built, and the bitsets are OR-ed. No strip
+/// spans a cut, so the strips are those of the whole track's fans; neither
+/// the fans nor the strips are held.
+pub(super) fn swath_union_parallel(
+    grid: &GridSpec,
+    fc: &FanCast,
+    want: &(dyn Fn(usize, [f64; 2]) -> bool + Sync),
+) -> Result<(Bitset, u64, Vec<f64>), CoverageError> {
+    let cells = grid.cells().unwrap_or(0);
+    let parts = footprint_parts(fc.track, fc.legs, fill_threads());
+    let union = |k: usize| {
+        let mut b = StripBuilder::default();
+        let mut cast = 0u64;
+        let mut swept = Bitset::try_new(cells)?;
+        let mut scratch = RowCrossings::default();
+        let (_, reach) = fans_of_spans(fc, parts[k].0.clone(), None, want, &mut |f| {
+            cast += f.s.is_finite() as u64;
+            b.push(f);
+            if b.out.len() >= 256 {
+                for st in b.out.drain(..) {
+                    union_strip(grid, &st, &mut swept, &mut scratch);
+                }
+            }
+        })?;
+        for st in b.finish() {
+            union_strip(grid, &st, &mut swept, &mut scratch);
         }
-    }
-    starts.push(track.spans.len());
-    let parts: Vec<_> = std::thread::scope(|sc| {
-        let handles: Vec<_> = starts
-            .windows(2)
-            .enumerate()
-            .map(|(k, w)| {
-                let spans = w[0]..w[1];
-                // Stretch ids of part k start at k·2^28 (u32::MAX is none).
-                let base = (k as u32) << 28;
-                sc.spawn(move || {
-                    let mut b = StripBuilder::default();
-                    let mut cast = 0u64;
-                    let mut swept = Bitset::try_new(cells)?;
-                    let mut scratch = RowCrossings::default();
-                    let (_, reach) = fans_of_spans(
-                        track,
-                        legs,
-                        caster,
-                        terr,
-                        ds_max,
-                        spans,
-                        base,
-                        None,
-                        want,
-                        &mut |f| {
-                            cast += f.s.is_finite() as u64;
-                            b.push(f);
-                            if b.out.len() >= 256 {
-                                for st in b.out.drain(..) {
-                                    union_strip(grid, &st, &mut swept, &mut scratch);
-                                }
-                            }
-                        },
-                    )?;
-                    for st in b.finish() {
-                        union_strip(grid, &st, &mut swept, &mut scratch);
-                    }
-                    Ok::<_, CoverageError>((swept, cast, reach))
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a fan thread panicked"))
-            .collect()
-    });
+        Ok((swept, cast, reach))
+    };
+    let parts = run_jobs(parts.len(), fill_threads(), &mut |k| union(k), &union)?;
     let mut swept: Option<Bitset> = None;
     let mut cast = 0;
-    let mut reach = vec![0.0f64; legs.len()];
-    for part in parts {
-        let (set, n, r) = part?;
+    let mut reach = vec![0.0f64; fc.legs.len()];
+    for (set, n, r) in parts {
         match &mut swept {
             None => swept = Some(set),
             Some(s) => s.or(&set),
@@ -207,28 +240,39 @@ pub(super) fn swath_union_parallel(
     Ok((swept, cast, reach))
 }
 
-/// The fans of `spans`, stretches numbered after `stretch0`, handed to
-/// `sink` in track order; returns how many, and the reach per leg.
-#[allow(clippy::too_many_arguments)]
+/// What casting the swath's fans needs: the track and its legs, the ray
+/// cast, the tracking error and the fan spacing.
+pub(super) struct FanCast<'a> {
+    pub(super) track: &'a Track,
+    pub(super) legs: &'a [Leg],
+    pub(super) caster: &'a Caster<'a>,
+    pub(super) terr: &'a TrackError,
+    pub(super) ds_max: f64,
+}
+
+/// The fans of `spans` handed to `sink` in track order; returns how many,
+/// and the reach per leg. `progress` is told the logging length of `spans`
+/// done so far every 1024 fans.
 fn fans_of_spans(
-    track: &Track,
-    legs: &[Leg],
-    caster: &Caster,
-    terr: &TrackError,
-    ds_max: f64,
+    fc: &FanCast,
     spans: std::ops::Range<usize>,
-    stretch0: u32,
-    mut stage: Option<&mut Stage>,
+    mut progress: Option<&mut dyn FnMut(f64) -> Result<(), CoverageError>>,
     want: &dyn Fn(usize, [f64; 2]) -> bool,
     sink: &mut dyn FnMut(Fan),
 ) -> Result<(usize, Vec<f64>), CoverageError> {
+    let FanCast {
+        track,
+        legs,
+        caster,
+        terr,
+        ds_max,
+    } = *fc;
     let mut count = 0usize;
     // Whether the last fan handed on was cast (not a SKIPPED stand-in).
     let mut last_cast = true;
     let mut reach = vec![0.0f64; legs.len()];
-    let mut stretch = stretch0;
+    let mut stretch = 0u32;
     let mut prev: Option<(usize, f64)> = None; // (run, s1) of the previous logging leg
-    let total = track.logging_length_m.max(1e-9);
     let mut done = 0.0;
     for sp in &track.spans[spans] {
         let leg = &legs[sp.leg];
@@ -286,8 +330,11 @@ fn fans_of_spans(
             sink(fan);
             count += 1;
             last_cast = true;
-            if let Some(stage) = stage.as_deref_mut().filter(|_| count.is_multiple_of(1024)) {
-                stage.at((done + len * i as f64 / n as f64) / total)?;
+            if let Some(p) = progress
+                .as_deref_mut()
+                .filter(|_| count.is_multiple_of(1024))
+            {
+                p(done + len * i as f64 / n as f64)?;
             }
         }
         done += len;
@@ -307,7 +354,7 @@ fn fans_of_spans(
 pub(super) fn fill_passes(
     grid: &GridSpec,
     valid: &Bitset,
-    strips: &[Strip],
+    strips: &[Vec<Strip>],
     band_rows: usize,
     threads: usize,
     gap_m: f64,
@@ -524,7 +571,7 @@ pub(super) fn strip_ok(run: &[Fan]) -> bool {
 pub(super) fn fill_band(
     grid: &GridSpec,
     valid: &Bitset,
-    strips: &[Strip],
+    strips: &[Vec<Strip>],
     r0: usize,
     gap_m: f64,
     out: &mut [u16],
@@ -546,7 +593,7 @@ pub(super) fn fill_band(
     last.fill(f32::NEG_INFINITY);
     let gap = gap_m as f32;
     let base = r0 * w;
-    for st in strips {
+    for st in strips.iter().flatten() {
         if st.ymax < y_bot || st.ymin > y_top {
             continue;
         }

@@ -1,6 +1,6 @@
 use super::grid::{grid_over, valid_cells};
 use super::soundings::fan_tans;
-use super::swath::{fill_band, strips, swath_fans, Strip, StripBuilder, STRIP_FANS};
+use super::swath::{fill_band, strips, swath_fans, FanCast, Strip, StripBuilder, STRIP_FANS};
 use super::track::SplitMix64;
 use super::*;
 use crate::config::Planner;
@@ -609,18 +609,40 @@ fn banding_does_not_change_the_result() {
     let track = Track::build(&d, &legs).unwrap();
     let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.25);
     let terr = TrackError::new(&track, &c).unwrap();
-    let (fans, _) = swath_fans(&track, &legs, &caster, &terr, 0.125, &mut stage, &|_, _| {
-        true
-    })
-    .unwrap();
+    let fc = FanCast {
+        track: &track,
+        legs: &legs,
+        caster: &caster,
+        terr: &terr,
+        ds_max: 0.125,
+    };
+    let (fans, _) = swath_fans(&fc, &mut stage, &|_, _| true).unwrap();
     let st = strips(&fans);
-    let whole = fill_passes(&grid, &valid, &st, grid.height, 1, 1.0, &mut stage).unwrap();
+    let whole = fill_passes(
+        &grid,
+        &valid,
+        std::slice::from_ref(&st),
+        grid.height,
+        1,
+        1.0,
+        &mut stage,
+    )
+    .unwrap();
     assert_eq!(whole.height(), grid.height);
     assert!(whole.count_at_least(1) > 0 && whole.count_at_least(2) > 0);
     for (rows, threads) in [(1, 1), (1, 2), (3, 2), (77, 3)] {
         assert_eq!(
             whole,
-            fill_passes(&grid, &valid, &st, rows, threads, 1.0, &mut stage).unwrap(),
+            fill_passes(
+                &grid,
+                &valid,
+                std::slice::from_ref(&st),
+                rows,
+                threads,
+                1.0,
+                &mut stage
+            )
+            .unwrap(),
             "{rows} rows, {threads} threads"
         );
     }
@@ -696,6 +718,88 @@ fn tiled_and_untiled_evaluations_agree_exactly() {
             assert_eq!(tiled.stats, untiled.stats, "scene {k}, {b:?}");
             assert_eq!(tiled.sounded, untiled.sounded, "scene {k}, {b:?}");
         }
+    }
+}
+
+/// The evaluation cut over threads gives exactly the single thread's
+/// result: the sounding walk pings where the single walk does, the swath
+/// parts make the same strips. A survey of lines and transits in one run,
+/// one line starting on land (its first ping is dry, so it carries the
+/// ping interval of the line before and the walk may not start afresh
+/// there) and a line of two joined legs (the second continues the first's
+/// pings and footprint). The vessel runs fast over a fine grid, so pings
+/// fall metres apart and the sounded cells show where each ping is.
+#[test]
+fn the_evaluation_does_not_depend_on_the_threads() {
+    let d = model(|x, y| {
+        if x.hypot(y) < 20.0 {
+            -2.0
+        } else {
+            15.0 + 0.05 * y + 2.0 * (x / 9.0).sin()
+        }
+    });
+    let roi = rect(-100.0, -100.0, 100.0, 100.0);
+    let mut legs = Vec::new();
+    let mut at: Option<[f64; 2]> = None;
+    let mut add = |legs: &mut Vec<Leg>, pts: &[[f64; 2]], aperture: f64| {
+        if let Some(a) = at {
+            let mut t = leg(&d, legs.len() as u32 + 1, aperture, &[a, pts[0]]);
+            t.logging = false;
+            t.kind = crate::route::path::LegKind::Transit;
+            legs.push(t);
+        }
+        legs.push(leg(&d, legs.len() as u32 + 1, aperture, pts));
+        at = Some(pts[pts.len() - 1]);
+    };
+    for k in 0..9 {
+        let x = -88.0 + 22.0 * k as f64;
+        let (y0, y1) = if k % 2 == 0 {
+            (-95.0, 95.0)
+        } else {
+            (95.0, -95.0)
+        };
+        add(&mut legs, &[[x, y0], [x, y1]], 100.0 + 5.0 * k as f64);
+    }
+    // From the island's middle (dry) out to the north.
+    add(&mut legs, &[[3.0, 0.0], [3.0, 95.0]], 120.0);
+    // One line, two legs joined end to start at an aperture change.
+    add(&mut legs, &[[-95.0, -70.0], [0.0, -70.0]], 120.0);
+    legs.push(leg(
+        &d,
+        legs.len() as u32 + 1,
+        90.0,
+        &[[0.0, -70.0], [95.0, -70.0]],
+    ));
+    for l in &mut legs {
+        l.speed_ms = 40.0;
+    }
+    let c = CoverageConfig {
+        sounding: true,
+        beams: 24,
+        track_error_m: 1.0,
+        ..cfg(0.25)
+    };
+    let grid = grid_over(&roi, 0.25).unwrap();
+    let with = |threads| {
+        let b = Banding {
+            band_rows: grid.height,
+            threads,
+        };
+        evaluate_banded(&d, &roi, &legs, &c, Some(b), &mut |_| true).unwrap()
+    };
+    let one = with(1);
+    assert!(one.stats.pings > 500, "{:?}", one.stats);
+    assert!(
+        one.stats.sounding_coverage_pct > 2.0 && one.stats.sounding_coverage_pct < 50.0,
+        "{:?}",
+        one.stats
+    );
+    for threads in [2, 3, 5, 8] {
+        let many = with(threads);
+        assert_eq!(many.stats, one.stats, "{threads} threads");
+        assert_eq!(many.sounded, one.sounded, "{threads} threads");
+        assert_eq!(many.passes, one.passes, "{threads} threads");
+        assert_eq!(many.reach_m, one.reach_m, "{threads} threads");
     }
 }
 
@@ -775,10 +879,10 @@ fn strips_fill_exactly_like_single_quads() {
     };
     let mut valid = Bitset::try_new(grid.width * grid.height).unwrap();
     valid.set_range(0, grid.width * grid.height);
-    let fill = |strips: &[Strip]| {
+    let fill = |strips: Vec<Strip>| {
         let mut out = vec![0u16; grid.width * grid.height];
         let mut last = vec![f32::NEG_INFINITY; grid.width * grid.height];
-        fill_band(&grid, &valid, strips, 0, 0.4, &mut out, &mut last);
+        fill_band(&grid, &valid, &[strips], 0, 0.4, &mut out, &mut last);
         out
     };
     let grouped = strips(&fans);
@@ -820,7 +924,7 @@ fn strips_fill_exactly_like_single_quads() {
             }
         })
         .collect();
-    let (a, b) = (fill(&grouped), fill(&singles));
+    let (a, b) = (fill(grouped), fill(singles));
     let covered = |v: &[u16]| v.iter().filter(|&&p| p > 0).count();
     assert!(covered(&a) > 100_000);
     let differ = a
