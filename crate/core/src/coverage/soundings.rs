@@ -119,32 +119,37 @@ impl BlockBits {
     }
 }
 
-/// Where one thread's soundings land, with its counts.
+/// Where soundings land.
 struct Sink<'a> {
     grid: &'a GridSpec,
     /// 1 / cell size.
     inv: f64,
     cells: &'a BlockBits,
-    all: u64,
-    in_valid: u64,
 }
 
 impl Sink<'_> {
+    /// Marks the cell of a sounding; whether it is a valid cell.
     #[inline]
-    fn add(&mut self, x: f64, y: f64) {
-        self.all += 1;
+    fn add(&self, x: f64, y: f64) -> bool {
         // Truncation is floor for the non-negative values let through.
         let c = (x - self.grid.x0) * self.inv + 0.5;
         let r = (self.grid.y0 - y) * self.inv + 0.5;
-        if c >= 0.0
+        c >= 0.0
             && r >= 0.0
             && c < self.grid.width as f64
             && r < self.grid.height as f64
             && self.cells.sound(c as usize, r as usize)
-        {
-            self.in_valid += 1;
-        }
     }
+}
+
+/// What one stretch of the walk made.
+#[derive(Default)]
+struct Counts {
+    pings: u64,
+    /// Soundings.
+    all: u64,
+    /// Soundings in valid cells.
+    in_valid: u64,
 }
 
 /// Sounding coverage: the cells with at least one sounding, the soundings
@@ -201,15 +206,16 @@ impl Walk<'_> {
     /// Pings spans `from..to`, starting with no carried position and the
     /// ping interval of the mean depth; `tick(metres)` is told the logging
     /// length done since its last call every 256 pings and after each leg,
-    /// and stops the walk when it returns false. Returns the pings.
+    /// and stops the walk when it returns false. The counts are kept in
+    /// locals, not in the sink, so they stay in registers.
     fn walk(
         &self,
         spans: std::ops::Range<usize>,
-        sink: &mut Sink,
+        sink: &Sink,
         tick: &mut dyn FnMut(f64) -> bool,
-    ) -> Option<u64> {
+    ) -> Option<Counts> {
         let c = self.cfg.sound_speed_ms;
-        let mut pings = 0u64;
+        let (mut pings, mut all, mut in_valid) = (0u64, 0u64, 0u64);
         let mut carry: Option<(usize, f64)> = None; // (run, next s) across joined legs
         let mut interval = two_way_travel_time_s(self.caster.depth.stats.mean_m.max(1.0), c);
         for sp in &self.track.spans[spans] {
@@ -232,13 +238,15 @@ impl Walk<'_> {
                 pings += 1;
                 if let Some(z0) = self.caster.z(p[0], p[1]).filter(|&z| z > 0.0) {
                     if nadir {
-                        sink.add(p[0], p[1]);
+                        all += 1;
+                        in_valid += sink.add(p[0], p[1]) as u64;
                     }
                     let flat = z0 * (1.0 + tan_out * tan_out).sqrt();
                     let mut r_out = 0.0f64;
                     for u in [port_u, stbd_u] {
                         let outer = self.caster.fan_side(p, u, &tans, z0, |t, _| {
-                            sink.add(p[0] + u[0] * t, p[1] + u[1] * t)
+                            all += 1;
+                            in_valid += sink.add(p[0] + u[0] * t, p[1] + u[1] * t) as u64;
                         });
                         r_out = r_out.max(outer.map_or(flat, |(t, z)| t.hypot(z)));
                     }
@@ -261,7 +269,11 @@ impl Walk<'_> {
             }
             carry = Some((sp.run, s));
         }
-        Some(pings)
+        Some(Counts {
+            pings,
+            all,
+            in_valid,
+        })
     }
 
     /// The spans cut into about `n` chunks of equal logging length, each
@@ -318,12 +330,10 @@ pub(super) fn sound(
     } else {
         vec![(0..track.spans.len(), track.logging_length_m)]
     };
-    let new_sink = || Sink {
+    let sink = Sink {
         grid,
         inv: 1.0 / grid.cell_m,
         cells: &cells,
-        all: 0,
-        in_valid: 0,
     };
     let total = track.logging_length_m.max(1e-9);
     // Logging length done by all threads, millimetres; set when cancelled.
@@ -334,11 +344,8 @@ pub(super) fn sound(
         !cancelled.load(Ordering::Relaxed)
     };
     let chunk = |k: usize, tick: &mut dyn FnMut(f64) -> bool| {
-        let mut sink = new_sink();
-        let pings = walk
-            .walk(chunks[k].0.clone(), &mut sink, tick)
-            .ok_or(CoverageError::Cancelled)?;
-        Ok((pings, sink.all, sink.in_valid))
+        walk.walk(chunks[k].0.clone(), &sink, tick)
+            .ok_or(CoverageError::Cancelled)
     };
     let mut result = Ok(());
     let parts = run_jobs(
@@ -367,10 +374,10 @@ pub(super) fn sound(
         in_valid: 0,
         pings: 0,
     };
-    for (pings, all, in_valid) in parts {
-        out.pings += pings;
-        out.all += all;
-        out.in_valid += in_valid;
+    for n in parts {
+        out.pings += n.pings;
+        out.all += n.all;
+        out.in_valid += n.in_valid;
     }
     Ok(out)
 }
