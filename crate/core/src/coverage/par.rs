@@ -70,7 +70,8 @@ mod tests {
             )
             .unwrap();
             assert_eq!(r, (0..40).map(|k| k * k).collect::<Vec<_>>());
-            assert!(on_main >= 1);
+            // The other threads may take every job before the calling one
+            // starts; with one thread it runs them all.
             if threads == 1 {
                 assert_eq!(on_main, 40);
             }
