@@ -5,7 +5,7 @@ use super::par::run_jobs;
 use super::passes::PassRaster;
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
-use crate::geom::mask::{for_each_span_ring, for_each_span_ring_by_edge, GridSpec, RowCrossings};
+use crate::geom::mask::{for_each_span_ring_by_edge, GridSpec, RowCrossings};
 use crate::route::legs::Leg;
 use crate::seabed::{Cast, Caster};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -593,12 +593,13 @@ pub(super) fn fill_band(
     last.fill(f32::NEG_INFINITY);
     let gap = gap_m as f32;
     let base = r0 * w;
+    let mut scratch = RowCrossings::default();
     for st in strips.iter().flatten() {
         if st.ymax < y_bot || st.ymin > y_top {
             continue;
         }
         let (s0, s1) = (st.s0 as f32, st.s1 as f32);
-        for_each_span_ring(&st.ring, grid, r0..r1, |row, c0, c1| {
+        for_each_span_ring_by_edge(&st.ring, grid, r0..r1, &mut scratch, |row, c0, c1| {
             let off = row * w;
             for i in off + c0..off + c1 {
                 if !valid.get(i) {

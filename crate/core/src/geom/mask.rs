@@ -276,13 +276,12 @@ pub(crate) struct RowCrossings {
 }
 
 /// [`for_each_span_ring`] edge by edge: each edge that is not horizontal
-/// visits only the rows it spans, with its slope divided once, and the
-/// crossings are collected per row. Much less work per row for tall, thin
-/// rings with many short edges (swath strips across east–west lines). A
-/// ring with more than four crossings on a row (a folded strip) is filled
-/// by [`for_each_span_ring`]. A crossing can differ from
-/// [`for_each_span_ring`]'s in its last bit, so a cell centre exactly on an
-/// edge may fall the other way.
+/// visits only the rows it spans, and the crossings are collected per row.
+/// Much less work per row for tall, thin rings with many short edges
+/// (swath strips across east–west lines). A ring with more than four
+/// crossings on a row (a folded strip) is filled by
+/// [`for_each_span_ring`]. The crossings are computed as there and come in
+/// the same order, so the spans are exactly the same.
 pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
     pts: &[[f64; 2]; N],
     grid: &GridSpec,
@@ -313,7 +312,6 @@ pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
         if a[1] == b[1] {
             continue;
         }
-        let k = (b[0] - a[0]) / (b[1] - a[1]);
         for row in grid.row_range(a[1].min(b[1]), a[1].max(b[1]), &span) {
             let y = grid.row_y(row);
             if (a[1] <= y) != (b[1] <= y) {
@@ -322,7 +320,7 @@ pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
                 if c == BY_EDGE_CROSSINGS {
                     return for_each_span_ring(pts, grid, rows, f);
                 }
-                xs[j][c] = a[0] + (y - a[1]) * k;
+                xs[j][c] = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
                 n[j] += 1;
             }
         }
