@@ -36,11 +36,6 @@ impl Bitset {
         i < self.len && (self.words[i >> 6] >> (i & 63)) & 1 == 1
     }
 
-    #[inline]
-    pub(super) fn set(&mut self, i: usize) {
-        self.words[i >> 6] |= 1 << (i & 63);
-    }
-
     /// Sets bits `a..b`, a word at a time.
     pub(super) fn set_range(&mut self, a: usize, b: usize) {
         if a >= b {
@@ -159,11 +154,13 @@ pub(super) fn valid_cells(
         if all_water && y > by0 && y < by1 && inside_x(a) && inside_x(b - 1) {
             valid.set_range(base + a, base + b);
         } else {
-            for c in a..b {
-                if seabed.sample(grid.col_x(c), y).is_some() {
-                    valid.set(base + c);
-                }
-            }
+            seabed.water_runs(
+                y,
+                a..b,
+                |c| grid.col_x(c),
+                grid.cell_m,
+                |c0, c1| valid.set_range(base + c0, base + c1),
+            );
         }
     });
     match cancelled {

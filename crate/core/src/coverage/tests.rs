@@ -4,6 +4,7 @@ use super::swath::{fill_band, strips, swath_fans, FanCast, Strip, StripBuilder, 
 use super::track::SplitMix64;
 use super::*;
 use crate::config::Planner;
+use crate::geom::mask::GridSpec;
 use crate::input::depth::ValueConvention;
 use crate::input::raster::{GeoTransform, Raster};
 use crate::seabed::{Cast, Seabed};
@@ -306,6 +307,61 @@ fn fast_sampler_matches_depth_model_sample() {
         };
         assert_eq!(fast.sample(x, y), d.sample(x, y), "({x}, {y})");
     }
+}
+
+/// The valid cells found a run at a time (one sample per half depth
+/// cell) are the cells where sampling each one finds water: grids finer
+/// and coarser than the depth cells, some with cell centres exactly on
+/// half-cell boundaries, rows running off both sides of the model, and
+/// nodata patches (the nearest-cell fallback).
+#[test]
+fn water_runs_match_sampling_every_cell() {
+    let d = model(|x, y| {
+        if (x - 30.0).hypot(y + 10.0) < 9.0 || x > 100.0 || (x + 60.0).abs() < 0.7 {
+            f64::NAN
+        } else {
+            20.0 + 0.1 * x - 0.05 * y
+        }
+    });
+    let fast = Seabed::new(&d);
+    let mut rng = SplitMix64(5);
+    let mut runs = 0;
+    for (cell, x0) in [
+        (0.1, -125.0),
+        (0.25, -124.5),
+        (0.5, -122.0),
+        (0.37, -123.3),
+        (1.7, -126.1),
+    ] {
+        let grid = GridSpec {
+            x0,
+            y0: 0.0,
+            cell_m: cell,
+            width: (250.0 / cell) as usize,
+            height: 1,
+        };
+        for _ in 0..60 {
+            let y = (rng.next_u64() % 2500) as f64 / 10.0 - 125.0;
+            let a = (rng.next_u64() % 20) as usize;
+            let b = grid.width - (rng.next_u64() % 20) as usize;
+            let each: Vec<usize> = (a..b)
+                .filter(|&c| fast.sample(grid.col_x(c), y).is_some())
+                .collect();
+            let mut found = Vec::new();
+            fast.water_runs(
+                y,
+                a..b,
+                |c| grid.col_x(c),
+                cell,
+                |c0, c1| {
+                    runs += 1;
+                    found.extend(c0..c1)
+                },
+            );
+            assert_eq!(found, each, "cell {cell}, y {y}, columns {a}..{b}");
+        }
+    }
+    assert!(runs > 300, "{runs} runs");
 }
 
 #[test]

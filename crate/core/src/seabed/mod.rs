@@ -23,6 +23,7 @@ pub(crate) struct Seabed<'a> {
     h: usize,
     fx0: f64,
     fy0: f64,
+    dx: f64,
     inv_dx: f64,
     inv_dy: f64,
 }
@@ -35,6 +36,7 @@ impl<'a> Seabed<'a> {
             h: m.height,
             fx0: m.first_centre[0],
             fy0: m.first_centre[1],
+            dx: m.dx,
             inv_dx: 1.0 / m.dx,
             inv_dy: 1.0 / m.dy,
         }
@@ -74,6 +76,54 @@ impl<'a> Seabed<'a> {
             return Some(top * (1.0 - fy) + bot * fy);
         }
         self.nearest(gx, gy)
+    }
+
+    /// What [`Seabed::sample`]'s answer (`Some` or `None`) at `x` depends
+    /// on along a row: the half depth cell `floor(2·gx)` (its bilinear
+    /// column is `floor(gx)`, its nearest column `round(gx)`, both functions
+    /// of it) and whether `x` is inside the sampling domain.
+    #[inline]
+    fn half_cell(&self, x: f64) -> (i64, bool) {
+        let gx = (x - self.fx0) * self.inv_dx;
+        let inside = gx > -0.5 && gx < self.w as f64 - 0.5;
+        let t = 2.0 * gx;
+        // floor without the library call: truncation, one less below zero.
+        let h = t as i64;
+        (h - ((h as f64) > t) as i64, inside)
+    }
+
+    /// Calls `f(c0, c1)` for the runs of columns `cols` of a row at `y`
+    /// (column `c` centred at `col_x(c)`, `step` apart, increasing) where
+    /// [`Seabed::sample`] is `Some`: the same columns as sampling each one,
+    /// with one sample per half depth cell ([`Seabed::half_cell`]).
+    pub(crate) fn water_runs(
+        &self,
+        y: f64,
+        cols: std::ops::Range<usize>,
+        col_x: impl Fn(usize) -> f64,
+        step: f64,
+        mut f: impl FnMut(usize, usize),
+    ) {
+        let (mut c, b) = (cols.start, cols.end);
+        while c < b {
+            let x = col_x(c);
+            let key = self.half_cell(x);
+            // The first column of the next half cell: estimated, then
+            // moved until the keys say it is.
+            let xn = self.fx0 + (key.0 + 1) as f64 * 0.5 * self.dx;
+            let ahead = ((xn - x) / step).max(0.0);
+            let mut e = (c + 1 + ahead.min((b - c) as f64) as usize).min(b);
+            while e > c + 1 && self.half_cell(col_x(e - 1)) != key {
+                e -= 1;
+            }
+            while e < b && self.half_cell(col_x(e)) == key {
+                e += 1;
+            }
+            if self.sample(x, y).is_some() {
+                f(c, e);
+            }
+            c = e;
+        }
     }
 
     #[cold]
