@@ -28,18 +28,27 @@ fn output_files(
         formats: o.formats(),
         max_waypoints: o.max_waypoints as usize,
     };
-    let (mut files, summary) =
-        plan_files(out, inputs, &opts, eval, rep).map_err(|e| Failure::internal(e.to_string()))?;
-    let t0 = std::time::Instant::now();
-    let png = swathplan_core::export::picture::plan_png(
-        out,
-        inputs,
-        o.png_width.unwrap_or(1400),
-        o.png_mesh,
-    )
-    .map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
+    // The picture is drawn on a thread of its own beside the files (its
+    // timing line is its own time, overlapping theirs).
+    let (png, bundle) = std::thread::scope(|sc| {
+        let png = sc.spawn(|| {
+            let t0 = std::time::Instant::now();
+            let png = swathplan_core::export::picture::plan_png(
+                out,
+                inputs,
+                o.png_width.unwrap_or(1400),
+                o.png_mesh,
+            );
+            (png, t0.elapsed())
+        });
+        let bundle = plan_files(out, inputs, &opts, eval, rep);
+        (png.join().expect("the plan.png thread panicked"), bundle)
+    });
+    let (mut files, summary) = bundle.map_err(|e| Failure::internal(e.to_string()))?;
+    let (png, took) = png;
+    let png = png.map_err(|e| Failure::internal(format!("rendering plan.png: {e}")))?;
     files.push(("plan.png".into(), png));
-    rep.timing("plan_png", t0.elapsed().as_secs_f64() * 1e3);
+    rep.timing("plan_png", took.as_secs_f64() * 1e3);
     Ok((files, summary))
 }
 

@@ -142,8 +142,52 @@ pub type Files = Vec<(String, Vec<u8>)>;
 
 /// The files of a plan: the chosen formats plus `roi.geojson`,
 /// `summary.json` and (when evaluated) `coverage.tif`; not the picture.
-/// Notes (thinning) go to `progress.message`.
+/// Notes (thinning) go to `progress.message`. Natively `coverage.tif` is
+/// written on a thread of its own beside the other files (its timing line
+/// is its own time, overlapping theirs); in wasm after them.
 pub fn plan_files(
+    out: &PlanOutput,
+    inputs: &Inputs,
+    opts: &BundleOptions,
+    eval: Option<&EvaluateOptions>,
+    progress: &mut dyn Progress,
+) -> Result<(Files, Summary), BundleError> {
+    let tif = || {
+        out.coverage.as_ref().map(|cov| {
+            let t0 = std::time::Instant::now();
+            let tif = super::coverage_geotiff(cov, &inputs.depth);
+            (tif, t0.elapsed())
+        })
+    };
+    let (tif, rest) = beside(tif, || {
+        files_but_coverage(out, inputs, opts, eval, &mut *progress)
+    });
+    let (mut files, summary) = rest?;
+    if let Some((tif, took)) = tif {
+        let tif = tif.map_err(|e| named("coverage.tif")(ExportError::Raster(e)))?;
+        files.push(("coverage.tif".into(), tif));
+        progress.timing("coverage_tif", took.as_secs_f64() * 1e3);
+    }
+    Ok((files, summary))
+}
+
+/// Runs `a` and `b` at once natively (`a` on a new thread), one after the
+/// other in wasm, which has no threads.
+fn beside<A: Send, B>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B) -> (A, B) {
+    if cfg!(target_arch = "wasm32") {
+        let b = b();
+        (a(), b)
+    } else {
+        std::thread::scope(|sc| {
+            let h = sc.spawn(a);
+            let b = b();
+            (h.join().expect("the coverage.tif thread panicked"), b)
+        })
+    }
+}
+
+/// [`plan_files`] but `coverage.tif`.
+fn files_but_coverage(
     out: &PlanOutput,
     inputs: &Inputs,
     opts: &BundleOptions,
@@ -247,13 +291,6 @@ pub fn plan_files(
         "summary.json".into(),
         json_bytes(&summary, true, "summary.json")?,
     ));
-    watch.skip();
-    if let Some(cov) = &out.coverage {
-        let tif = super::coverage_geotiff(cov, &inputs.depth)
-            .map_err(|e| named("coverage.tif")(ExportError::Raster(e)))?;
-        files.push(("coverage.tif".into(), tif));
-        watch.lap(progress, "coverage_tif");
-    }
     Ok((files, summary))
 }
 
