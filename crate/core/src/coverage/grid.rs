@@ -5,6 +5,7 @@ use crate::geom::mask::{for_each_span, GridSpec};
 use crate::input::depth::DepthModel;
 use crate::seabed::Seabed;
 use geo::{BoundingRect, MultiPolygon};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A fixed-length set of bits (one per grid cell), 64 to a word.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -82,13 +83,6 @@ impl Bitset {
         }
     }
 
-    /// Sets every bit set in `other` (of the same length).
-    pub(super) fn or(&mut self, other: &Bitset) {
-        for (a, b) in self.words.iter_mut().zip(&other.words) {
-            *a |= b;
-        }
-    }
-
     pub fn count_ones(&self) -> u64 {
         self.words.iter().map(|w| w.count_ones() as u64).sum()
     }
@@ -96,6 +90,61 @@ impl Bitset {
     /// The words, bit `i` at `words[i / 64] >> (i % 64)`.
     pub fn words(&self) -> &[u64] {
         &self.words
+    }
+}
+
+/// A bitset the threads of one stage set together: bits are only ever
+/// set, so the order of the sets does not matter and the result is the one
+/// thread's.
+pub(super) struct AtomicBits {
+    words: Vec<AtomicU64>,
+    len: usize,
+}
+
+impl AtomicBits {
+    pub(super) fn try_new(len: usize) -> Result<Self, CoverageError> {
+        let n = len.div_ceil(64);
+        let mut words = Vec::new();
+        words
+            .try_reserve_exact(n)
+            .map_err(|_| CoverageError::OutOfMemory {
+                estimate_bytes: 8 * n as u64,
+            })?;
+        words.extend((0..n).map(|_| AtomicU64::new(0)));
+        Ok(AtomicBits { words, len })
+    }
+
+    /// Sets bits `a..b`, a word at a time.
+    pub(super) fn set_range(&self, a: usize, b: usize) {
+        if a >= b {
+            return;
+        }
+        let (wa, wb) = (a >> 6, (b - 1) >> 6);
+        let lo = u64::MAX << (a & 63);
+        let hi = u64::MAX >> (63 - ((b - 1) & 63));
+        let or = |w: usize, m: u64| {
+            let word = &self.words[w];
+            if word.load(Ordering::Relaxed) & m != m {
+                word.fetch_or(m, Ordering::Relaxed);
+            }
+        };
+        if wa == wb {
+            or(wa, lo & hi);
+        } else {
+            or(wa, lo);
+            for w in wa + 1..wb {
+                // Every bit set, whatever another thread sets meanwhile.
+                self.words[w].store(u64::MAX, Ordering::Relaxed);
+            }
+            or(wb, hi);
+        }
+    }
+
+    pub(super) fn into_bitset(self) -> Bitset {
+        Bitset {
+            words: self.words.into_iter().map(AtomicU64::into_inner).collect(),
+            len: self.len,
+        }
     }
 }
 

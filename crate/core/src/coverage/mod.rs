@@ -355,9 +355,9 @@ pub(crate) fn evaluate_banded(
     // strip per STRIP_FANS − 1 fans on straight lines.
     let strips_est = (fans_est / (STRIP_FANS - 1) as f64) as usize;
     let track_bytes = track.memory_bytes() + TrackError::memory_bytes(&track, cfg);
-    // The sounding walk, first, holds the valid cells, its two block
-    // bitsets and the sounded cells; the swath fill after it the valid and
-    // the sounded cells, the fans and strips, and its bands.
+    // The swath fill holds the valid cells, the fans and strips and its
+    // bands; the sounding walk after it the valid cells, its two block
+    // bitsets and the sounded cells.
     let sound_peak = if cfg.sounding {
         4 * bits + track_bytes
     } else {
@@ -400,28 +400,8 @@ pub(crate) fn evaluate_banded(
     let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, res);
     let terr = TrackError::new(&track, cfg)?;
 
-    // Sounding coverage, first: it needs no strips nor passes, so its own
-    // working set (two more bitsets) never meets the fill's.
-    let (mut sounded, mut pings, mut soundings, mut in_valid) =
-        (Bitset::default(), 0u64, 0u64, 0u64);
-    if cfg.sounding {
-        stage.next(sounding_share);
-        let s = sound(
-            &track,
-            legs,
-            &caster,
-            &terr,
-            cfg,
-            &grid,
-            &valid,
-            bands.threads,
-            &mut stage,
-        )?;
-        (sounded, pings, soundings, in_valid) = (s.sounded, s.pings, s.all, s.in_valid);
-    }
-
     // Swath coverage: fans → strips (as they are cast) → row bands.
-    let swath_share = 1.0 - stage.from - stage.span;
+    let swath_share = 1.0 - sounding_share - stage.from - stage.span;
     stage.next(0.2 * swath_share);
     let SwathStrips {
         strips,
@@ -450,6 +430,27 @@ pub(crate) fn evaluate_banded(
         &mut stage,
     )?;
     drop(strips);
+
+    // Sounding coverage, after the fill: its working set (two block
+    // bitsets and the sounded cells) is smaller than the strips and bands
+    // freed by then, so it adds nothing to the peak.
+    let (mut sounded, mut pings, mut soundings, mut in_valid) =
+        (Bitset::default(), 0u64, 0u64, 0u64);
+    if cfg.sounding {
+        stage.next(sounding_share);
+        let s = sound(
+            &track,
+            legs,
+            &caster,
+            &terr,
+            cfg,
+            &grid,
+            &valid,
+            bands.threads,
+            &mut stage,
+        )?;
+        (sounded, pings, soundings, in_valid) = (s.sounded, s.pings, s.all, s.in_valid);
+    }
     stage.report(1.0)?;
 
     // Integer counts, so the percentages do not depend on the banding.

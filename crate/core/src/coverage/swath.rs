@@ -1,6 +1,7 @@
 //! Swath coverage: edge-beam fans along the track, grouped into strips and
 //! filled band by band into the passes raster.
 
+use super::grid::AtomicBits;
 use super::par::run_jobs;
 use super::passes::PassRaster;
 use super::track::{Track, TrackError};
@@ -190,7 +191,7 @@ fn footprint_parts(track: &Track, legs: &[Leg], n: usize) -> Vec<(std::ops::Rang
 /// up to [`fill_threads`] threads, without progress, with the number of
 /// fans cast and the reach: the spans are cut into [`footprint_parts`],
 /// each part builds its strips as its fans are cast and fills them into
-/// its own bitset as they are built, and the bitsets are OR-ed. No strip
+/// one shared bitset as they are built ([`AtomicBits`]). No strip
 /// spans a cut, so the strips are those of the whole track's fans; neither
 /// the fans nor the strips are held.
 pub(super) fn swath_union_parallel(
@@ -200,43 +201,35 @@ pub(super) fn swath_union_parallel(
 ) -> Result<(Bitset, u64, Vec<f64>), CoverageError> {
     let cells = grid.cells().unwrap_or(0);
     let parts = footprint_parts(fc.track, fc.legs, fill_threads());
+    let swept = AtomicBits::try_new(cells)?;
     let union = |k: usize| {
         let mut b = StripBuilder::default();
         let mut cast = 0u64;
-        let mut swept = Bitset::try_new(cells)?;
         let mut scratch = RowCrossings::default();
         let (_, reach) = fans_of_spans(fc, parts[k].0.clone(), None, want, &mut |f| {
             cast += f.s.is_finite() as u64;
             b.push(f);
             if b.out.len() >= 256 {
                 for st in b.out.drain(..) {
-                    union_strip(grid, &st, &mut swept, &mut scratch);
+                    union_strip(grid, &st, &swept, &mut scratch);
                 }
             }
         })?;
         for st in b.finish() {
-            union_strip(grid, &st, &mut swept, &mut scratch);
+            union_strip(grid, &st, &swept, &mut scratch);
         }
-        Ok((swept, cast, reach))
+        Ok((cast, reach))
     };
     let parts = run_jobs(parts.len(), fill_threads(), &mut |k| union(k), &union)?;
-    let mut swept: Option<Bitset> = None;
     let mut cast = 0;
     let mut reach = vec![0.0f64; fc.legs.len()];
-    for (set, n, r) in parts {
-        match &mut swept {
-            None => swept = Some(set),
-            Some(s) => s.or(&set),
-        }
+    for (n, r) in parts {
         cast += n;
         for (a, b) in reach.iter_mut().zip(r) {
             *a = a.max(b);
         }
     }
-    let swept = match swept {
-        Some(s) => s,
-        None => Bitset::try_new(cells)?,
-    };
+    let swept = swept.into_bitset();
     Ok((swept, cast, reach))
 }
 
@@ -616,7 +609,7 @@ pub(super) fn fill_band(
 }
 
 /// Sets the cells whose centre `st` covers.
-fn union_strip(grid: &GridSpec, st: &Strip, swept: &mut Bitset, scratch: &mut RowCrossings) {
+fn union_strip(grid: &GridSpec, st: &Strip, swept: &AtomicBits, scratch: &mut RowCrossings) {
     let w = grid.width;
     for_each_span_ring_by_edge(&st.ring, grid, 0..grid.height, scratch, |row, c0, c1| {
         swept.set_range(row * w + c0, row * w + c1)
