@@ -154,7 +154,7 @@ pub fn plan_files(
 ) -> Result<(Files, Summary), BundleError> {
     let tif = || {
         out.coverage.as_ref().map(|cov| {
-            let t0 = std::time::Instant::now();
+            let t0 = web_time::Instant::now();
             let tif = super::coverage_geotiff(cov, &inputs.depth);
             (tif, t0.elapsed())
         })
