@@ -93,6 +93,18 @@ impl Bitset {
     }
 }
 
+/// `n` zeroed words the threads of one stage may set bits in.
+pub(super) fn atomic_words(n: usize) -> Result<Vec<AtomicU64>, CoverageError> {
+    let mut words = Vec::new();
+    words
+        .try_reserve_exact(n)
+        .map_err(|_| CoverageError::OutOfMemory {
+            estimate_bytes: 8 * n as u64,
+        })?;
+    words.extend((0..n).map(|_| AtomicU64::new(0)));
+    Ok(words)
+}
+
 /// A bitset the threads of one stage set together: bits are only ever
 /// set, so the order of the sets does not matter and the result is the one
 /// thread's.
@@ -103,15 +115,10 @@ pub(super) struct AtomicBits {
 
 impl AtomicBits {
     pub(super) fn try_new(len: usize) -> Result<Self, CoverageError> {
-        let n = len.div_ceil(64);
-        let mut words = Vec::new();
-        words
-            .try_reserve_exact(n)
-            .map_err(|_| CoverageError::OutOfMemory {
-                estimate_bytes: 8 * n as u64,
-            })?;
-        words.extend((0..n).map(|_| AtomicU64::new(0)));
-        Ok(AtomicBits { words, len })
+        Ok(AtomicBits {
+            words: atomic_words(len.div_ceil(64))?,
+            len,
+        })
     }
 
     /// Sets bits `a..b`, a word at a time.

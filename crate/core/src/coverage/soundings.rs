@@ -1,6 +1,7 @@
 //! Sounding coverage: the real beams of every ping, each walked to the
 //! seabed and marked in its cell.
 
+use super::grid::atomic_words;
 use super::par::run_jobs;
 use super::track::{LegSpan, Track, TrackError};
 use super::{BeamMode, Bitset, CoverageConfig, CoverageError, Stage};
@@ -56,14 +57,7 @@ struct BlockBits {
 impl BlockBits {
     fn new(valid: &Bitset, width: usize, height: usize) -> Result<Self, CoverageError> {
         let (bw, bh) = (width.div_ceil(8), height.div_ceil(8));
-        let n = 2 * bw * bh;
-        let mut words = Vec::new();
-        words
-            .try_reserve_exact(n)
-            .map_err(|_| CoverageError::OutOfMemory {
-                estimate_bytes: 8 * n as u64,
-            })?;
-        words.extend((0..n).map(|_| AtomicU64::new(0)));
+        let words = atomic_words(2 * bw * bh)?;
         for row in 0..height {
             let (by, shift) = (row >> 3, (row & 7) << 3);
             for bx in 0..bw {
