@@ -76,10 +76,24 @@ pub(super) fn sweep(
                 *ne = (*ne).max(hi);
             }
         }
+        let mut in_run = vec![false; ns];
         for run in st.sailed_runs(&line) {
+            in_run[run.clone()].fill(true);
             let (seg, sw) = st.segment(&line, run, infill, &mut new_e);
             segs.push(seg);
             swaths.push(sw);
+        }
+        // A station on water that needs the line but is in no sailed run
+        // (water between land stations, or a step to its neighbours that
+        // crosses land) can never be sailed by this sweep: left where it
+        // is, it would ask for the same line again and again, and the
+        // slope limit would hold every other station's line below its
+        // frontier. Its frontier moves to the swath it would have had; the
+        // target there stays unswept for the infill sweeps.
+        for k in 0..ns {
+            if line.needed[k] && line.water[k].is_some() && !in_run[k] {
+                new_e[k] = new_e[k].max(line.raw_hi[k]);
+            }
         }
         st.land_frontier(&line, &mut new_e);
         let advanced = (0..ns).any(|k| open[k] && new_e[k] > e[k] + 0.5 * c);

@@ -325,3 +325,58 @@ fn the_sweep_goes_on_past_an_island_at_every_heading() {
         );
     }
 }
+
+/// Share of `target` inside the predicted swaths of one main sweep (no
+/// infill) at `heading`, %.
+fn main_sweep_pct(
+    d: &DepthModel,
+    area: &MultiPolygon<f64>,
+    c: &AdaptiveConfig,
+    heading: f64,
+) -> f64 {
+    let router = Router::new(d, 0.0, 0.0);
+    let w = c.sensor.footprint_width_m();
+    let ctx = Ctx {
+        cfg: c,
+        caster: EdgeCaster::new(d, 0.0, 0.0, c.sensor.resolution_m),
+        router: &router,
+        w,
+    };
+    let target = Target::over_area(d, area, w / 20.0);
+    let (_, swaths) = super::sweep::sweep(&ctx, &target, heading, false);
+    let mut covered = vec![false; target.need.len()];
+    for s in &swaths {
+        infill::rasterise(&target.grid, s, &mut covered);
+    }
+    infill::coverage_pct(&target, &covered)
+}
+
+#[test]
+fn a_station_in_a_notch_does_not_stop_the_sweep() {
+    // Flat 10 m seabed; across the middle a land bar with narrow water
+    // slots, each narrower than the station spacing. A station that falls
+    // in a slot is on water and needs the line but is in no sailed run
+    // (both neighbours are on land): it must not hold the frontier, or the
+    // slope-limited line is pulled down to it every time and the sweep
+    // stops at the bar (before the fix the main sweep covered 56.8 %, now
+    // 99.4 %).
+    let d = model(600, 600, 0.5, |x, y| {
+        let slot = (0..12).any(|i| (x - (80.25 + 13.7 * i as f64)).abs() < 0.8);
+        if (150.0..175.0).contains(&y) && (60.0..240.0).contains(&x) && !slot {
+            f32::NAN
+        } else {
+            10.0
+        }
+    });
+    let area = inset(&d, 20.0);
+    let c = AdaptiveConfig {
+        sensor: SensorConfig {
+            resolution_m: 0.25,
+            beams: 64,
+            ..SensorConfig::default()
+        },
+        ..cfg(0.25)
+    };
+    let pct = main_sweep_pct(&d, &area, &c, 90.0);
+    assert!(pct > 97.0, "main sweep alone: {pct:.2} %");
+}
