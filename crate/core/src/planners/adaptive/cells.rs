@@ -280,7 +280,7 @@ pub fn decompose(depth: &DepthModel, target: &Target, w: f64) -> Vec<Cell> {
                     t.add(&tens[b]);
                 }
             }
-            let target = Target { grid: *g, need };
+            let target = Target::new(*g, need);
             Cell {
                 axis_deg: target.axis_deg(),
                 target,

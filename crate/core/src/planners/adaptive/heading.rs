@@ -29,15 +29,11 @@ pub(super) fn candidate_headings(
     // Centre of the target.
     let (mut cx, mut cy, mut n) = (0.0, 0.0, 0.0);
     let g = &target.grid;
-    for r in 0..g.height {
-        for c in 0..g.width {
-            if target.need[r * g.width + c] {
-                let p = g.centre(c, r);
-                cx += p[0];
-                cy += p[1];
-                n += 1.0;
-            }
-        }
+    for (r, c) in target.cells() {
+        let p = g.centre(c, r);
+        cx += p[0];
+        cy += p[1];
+        n += 1.0;
     }
     if longest.0 > 0.0 && n > 0.0 {
         let d = sub(longest.2, longest.1);

@@ -28,9 +28,7 @@ pub(super) fn sweep_cell(ctx: &Ctx, target: &Target, heading_deg: f64) -> CellSw
     let mut t = target.clone();
     for round in 0..=INFILL_ROUNDS {
         if round > 0 {
-            for (n, c) in t.need.iter_mut().zip(&covered) {
-                *n &= !*c;
-            }
+            t.remove(&covered);
             t.drop_specks(MIN_INFILL_CELLS);
             if t.count() == 0 {
                 break;

@@ -474,9 +474,7 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
     };
     for part in parts {
         let mut t = part.target.clone();
-        for (n, c) in t.need.iter_mut().zip(&covered) {
-            *n &= !*c;
-        }
+        t.remove(&covered);
         t.drop_specks(MIN_INFILL_CELLS);
         if t.count() == 0 {
             continue;
@@ -486,10 +484,9 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
             Headings::Cell(c) => heading::cell_headings(c, &t),
         };
         if let Some((h, lines)) = take(&t, &cands, &mut covered, &mut segments) {
-            for (l, &n) in label.iter_mut().zip(&part.target.need) {
-                if n {
-                    *l = reports.len();
-                }
+            let gw = target.grid.width;
+            for (r, c) in part.target.cells() {
+                label[r * gw + c] = reports.len();
             }
             reports.push(CellReport {
                 heading_deg: h,
@@ -502,9 +499,7 @@ fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
     // What the parts' sweeps left: each component on its own.
     for _ in 0..LEFTOVER_ROUNDS {
         let mut rest = target.clone();
-        for (n, c) in rest.need.iter_mut().zip(&covered) {
-            *n &= !*c;
-        }
+        rest.remove(&covered);
         rest.drop_specks(MIN_INFILL_CELLS);
         let pieces = rest.split(MAX_LEFTOVERS);
         if pieces.is_empty() {

@@ -150,12 +150,8 @@ impl<'a> Stations<'a> {
         let du = (ctx.w / 8.0).max(c);
         // Target cells in (u, v), binned by station.
         let mut cells: Vec<[f64; 2]> = Vec::new();
-        for r in 0..g.height {
-            for col in 0..g.width {
-                if target.need[r * g.width + col] {
-                    cells.push(f.uv(g.centre(col, r)));
-                }
-            }
+        for (r, col) in target.cells() {
+            cells.push(f.uv(g.centre(col, r)));
         }
         if cells.is_empty() {
             return None;

@@ -1,19 +1,123 @@
 //! The planning target: a north-up grid of cells over the area, each
 //! marked while it still needs a swath.
 
-use crate::geom::mask::{components, for_each_span, GridSpec};
+use crate::geom::mask::{components, for_each_span, Components, GridSpec};
 use crate::input::depth::DepthModel;
 use crate::input::gaps::GapRaster;
 use geo::MultiPolygon;
 
 /// Cells still to be swept.
+///
+/// `need` spans the whole grid (so masks of parts, cells and leftovers
+/// line up cell for cell), but a part or a leftover is small against the
+/// area: `win` bounds its needed cells, and every scan stays inside it.
 #[derive(Clone, Debug)]
 pub struct Target {
     pub grid: GridSpec,
     pub need: Vec<bool>,
+    win: Window,
+}
+
+/// Rows `r0..r1` and columns `c0..c1` holding every needed cell (a
+/// superset: cells only ever leave a target).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Window {
+    r0: usize,
+    r1: usize,
+    c0: usize,
+    c1: usize,
 }
 
 impl Target {
+    /// A target of the cells set in `need` (one per cell of `grid`).
+    pub fn new(grid: GridSpec, need: Vec<bool>) -> Target {
+        let mut t = Target {
+            win: Window {
+                r0: 0,
+                r1: grid.height,
+                c0: 0,
+                c1: grid.width,
+            },
+            grid,
+            need,
+        };
+        t.tighten();
+        t
+    }
+
+    /// Shrinks the window to the needed cells.
+    fn tighten(&mut self) {
+        let w = self.grid.width;
+        let Window { r0, r1, c0, c1 } = self.win;
+        let (mut a, mut b, mut ca, mut cb) = (usize::MAX, 0, usize::MAX, 0);
+        for r in r0..r1 {
+            let row = &self.need[r * w + c0..r * w + c1];
+            if let Some(first) = row.iter().position(|&n| n) {
+                let last = row.iter().rposition(|&n| n).unwrap_or(first);
+                a = a.min(r);
+                b = r + 1;
+                ca = ca.min(c0 + first);
+                cb = cb.max(c0 + last + 1);
+            }
+        }
+        self.win = if a == usize::MAX {
+            Window {
+                r0: 0,
+                r1: 0,
+                c0: 0,
+                c1: 0,
+            }
+        } else {
+            Window {
+                r0: a,
+                r1: b,
+                c0: ca,
+                c1: cb,
+            }
+        };
+    }
+
+    /// `(row, col)` of every needed cell, row by row.
+    pub fn cells(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let Window { r0, r1, c0, c1 } = self.win;
+        let w = self.grid.width;
+        (r0..r1).flat_map(move |r| {
+            (c0..c1)
+                .filter(move |&c| self.need[r * w + c])
+                .map(move |c| (r, c))
+        })
+    }
+
+    /// Takes the cells marked in `covered` (a mask on the same grid) out.
+    pub(super) fn remove(&mut self, covered: &[bool]) {
+        let Window { r0, r1, c0, c1 } = self.win;
+        let w = self.grid.width;
+        for r in r0..r1 {
+            let (a, b) = (r * w + c0, r * w + c1);
+            for (n, c) in self.need[a..b].iter_mut().zip(&covered[a..b]) {
+                *n &= !*c;
+            }
+        }
+        self.tighten();
+    }
+
+    /// The connected components of the needed cells (runs in grid rows and
+    /// columns).
+    fn components(&self) -> Components {
+        let Window { r0, r1, c0, c1 } = self.win;
+        let (w, ww) = (self.grid.width, c1 - c0);
+        if ww == 0 {
+            return Components::default();
+        }
+        let mut comp = components(ww, r1 - r0, |i| self.need[(r0 + i / ww) * w + c0 + i % ww]);
+        for run in &mut comp.runs {
+            run.0 += r0;
+            run.1 += c0;
+            run.2 += c0;
+        }
+        comp
+    }
+
     /// The valid cells (inside the area, on charted seabed) of a grid of
     /// `cell_m` over the area.
     pub fn over_area(depth: &DepthModel, area: &MultiPolygon<f64>, cell_m: f64) -> Target {
@@ -28,6 +132,12 @@ impl Target {
                     height: 0,
                 },
                 need: Vec::new(),
+                win: Window {
+                    r0: 0,
+                    r1: 0,
+                    c0: 0,
+                    c1: 0,
+                },
             };
         };
         // Cell edges on multiples of the cell size (local metres), not on
@@ -51,20 +161,17 @@ impl Target {
                 need[row * grid.width + c] = depth.sample(p[0], p[1]).is_some();
             }
         });
-        Target { grid, need }
+        Target::new(grid, need)
     }
 
     pub fn count(&self) -> u64 {
-        self.need.iter().filter(|&&n| n).count() as u64
+        self.cells().count() as u64
     }
 
     /// Target cells not marked in `covered` (a mask on the same grid).
     pub(super) fn uncovered(&self, covered: &[bool]) -> u64 {
-        self.need
-            .iter()
-            .zip(covered)
-            .filter(|(n, c)| **n && !**c)
-            .count() as u64
+        let w = self.grid.width;
+        self.cells().filter(|&(r, c)| !covered[r * w + c]).count() as u64
     }
 
     /// Keeps only the cells that hold at least one gap of `gaps`.
@@ -83,11 +190,12 @@ impl Target {
         for (n, k) in self.need.iter_mut().zip(keep) {
             *n &= k;
         }
+        self.tighten();
     }
 
     /// Drops components of fewer than `min_cells` cells.
     pub(super) fn drop_specks(&mut self, min_cells: u64) {
-        let comp = components(self.grid.width, self.grid.height, |i| self.need[i]);
+        let comp = self.components();
         for &(row, a, b, l) in &comp.runs {
             if comp.sizes[l as usize] < min_cells {
                 for c in a..b {
@@ -95,29 +203,36 @@ impl Target {
                 }
             }
         }
+        self.tighten();
     }
 
     /// The connected components as targets of their own, the largest
     /// first, at most `max` of them.
     pub(super) fn split(&self, max: usize) -> Vec<Target> {
         let w = self.grid.width;
-        let comp = components(w, self.grid.height, |i| self.need[i]);
+        let comp = self.components();
         let mut order: Vec<usize> = (0..comp.sizes.len()).collect();
         order.sort_by_key(|&l| (std::cmp::Reverse(comp.sizes[l]), l));
         order.truncate(max);
+        let mut slot = vec![usize::MAX; comp.sizes.len()];
+        for (k, &l) in order.iter().enumerate() {
+            slot[l] = k;
+        }
         let mut out: Vec<Target> = order
             .iter()
             .map(|_| Target {
                 grid: self.grid,
                 need: vec![false; self.need.len()],
+                win: self.win,
             })
             .collect();
         for &(row, a, b, l) in &comp.runs {
-            if let Some(k) = order.iter().position(|&o| o == l as usize) {
-                for c in a..b {
-                    out[k].need[row * w + c] = true;
-                }
+            if let Some(t) = out.get_mut(slot[l as usize]) {
+                t.need[row * w + a..row * w + b].fill(true);
             }
+        }
+        for t in &mut out {
+            t.tighten();
         }
         out
     }
@@ -127,13 +242,7 @@ impl Target {
     /// not convex); `None` when the target is empty.
     pub fn label_point(&self) -> Option<[f64; 2]> {
         let g = &self.grid;
-        let cells = || {
-            (0..g.height).flat_map(move |r| {
-                (0..g.width)
-                    .filter(move |&c| self.need[r * g.width + c])
-                    .map(move |c| g.centre(c, r))
-            })
-        };
+        let cells = || self.cells().map(|(r, c)| g.centre(c, r));
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
         for p in cells() {
             sx += p[0];
@@ -153,18 +262,14 @@ impl Target {
         let g = &self.grid;
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
         let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-        for r in 0..g.height {
-            for c in 0..g.width {
-                if self.need[r * g.width + c] {
-                    let p = g.centre(c, r);
-                    sx += p[0];
-                    sy += p[1];
-                    sxx += p[0] * p[0];
-                    sxy += p[0] * p[1];
-                    syy += p[1] * p[1];
-                    n += 1.0;
-                }
-            }
+        for (r, c) in self.cells() {
+            let p = g.centre(c, r);
+            sx += p[0];
+            sy += p[1];
+            sxx += p[0] * p[0];
+            sxy += p[0] * p[1];
+            syy += p[1] * p[1];
+            n += 1.0;
         }
         if n < 2.0 {
             return 0.0;
@@ -178,5 +283,62 @@ impl Target {
         } else {
             h
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cells seen through the window are the needed cells of the whole
+    /// grid, after every operation that takes cells out.
+    #[test]
+    fn the_window_holds_every_needed_cell() {
+        let grid = GridSpec {
+            x0: 0.5,
+            y0: 59.5,
+            cell_m: 1.0,
+            width: 80,
+            height: 60,
+        };
+        // Blobs and specks from a fixed hash.
+        let need: Vec<bool> = (0..grid.width * grid.height)
+            .map(|i| {
+                let (r, c) = (i / grid.width, i % grid.width);
+                let blob = (r as i64 - 20).pow(2) + (c as i64 - 30).pow(2) < 90
+                    || (r as i64 - 45).pow(2) + (c as i64 - 65).pow(2) < 40;
+                blob || (i.wrapping_mul(2654435761) >> 7) % 97 == 0
+            })
+            .collect();
+        let all = |t: &Target| -> Vec<(usize, usize)> {
+            (0..t.need.len())
+                .filter(|&i| t.need[i])
+                .map(|i| (i / t.grid.width, i % t.grid.width))
+                .collect()
+        };
+        let mut t = Target::new(grid, need);
+        assert_eq!(t.cells().collect::<Vec<_>>(), all(&t));
+        // Take the left half out: the window shrinks, no cell is lost.
+        let left: Vec<bool> = (0..t.need.len()).map(|i| i % grid.width < 40).collect();
+        t.remove(&left);
+        assert!(t.win.c0 >= 40);
+        assert_eq!(t.cells().collect::<Vec<_>>(), all(&t));
+        let mut specks = t.clone();
+        specks.drop_specks(4);
+        assert_eq!(specks.cells().collect::<Vec<_>>(), all(&specks));
+        assert!(specks.count() < t.count());
+        let pieces = t.split(100);
+        assert!(pieces.len() > 1);
+        let mut union: Vec<(usize, usize)> = pieces.iter().flat_map(all).collect();
+        union.sort();
+        assert_eq!(union, all(&t));
+        for p in &pieces {
+            assert_eq!(p.cells().collect::<Vec<_>>(), all(p));
+        }
+        // Nothing left: an empty window.
+        t.remove(&vec![true; t.need.len()]);
+        assert_eq!(t.count(), 0);
+        assert_eq!(t.cells().count(), 0);
+        assert!(t.split(10).is_empty());
     }
 }
