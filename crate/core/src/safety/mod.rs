@@ -45,6 +45,12 @@ pub const CHECK_EDGE_M: f64 = 1e-9;
 /// 1 mm) of the exported WGS 84 files, which an independent check reads.
 /// 5 mm is more than both and far below a DEM cell.
 const PLAN_EDGE_M: f64 = 0.005;
+
+/// Pieces of a segment shorter than this (in cells) are tested at their
+/// samples only, not by the parabola through them (see
+/// `seabed_crossed_within`): the bilinear seabed's dip between two points
+/// 10⁻⁶ cells apart is below 10⁻¹¹ of its depth range.
+const SLIVER_CELLS: f64 = 1e-6;
 use crate::input::depth::DepthModel;
 use geo::{BoundingRect, Contains, Distance, Euclidean, Intersects, Line, Point, Rect};
 use serde::Serialize;
@@ -334,6 +340,7 @@ impl<'a> SafeWater<'a> {
         let min_depth = self.min_depth_m - if check { CHECK_SLACK_M } else { 0.0 };
         let d = self.depth;
         let (ga, gb) = (d.grid_coords(a[0], a[1]), d.grid_coords(b[0], b[1]));
+        let glen = (gb.0 - ga.0).hypot(gb.1 - ga.1);
         let mut ts = vec![0.0, 1.0];
         for (p0, p1) in [(ga.0, gb.0), (ga.1, gb.1)] {
             let (lo, hi) = (2.0 * p0.min(p1), 2.0 * p0.max(p1));
@@ -382,7 +389,13 @@ impl<'a> SafeWater<'a> {
             let qa = (f0 - 2.0 * fm + f1) / (2.0 * h * h);
             let qb = (f1 - f0) / (2.0 * h);
             let mut lows = vec![(t0, f0), (tm, fm), (t1, f1)];
-            if qa > 0.0 {
+            // A sliver between two splits a rounding error apart (the
+            // segment passes where a centre line meets an edge line) may
+            // hold samples of two patches, and a parabola through them
+            // dips where the seabed does not; over SLIVER_CELLS the
+            // bilinear cannot dip measurably below its ends, which are
+            // tested.
+            if qa > 0.0 && (t1 - t0) * glen > SLIVER_CELLS {
                 let tv = tm - qb / (2.0 * qa);
                 if tv > t0 && tv < t1 {
                     lows.push((tv, fm - qb * qb / (4.0 * qa)));

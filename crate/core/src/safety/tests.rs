@@ -317,3 +317,61 @@ fn a_segment_through_a_checkerboard_corner_is_refused() {
         .check_polyline(&pts, "transit leg", 1, &mut report)
         .is_ok());
 }
+
+/// A segment through a point where a line of cell centres meets a line of
+/// cell edges is split there twice, a rounding error apart; the sliver
+/// between the two splits may hold samples of two patches (here one ruled
+/// by its nearest cell, 3 cm deep, and its neighbour, 1 m deep), and the
+/// parabola through them dipped below zero: "survey leg passes over water
+/// −0.03 m deep" on a plan that never goes under 3 cm (found by
+/// `two_islands_on_a_flat_seabed_regression`, whose segment's shape is
+/// used here). No depth of this model is below 3 cm, so no segment may be
+/// refused for shallows.
+#[test]
+fn a_segment_through_a_lattice_corner_sees_no_phantom_dip() {
+    let n = 14;
+    // By (col, row): nodata at (7, 7), 3 cm round it, 1 m elsewhere.
+    let d = model(n, n, 1.0, |x, y| {
+        let (c, r) = (x.floor() as i64, n as i64 - 1 - y.floor() as i64);
+        if (c, r) == (7, 7) {
+            f32::NAN
+        } else if (c - 7).abs() <= 1 && (r - 7).abs() <= 1 && r <= 7 {
+            0.03
+        } else {
+            1.0
+        }
+    });
+    let w = SafeWater::new(&d, 0.0, 0.0, vec![], 0.0);
+    let local = |gx: f64, gy: f64| {
+        let c0 = d.cell_centre(0, 0);
+        [c0[0] + gx * d.dx, c0[1] - gy * d.dy]
+    };
+    let mut refused = Vec::new();
+    let mut tried = 0;
+    // Corners round the nodata cell where a centre line (integer grid x)
+    // meets an edge line (half-integer grid y); the segment of the failing
+    // plan, shifted there, and scaled by a hair so the rounding varies.
+    for (cx, cy) in [(6.0, 6.5), (7.0, 6.5), (8.0, 6.5), (6.0, 7.5), (8.0, 7.5)] {
+        for k in 0..400 {
+            let s = 1.0 + k as f64 * 1.37e-4;
+            let a = local(cx + 0.358_578_643_761_58 * s, cy + 0.507_106_781_005_86 * s);
+            let b = local(cx - 0.607_106_781_157_2 * s, cy - 0.858_578_643_761_58 * s);
+            for (a, b) in [(a, b), (b, a)] {
+                for check in [false, true] {
+                    tried += 1;
+                    if let Some((p, Hazard::Shallow { depth_m })) =
+                        w.seabed_crossed_within(a, b, check)
+                    {
+                        refused.push((cx, cy, k, check, p, depth_m));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        refused.is_empty(),
+        "{} of {tried} refused, first {:?}",
+        refused.len(),
+        refused.first()
+    );
+}
