@@ -278,7 +278,7 @@ pub struct CoverageStats {
 ///     leg_id: 1, planner: Planner::Bf, region: None, aperture_deg: 90.0, swath_m: 40.0,
 ///     depth_min_m: 20.0, depth_mean_m: 20.0, depth_max_m: 20.0, length_m: 90.0, heading_deg: 0.0,
 ///     speed_ms: 2.0, duration_s: 45.0, logging: true, kind: LegKind::Survey,
-///     points_proj: vec![[50.0, 5.0], [50.0, 95.0]],
+///     sortie: None, points_proj: vec![[50.0, 5.0], [50.0, 95.0]],
 /// };
 /// let cfg = CoverageConfig { resolution_m: 0.5, ..Default::default() };
 /// let cov = evaluate(&depth, &roi, &[leg], &cfg, &mut |_| true).unwrap();
