@@ -9,7 +9,8 @@
 //!
 //! # Method
 //!
-//! *Target.* A north-up grid of cells `c ≈ W/20` over the area; a cell needs
+//! *Target.* A north-up grid of cells `c ≈ W/40` ([`TARGET_CELLS_PER_W`])
+//! over the area; a cell needs
 //! a swath when its centre is inside the area and over charted seabed (the
 //! evaluator's valid cells). `swathplan infill` narrows it to the gaps of a
 //! coverage raster ([`GapRaster`]).
@@ -26,7 +27,12 @@
 //! close up. The line is the lower envelope of those offsets with its slope
 //! limited to [`MAX_SLOPE_DEG`] and then smoothed without ever rising above
 //! an offset (so the overlap rule still holds). Its final edges are cast
-//! across its own local direction and raise the frontier.
+//! across its own local direction and raise the frontier. A station on
+//! water that needs the line but lies in no sailed run (between stations
+//! on land, or its steps to them cross land) can never be sailed by this
+//! sweep: its frontier moves on to the swath it would have had, and its
+//! target is left to the infill sweeps (held back, it pulled every next
+//! line down to it and stopped the sweep).
 //!
 //! *Clipping.* A station is sailed when the vessel is on navigable water
 //! (`Router::water`: charted, at least `min_depth` after tide) and its swath
@@ -88,6 +94,14 @@ use crate::route::transit::Router;
 use crate::seabed::EdgeCaster;
 use geo::MultiPolygon;
 
+/// Target cells per footprint width `W`. The cells must be small against
+/// the swath in shallow water, not only against `W`: along a ragged shore
+/// what the lines leave is notches between the shore's steps of a few tens
+/// of m², and at `W/20` (3.2 m cells at 25 cm) a notch is a speck of under
+/// `MIN_INFILL_CELLS` cells that gets no line. Medes cove, 25 cm: 99.09 %
+/// at `W/20`, 99.49 % at `W/30`, 99.72 % at `W/40` (and 99.58 % at `W/20`
+/// with no speck left out, for 12 % more path than at `W/40`).
+pub const TARGET_CELLS_PER_W: f64 = 40.0;
 /// Largest angle between a survey line and its sweep axis, degrees.
 pub const MAX_SLOPE_DEG: f64 = 15.0;
 /// Shortest aperture chunk along a line, in footprint widths.
@@ -364,7 +378,9 @@ pub fn plan(
             .map(|r| (r.max().x - r.min().x) * (r.max().y - r.min().y))
             .unwrap_or(0.0)
     };
-    let cell = (w / 20.0).max((bbox / 2.0e6).sqrt()).max(1e-3);
+    let cell = (w / TARGET_CELLS_PER_W)
+        .max((bbox / 2.0e6).sqrt())
+        .max(1e-3);
     let mut target = Target::over_area(depth, area, cell);
     if let Some(g) = gaps {
         target.restrict_to(g);

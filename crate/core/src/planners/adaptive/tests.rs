@@ -257,7 +257,7 @@ fn a_bend_is_planned_as_cells_with_their_own_headings() {
         router: &router,
         w,
     };
-    let target = Target::over_area(&d, &full_area(&d), w / 20.0);
+    let target = Target::over_area(&d, &full_area(&d), w / TARGET_CELLS_PER_W);
     let cells = cells::decompose(&d, &target, w);
     let parts = cell_parts(&cells);
     let design = survey(&ctx, &target, &parts);
@@ -342,7 +342,7 @@ fn main_sweep_pct(
         router: &router,
         w,
     };
-    let target = Target::over_area(d, area, w / 20.0);
+    let target = Target::over_area(d, area, w / TARGET_CELLS_PER_W);
     let (_, swaths) = super::sweep::sweep(&ctx, &target, heading, false);
     let mut covered = vec![false; target.need.len()];
     for s in &swaths {
