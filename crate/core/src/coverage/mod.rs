@@ -81,7 +81,8 @@ use grid::{grid_over, valid_cells};
 use serde::Serialize;
 use soundings::sound;
 use swath::{
-    fill_passes, fill_threads, swath_strips, Fan, FanCast, Strip, SwathStrips, STRIP_FANS,
+    fill_passes, fill_threads, swath_strips, Fan, FanCast, SwathStrips, FULL_STRIP_BYTES,
+    STRIP_FANS,
 };
 use thiserror::Error;
 use track::{Track, TrackError};
@@ -365,7 +366,7 @@ pub(crate) fn evaluate_banded(
     };
     let fixed = bits * if cfg.sounding { 2 } else { 1 }
         + (STRIP_FANS * 4 * std::mem::size_of::<Fan>()) as u64
-        + (strips_est * std::mem::size_of::<Strip>()) as u64
+        + (strips_est * FULL_STRIP_BYTES) as u64
         + track_bytes;
     let too_large = |need: u64| CoverageError::TooLarge {
         estimate_bytes: need.max(sound_peak),

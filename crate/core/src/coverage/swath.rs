@@ -62,7 +62,8 @@ pub(super) fn swath_fans(
 /// The strips of the fans of [`fans_of_spans`] over the whole track, in
 /// track order, as parts (one list each), with the number of fans and the
 /// reach. The strips are built as the fans are cast so the fans are never
-/// all held (a fan is 48 bytes, a strip of up to [`STRIP_FANS`] fans 288).
+/// all held (a fan is 48 bytes, a strip [`QUAD_STRIP_BYTES`] to
+/// [`FULL_STRIP_BYTES`]).
 /// Natively the parts are cast on up to `threads` threads (the calling
 /// one reports progress); the track is cut only where a footprint breaks
 /// anyway ([`footprint_parts`]), so the strips are those of one pass over
@@ -90,7 +91,7 @@ pub(super) fn swath_strips(
         b.out
             .try_reserve(est)
             .map_err(|_| CoverageError::OutOfMemory {
-                estimate_bytes: (est * std::mem::size_of::<Strip>()) as u64,
+                estimate_bytes: (est * QUAD_STRIP_BYTES) as u64,
             })?;
         let mut last = 0.0;
         let (n, reach) = fans_of_spans(
@@ -150,7 +151,7 @@ pub(super) fn swath_strips(
 /// What [`swath_strips`] makes.
 pub(super) struct SwathStrips {
     /// The strips in track order, one list per part of the track.
-    pub(super) strips: Vec<Vec<Strip>>,
+    pub(super) strips: Vec<Strips>,
     /// Fans cast.
     pub(super) fans: u64,
     /// Per leg, the largest distance from a fan's position to its edges.
@@ -210,12 +211,13 @@ pub(super) fn swath_union_parallel(
             cast += f.s.is_finite() as u64;
             b.push(f);
             if b.out.len() >= 256 {
-                for st in b.out.drain(..) {
+                for st in b.out.iter() {
                     union_strip(grid, &st, &swept, &mut scratch);
                 }
+                b.out.clear();
             }
         })?;
-        for st in b.finish() {
+        for st in b.finish().iter() {
             union_strip(grid, &st, &swept, &mut scratch);
         }
         Ok((cast, reach))
@@ -347,7 +349,7 @@ fn fans_of_spans(
 pub(super) fn fill_passes(
     grid: &GridSpec,
     valid: &Bitset,
-    strips: &[Vec<Strip>],
+    strips: &[Strips],
     band_rows: usize,
     threads: usize,
     gap_m: f64,
@@ -423,17 +425,104 @@ pub(super) fn fill_threads() -> usize {
 pub(super) const STRIP_FANS: usize = 8;
 
 /// The footprint of a run of consecutive fans as one polygon:
-/// `port_0 … port_k, stbd_k … stbd_0` (padded by repeating the last fan,
-/// which adds only zero-length edges). Filling one strip instead of its
+/// `port_0 … port_k, stbd_k … stbd_0`. Filling one strip instead of its
 /// quads touches each row once instead of once per quad — the fill is
 /// dominated by per-row work on quads thinner than a cell.
-pub(super) struct Strip {
-    pub(super) ring: [[f64; 2]; 2 * STRIP_FANS],
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Strip<'a> {
+    pub(super) ring: &'a [[f64; 2]],
     pub(super) ymin: f64,
     pub(super) ymax: f64,
-    /// Track distance of the first and last fan.
-    pub(super) s0: f64,
-    pub(super) s1: f64,
+    /// Track distance of the first and last fan (as the fill compares
+    /// them: `f32`).
+    pub(super) s0: f32,
+    pub(super) s1: f32,
+}
+
+/// Strips in track order, their rings packed one after the other. Where
+/// the track turns most strips are single quads (on the Medes islands
+/// MDNUC plan at 25 cm, 60 % of them; on the 50 km² saddle, 52 %): packed,
+/// such a strip takes 96 bytes instead of the 288 of a ring padded to
+/// [`STRIP_FANS`] fans (the padding added only zero-length edges, so the
+/// fill is the same).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct Strips {
+    pts: Vec<[f64; 2]>,
+    heads: Vec<Head>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Head {
+    /// End of the ring in `pts` (it starts where the one before ends).
+    end: usize,
+    ymin: f64,
+    ymax: f64,
+    s0: f32,
+    s1: f32,
+}
+
+/// Bytes of a strip of two fans (one quad) in [`Strips`], the smallest.
+pub(super) const QUAD_STRIP_BYTES: usize =
+    std::mem::size_of::<Head>() + 4 * std::mem::size_of::<[f64; 2]>();
+/// Bytes of a strip of [`STRIP_FANS`] fans in [`Strips`], the largest.
+pub(super) const FULL_STRIP_BYTES: usize =
+    std::mem::size_of::<Head>() + 2 * STRIP_FANS * std::mem::size_of::<[f64; 2]>();
+
+impl Strips {
+    /// Appends the strip over `run` (at least two fans).
+    pub(super) fn push(&mut self, run: &[Fan]) {
+        let a = self.pts.len();
+        self.pts.extend(run.iter().map(|f| f.port));
+        self.pts.extend(run.iter().rev().map(|f| f.stbd));
+        let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in &self.pts[a..] {
+            ymin = ymin.min(p[1]);
+            ymax = ymax.max(p[1]);
+        }
+        self.heads.push(Head {
+            end: self.pts.len(),
+            ymin,
+            ymax,
+            s0: run[0].s as f32,
+            s1: run[run.len() - 1].s as f32,
+        });
+    }
+
+    pub(super) fn len(&self) -> usize {
+        self.heads.len()
+    }
+
+    /// The strips in order.
+    pub(super) fn iter(&self) -> impl Iterator<Item = Strip<'_>> + '_ {
+        let mut start = 0;
+        self.heads.iter().map(move |h| {
+            let ring = &self.pts[start..h.end];
+            start = h.end;
+            Strip {
+                ring,
+                ymin: h.ymin,
+                ymax: h.ymax,
+                s0: h.s0,
+                s1: h.s1,
+            }
+        })
+    }
+
+    fn clear(&mut self) {
+        self.pts.clear();
+        self.heads.clear();
+    }
+
+    /// Room for `n` strips of one quad each.
+    fn try_reserve(&mut self, n: usize) -> Result<(), std::collections::TryReserveError> {
+        self.heads.try_reserve(n)?;
+        self.pts.try_reserve(4 * n)
+    }
+
+    fn shrink_to_fit(&mut self) {
+        self.pts.shrink_to_fit();
+        self.heads.shrink_to_fit();
+    }
 }
 
 /// Groups consecutive fans into strips. A strip is only formed where it is
@@ -442,8 +531,8 @@ pub(super) struct Strip {
 /// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
 /// on rough seabed) a strip holds a single quad, filled even-odd.
 #[cfg(test)]
-pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
-    let mut out = Vec::new();
+pub(super) fn strips(fans: &[Fan]) -> Strips {
+    let mut out = Strips::default();
     let mut i = 0;
     while i + 1 < fans.len() {
         i = strip_step(fans, i, &mut out);
@@ -458,7 +547,7 @@ pub(super) fn strips(fans: &[Fan]) -> Vec<Strip> {
 #[derive(Default)]
 pub(super) struct StripBuilder {
     buf: Vec<Fan>,
-    out: Vec<Strip>,
+    out: Strips,
 }
 
 impl StripBuilder {
@@ -469,7 +558,7 @@ impl StripBuilder {
         }
     }
 
-    pub(super) fn finish(mut self) -> Vec<Strip> {
+    pub(super) fn finish(mut self) -> Strips {
         self.drain(true);
         self.out.shrink_to_fit();
         self.out
@@ -487,7 +576,7 @@ impl StripBuilder {
 
 /// One step of [`strips`] from fan `i`: pushes the strip starting there
 /// (if any) and returns where the next step starts.
-fn strip_step(fans: &[Fan], i: usize, out: &mut Vec<Strip>) -> usize {
+fn strip_step(fans: &[Fan], i: usize, out: &mut Strips) -> usize {
     let (a, b) = (&fans[i], &fans[i + 1]);
     if a.stretch != b.stretch || a.stretch == u32::MAX {
         return i + 1;
@@ -504,25 +593,7 @@ fn strip_step(fans: &[Fan], i: usize, out: &mut Vec<Strip>) -> usize {
     if j > i + 1 && !strip_ok(&fans[i..=j]) {
         j = i + 1;
     }
-    let run = &fans[i..=j];
-    let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
-    for k in 0..STRIP_FANS {
-        let f = &run[k.min(run.len() - 1)];
-        ring[k] = f.port;
-        ring[2 * STRIP_FANS - 1 - k] = f.stbd;
-    }
-    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
-    for p in &ring {
-        ymin = ymin.min(p[1]);
-        ymax = ymax.max(p[1]);
-    }
-    out.push(Strip {
-        ring,
-        ymin,
-        ymax,
-        s0: run[0].s,
-        s1: run[run.len() - 1].s,
-    });
+    out.push(&fans[i..=j]);
     j
 }
 
@@ -564,7 +635,7 @@ pub(super) fn strip_ok(run: &[Fan]) -> bool {
 pub(super) fn fill_band(
     grid: &GridSpec,
     valid: &Bitset,
-    strips: &[Vec<Strip>],
+    strips: &[Strips],
     r0: usize,
     gap_m: f64,
     out: &mut [u16],
@@ -587,12 +658,12 @@ pub(super) fn fill_band(
     let gap = gap_m as f32;
     let base = r0 * w;
     let mut scratch = RowCrossings::default();
-    for st in strips.iter().flatten() {
+    for st in strips.iter().flat_map(Strips::iter) {
         if st.ymax < y_bot || st.ymin > y_top {
             continue;
         }
-        let (s0, s1) = (st.s0 as f32, st.s1 as f32);
-        for_each_span_ring_by_edge(&st.ring, grid, r0..r1, &mut scratch, |row, c0, c1| {
+        let (s0, s1) = (st.s0, st.s1);
+        for_each_span_ring_by_edge(st.ring, grid, r0..r1, &mut scratch, |row, c0, c1| {
             let off = row * w;
             for i in off + c0..off + c1 {
                 if !valid.get(i) {
@@ -611,7 +682,7 @@ pub(super) fn fill_band(
 /// Sets the cells whose centre `st` covers.
 fn union_strip(grid: &GridSpec, st: &Strip, swept: &AtomicBits, scratch: &mut RowCrossings) {
     let w = grid.width;
-    for_each_span_ring_by_edge(&st.ring, grid, 0..grid.height, scratch, |row, c0, c1| {
+    for_each_span_ring_by_edge(st.ring, grid, 0..grid.height, scratch, |row, c0, c1| {
         swept.set_range(row * w + c0, row * w + c1)
     });
 }

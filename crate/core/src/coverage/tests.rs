@@ -1,10 +1,10 @@
 use super::grid::{grid_over, valid_cells};
 use super::soundings::fan_tans;
-use super::swath::{fill_band, strips, swath_fans, FanCast, Strip, StripBuilder, STRIP_FANS};
+use super::swath::{fill_band, strips, swath_fans, FanCast, StripBuilder, Strips, STRIP_FANS};
 use super::track::SplitMix64;
 use super::*;
 use crate::config::Planner;
-use crate::geom::mask::GridSpec;
+use crate::geom::mask::{for_each_span_ring_by_edge, GridSpec, RowCrossings};
 use crate::input::depth::ValueConvention;
 use crate::input::raster::{GeoTransform, Raster};
 use crate::seabed::{Cast, Seabed};
@@ -935,7 +935,7 @@ fn strips_fill_exactly_like_single_quads() {
     };
     let mut valid = Bitset::try_new(grid.width * grid.height).unwrap();
     valid.set_range(0, grid.width * grid.height);
-    let fill = |strips: Vec<Strip>| {
+    let fill = |strips: Strips| {
         let mut out = vec![0u16; grid.width * grid.height];
         let mut last = vec![f32::NEG_INFINITY; grid.width * grid.height];
         fill_band(&grid, &valid, &[strips], 0, 0.4, &mut out, &mut last);
@@ -955,31 +955,32 @@ fn strips_fill_exactly_like_single_quads() {
     }
     let streamed = b.finish();
     assert_eq!(streamed.len(), grouped.len());
-    for (x, y) in streamed.iter().zip(&grouped) {
-        assert_eq!(
-            (x.ring, x.ymin, x.ymax, x.s0, x.s1),
-            (y.ring, y.ymin, y.ymax, y.s0, y.s1)
-        );
+    assert_eq!(streamed, grouped);
+    // A packed ring fills as the ring padded to STRIP_FANS fans by
+    // repeating its last fan did (the padding adds zero-length edges only).
+    let mut scratch = RowCrossings::default();
+    let mut padded_spans = Vec::new();
+    let mut packed_spans = Vec::new();
+    for st in grouped.iter() {
+        let k = st.ring.len() / 2;
+        let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
+        for i in 0..STRIP_FANS {
+            ring[i] = st.ring[i.min(k - 1)];
+            ring[2 * STRIP_FANS - 1 - i] = st.ring[2 * k - 1 - i.min(k - 1)];
+        }
+        for_each_span_ring_by_edge(&ring, &grid, 0..grid.height, &mut scratch, |r, a, b| {
+            padded_spans.push((r, a, b))
+        });
+        for_each_span_ring_by_edge(st.ring, &grid, 0..grid.height, &mut scratch, |r, a, b| {
+            packed_spans.push((r, a, b))
+        });
     }
-    let singles: Vec<Strip> = fans
-        .windows(2)
-        .map(|w| {
-            let mut ring = [[0.0; 2]; 2 * STRIP_FANS];
-            for k in 0..STRIP_FANS {
-                let f = &w[k.min(1)];
-                ring[k] = f.port;
-                ring[2 * STRIP_FANS - 1 - k] = f.stbd;
-            }
-            let ys = ring.iter().map(|p| p[1]);
-            Strip {
-                ring,
-                ymin: ys.clone().fold(f64::MAX, f64::min),
-                ymax: ys.fold(f64::MIN, f64::max),
-                s0: w[0].s,
-                s1: w[1].s,
-            }
-        })
-        .collect();
+    assert!(padded_spans.len() > 10_000);
+    assert_eq!(padded_spans, packed_spans);
+    let mut singles = Strips::default();
+    for w in fans.windows(2) {
+        singles.push(w);
+    }
     let (a, b) = (fill(grouped), fill(singles));
     let covered = |v: &[u16]| v.iter().filter(|&&p| p > 0).count();
     assert!(covered(&a) > 100_000);

@@ -222,12 +222,13 @@ fn emit_row(grid: &GridSpec, row: usize, xs: &mut [f64], f: &mut impl FnMut(usiz
 /// lobes. Used for swath footprints, where building a `MultiPolygon` per
 /// quad would cost more than the fill itself.
 #[inline]
-pub(crate) fn for_each_span_ring<const N: usize>(
-    pts: &[[f64; 2]; N],
+pub(crate) fn for_each_span_ring(
+    pts: &[[f64; 2]],
     grid: &GridSpec,
     rows: Range<usize>,
     mut f: impl FnMut(usize, usize, usize),
 ) {
+    let n = pts.len();
     let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
     for p in pts {
         ymin = ymin.min(p[1]);
@@ -236,18 +237,26 @@ pub(crate) fn for_each_span_ring<const N: usize>(
     if !(ymin.is_finite() && ymax.is_finite()) {
         return;
     }
-    let mut xs = [0.0f64; N];
+    // At most one crossing per edge; swath rings have at most 16.
+    let mut small = [0.0f64; 32];
+    let mut large = Vec::new();
+    let xs: &mut [f64] = if n <= small.len() {
+        &mut small[..n]
+    } else {
+        large.resize(n, 0.0);
+        &mut large
+    };
     for row in grid.row_range(ymin, ymax, &rows) {
         let y = grid.row_y(row);
         let mut k = 0;
-        for i in 0..N {
-            let (a, b) = (pts[i], pts[(i + 1) % N]);
+        for i in 0..n {
+            let (a, b) = (pts[i], pts[(i + 1) % n]);
             if (a[1] <= y) != (b[1] <= y) {
                 xs[k] = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
                 k += 1;
             }
         }
-        // Insertion sort: at most N crossings.
+        // Insertion sort: at most n crossings.
         for i in 1..k {
             let mut j = i;
             while j > 0 && xs[j - 1] > xs[j] {
@@ -282,8 +291,8 @@ pub(crate) struct RowCrossings {
 /// crossings on a row (a folded strip) is filled by
 /// [`for_each_span_ring`]. The crossings are computed as there and come in
 /// the same order, so the spans are exactly the same.
-pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
-    pts: &[[f64; 2]; N],
+pub(crate) fn for_each_span_ring_by_edge(
+    pts: &[[f64; 2]],
     grid: &GridSpec,
     rows: Range<usize>,
     scratch: &mut RowCrossings,
@@ -307,8 +316,9 @@ pub(crate) fn for_each_span_ring_by_edge<const N: usize>(
     if xs.len() < span.len() {
         xs.resize(span.len(), [0.0; BY_EDGE_CROSSINGS]);
     }
-    for i in 0..N {
-        let (a, b) = (pts[i], pts[(i + 1) % N]);
+    let n_pts = pts.len();
+    for i in 0..n_pts {
+        let (a, b) = (pts[i], pts[(i + 1) % n_pts]);
         if a[1] == b[1] {
             continue;
         }
