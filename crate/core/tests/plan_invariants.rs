@@ -832,3 +832,60 @@ fn adaptive_transit_outside_a_no_go_area_regression() {
         ],
     );
 }
+
+/// Two basins that no water joins (nodata between them, as on the Puget
+/// Sound grid, where 80 % of the raster is unsurveyed): the tour's transit
+/// from one to the other has no safe route, the repair cuts it and leaves
+/// the basin it cannot reach out, and the plan says so. It must not also
+/// say the transit is "a straight line over land … check it before
+/// sailing": no such line is in the plan (the safety check passed), and a
+/// crew would look for one.
+#[test]
+fn no_stale_warning_of_a_transit_over_land() {
+    let n = 160;
+    let mut values = vec![12.0f32; n * n];
+    for r in 0..n {
+        for c in 70..90 {
+            values[r * n + c] = f32::NAN;
+        }
+    }
+    let raster = Raster {
+        width: n,
+        height: n,
+        transform: GeoTransform {
+            x0: 430_000.0,
+            y0: 4_650_000.0,
+            dx: 1.0,
+            dy: 1.0,
+        },
+        epsg: Some(32631),
+        values,
+    };
+    let d = DepthModel::from_raster(&raster, ValueConvention::Depth).unwrap();
+    let b = d.bounds();
+    let area = MultiPolygon(vec![Polygon::new(
+        LineString::from(vec![
+            (b[0] + 5.0, b[1] + 5.0),
+            (b[2] - 5.0, b[1] + 5.0),
+            (b[2] - 5.0, b[3] - 5.0),
+            (b[0] + 5.0, b[3] - 5.0),
+            (b[0] + 5.0, b[1] + 5.0),
+        ]),
+        vec![],
+    )]);
+    for planner in [Planner::Mdnuc, Planner::Bf, Planner::Adaptive] {
+        let p = plan_area(&d, &area, &cfg(planner, Banding::Single), &mut NoProgress).unwrap();
+        assert!(
+            p.warnings.iter().any(|w| w.contains("left out")),
+            "{planner:?}: the unreachable basin is not reported: {:?}",
+            p.warnings
+        );
+        assert!(
+            !p.warnings
+                .iter()
+                .any(|w| w.contains("straight line over land")),
+            "{planner:?}: {:?}",
+            p.warnings
+        );
+    }
+}

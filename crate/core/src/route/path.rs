@@ -130,7 +130,10 @@ impl Path {
     }
 
     /// Appends a transit from the current end to `to` (no-op when already
-    /// there), with the aperture of what follows.
+    /// there), with the aperture of what follows. Where no safe water joins
+    /// them the router's fallback is a straight line; the path repair that
+    /// follows every planner cuts it and leaves out what it cannot reach
+    /// (and says so), so nothing is reported here.
     pub fn transit_to(&mut self, router: &Router, to: [f64; 2], aperture_deg: f64) {
         let Some(from) = self.runs.last().and_then(|r| r.points.last().copied()) else {
             return;
@@ -139,12 +142,6 @@ impl Path {
             return;
         }
         let route = router.route(from, to);
-        if route.unsafe_fallback {
-            self.warnings.push(format!(
-                "no navigable water connects ({:.0}, {:.0}) to ({:.0}, {:.0}) (local m); the transit between them is a straight line over land or shallows — check it before sailing",
-                from[0], from[1], to[0], to[1]
-            ));
-        }
         self.runs.push(Run::not_logging(
             route.points,
             aperture_deg,
