@@ -95,7 +95,7 @@ pub fn decompose(depth: &DepthModel, target: &Target, w: f64) -> Vec<Cell> {
     let mut count = vec![0u64; nb];
     for row in 0..g.height {
         for col in 0..g.width {
-            if !target.need[row * g.width + col] {
+            if !target.need()[row * g.width + col] {
                 continue;
             }
             let b = block(col, row);
@@ -263,12 +263,12 @@ pub fn decompose(depth: &DepthModel, target: &Target, w: f64) -> Vec<Cell> {
     ids.sort_by_key(|&i| (std::cmp::Reverse(sizes[i]), i));
     ids.into_iter()
         .map(|id| {
-            let mut need = vec![false; target.need.len()];
+            let mut need = vec![false; target.need().len()];
             let mut n = 0u64;
             for row in 0..g.height {
                 for col in 0..g.width {
                     let i = row * g.width + col;
-                    if target.need[i] && label[block(col, row)] == id {
+                    if target.need()[i] && label[block(col, row)] == id {
                         need[i] = true;
                         n += 1;
                     }

@@ -77,7 +77,7 @@ fn dominant_isobath_deg(depth: &DepthModel, target: &Target) -> Option<f64> {
         .max(1.0) as usize;
     for r in (0..g.height).step_by(step) {
         for c in (0..g.width).step_by(step) {
-            if !target.need[r * g.width + c] {
+            if !target.need()[r * g.width + c] {
                 continue;
             }
             let p = g.centre(c, r);

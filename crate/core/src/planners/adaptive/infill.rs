@@ -23,7 +23,7 @@ pub(super) struct CellSweep {
 /// The main sweep of `target` at `heading_deg` and the infill sweeps over
 /// what it leaves (first across the main lines, then along them).
 pub(super) fn sweep_cell(ctx: &Ctx, target: &Target, heading_deg: f64) -> CellSweep {
-    let mut covered = vec![false; target.need.len()];
+    let mut covered = vec![false; target.need().len()];
     let mut segments: Vec<Segment> = Vec::new();
     let mut t = target.clone();
     for round in 0..=INFILL_ROUNDS {

@@ -468,10 +468,10 @@ enum Headings<'a> {
 /// then the whole survey ordered and joined. Returns the plan and its cost
 /// (path length plus the missed area's penalty, as [`infill::cell_cost`]).
 fn survey(ctx: &Ctx, target: &Target, parts: &[Part]) -> Design {
-    let mut covered = vec![false; target.need.len()];
+    let mut covered = vec![false; target.need().len()];
     let mut segments: Vec<Segment> = Vec::new();
     let mut reports = Vec::new();
-    let mut label = vec![usize::MAX; target.need.len()];
+    let mut label = vec![usize::MAX; target.need().len()];
     let take = |t: &Target, cands: &[f64], covered: &mut Vec<bool>, segs: &mut Vec<Segment>| {
         let best = cands
             .iter()

@@ -14,7 +14,9 @@ use geo::MultiPolygon;
 #[derive(Clone, Debug)]
 pub struct Target {
     pub grid: GridSpec,
-    pub need: Vec<bool>,
+    /// Read through [`Target::need`]; cells leave only through the methods,
+    /// which keep `win` round them.
+    need: Vec<bool>,
     win: Window,
 }
 
@@ -26,6 +28,15 @@ struct Window {
     r1: usize,
     c0: usize,
     c1: usize,
+}
+
+impl Window {
+    const EMPTY: Window = Window {
+        r0: 0,
+        r1: 0,
+        c0: 0,
+        c1: 0,
+    };
 }
 
 impl Target {
@@ -45,6 +56,11 @@ impl Target {
         t
     }
 
+    /// Whether each cell of `grid` still needs a swath (row by row).
+    pub fn need(&self) -> &[bool] {
+        &self.need
+    }
+
     /// Shrinks the window to the needed cells.
     fn tighten(&mut self) {
         let w = self.grid.width;
@@ -61,12 +77,7 @@ impl Target {
             }
         }
         self.win = if a == usize::MAX {
-            Window {
-                r0: 0,
-                r1: 0,
-                c0: 0,
-                c1: 0,
-            }
+            Window::EMPTY
         } else {
             Window {
                 r0: a,
@@ -123,22 +134,14 @@ impl Target {
     pub fn over_area(depth: &DepthModel, area: &MultiPolygon<f64>, cell_m: f64) -> Target {
         use geo::BoundingRect;
         let Some(r) = area.bounding_rect() else {
-            return Target {
-                grid: GridSpec {
-                    x0: 0.0,
-                    y0: 0.0,
-                    cell_m,
-                    width: 0,
-                    height: 0,
-                },
-                need: Vec::new(),
-                win: Window {
-                    r0: 0,
-                    r1: 0,
-                    c0: 0,
-                    c1: 0,
-                },
+            let grid = GridSpec {
+                x0: 0.0,
+                y0: 0.0,
+                cell_m,
+                width: 0,
+                height: 0,
             };
+            return Target::new(grid, Vec::new());
         };
         // Cell edges on multiples of the cell size (local metres), not on
         // the area's corner: moving the ROI by millimetres then changes only

@@ -344,7 +344,7 @@ fn main_sweep_pct(
     };
     let target = Target::over_area(d, area, w / TARGET_CELLS_PER_W);
     let (_, swaths) = super::sweep::sweep(&ctx, &target, heading, false);
-    let mut covered = vec![false; target.need.len()];
+    let mut covered = vec![false; target.need().len()];
     for s in &swaths {
         infill::rasterise(&target.grid, s, &mut covered);
     }
