@@ -16,17 +16,13 @@ use swathplan_core::planners::{plan_area, Plan};
 use swathplan_core::progress::NoProgress;
 use swathplan_core::safety::CHECK_SLACK_M;
 
-/// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
-fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
+/// An `n`×`n` grid of 1 m cells in EPSG:32631 with depth `f(x, y)` at the
+/// cell centres (metres from the south-west corner; NaN: no data).
+fn grid(n: usize, f: impl Fn(f64, f64) -> f32) -> DepthModel {
     let mut values = Vec::with_capacity(n * n);
     for r in 0..n {
         for c in 0..n {
-            let (x, y) = (c as f64 + 0.5, (n - r) as f64 - 0.5);
-            let mut d = base;
-            for &(bx, by, amp, rad) in bumps {
-                d += amp * (-((x - bx).powi(2) + (y - by).powi(2)) / (rad * rad)).exp();
-            }
-            values.push(d.max(0.5) as f32);
+            values.push(f(c as f64 + 0.5, (n - r) as f64 - 0.5));
         }
     }
     let r = Raster {
@@ -42,6 +38,20 @@ fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
         values,
     };
     DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
+}
+
+/// `base` plus the Gaussian bumps `(x, y, amplitude, radius)` at `(x, y)`.
+fn bumped(base: f64, bumps: &[(f64, f64, f64, f64)], x: f64, y: f64) -> f64 {
+    let mut d = base;
+    for &(bx, by, amp, rad) in bumps {
+        d += amp * (-((x - bx).powi(2) + (y - by).powi(2)) / (rad * rad)).exp();
+    }
+    d
+}
+
+/// Depth = base + sum of Gaussian bumps, on a `n`×`n` grid of 1 m cells.
+fn field(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
+    grid(n, |x, y| bumped(base, bumps, x, y).max(0.5) as f32)
 }
 
 /// A star-shaped polygon around the grid centre, optionally with a hole.
@@ -528,30 +538,10 @@ fn adaptive_leg_on_shallow_water_regression() {
 /// A seabed with islands (no data where the bumps rise above 1 m depth) on
 /// an `n`×`n` grid of 1 m cells.
 fn islands(n: usize, base: f64, bumps: &[(f64, f64, f64, f64)]) -> DepthModel {
-    let mut values = Vec::with_capacity(n * n);
-    for r in 0..n {
-        for c in 0..n {
-            let (x, y) = (c as f64 + 0.5, (n - r) as f64 - 0.5);
-            let mut d = base;
-            for &(bx, by, amp, rad) in bumps {
-                d += amp * (-((x - bx).powi(2) + (y - by).powi(2)) / (rad * rad)).exp();
-            }
-            values.push(if d < 1.0 { f32::NAN } else { d as f32 });
-        }
-    }
-    let r = Raster {
-        width: n,
-        height: n,
-        transform: GeoTransform {
-            x0: 430_000.0,
-            y0: 4_650_000.0,
-            dx: 1.0,
-            dy: 1.0,
-        },
-        epsg: Some(32631),
-        values,
-    };
-    DepthModel::from_raster(&r, ValueConvention::Depth).unwrap()
+    grid(n, |x, y| match bumped(base, bumps, x, y) {
+        d if d < 1.0 => f32::NAN,
+        d => d as f32,
+    })
 }
 
 /// The safety invariant of issue 14, checked independently of the core's
@@ -842,26 +832,13 @@ fn adaptive_transit_outside_a_no_go_area_regression() {
 /// crew would look for one.
 #[test]
 fn no_stale_warning_of_a_transit_over_land() {
-    let n = 160;
-    let mut values = vec![12.0f32; n * n];
-    for r in 0..n {
-        for c in 70..90 {
-            values[r * n + c] = f32::NAN;
+    let d = grid(160, |x, _| {
+        if (70.0..90.0).contains(&x) {
+            f32::NAN
+        } else {
+            12.0
         }
-    }
-    let raster = Raster {
-        width: n,
-        height: n,
-        transform: GeoTransform {
-            x0: 430_000.0,
-            y0: 4_650_000.0,
-            dx: 1.0,
-            dy: 1.0,
-        },
-        epsg: Some(32631),
-        values,
-    };
-    let d = DepthModel::from_raster(&raster, ValueConvention::Depth).unwrap();
+    });
     let b = d.bounds();
     let area = MultiPolygon(vec![Polygon::new(
         LineString::from(vec![
