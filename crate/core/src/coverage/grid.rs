@@ -83,6 +83,23 @@ impl Bitset {
         }
     }
 
+    /// Set bits among `a..b` (within the length), a word at a time; with
+    /// `and`, bits set in both.
+    pub(super) fn count_range(&self, a: usize, b: usize, and: Option<&Bitset>) -> u64 {
+        if a >= b {
+            return 0;
+        }
+        let (wa, wb) = (a >> 6, (b - 1) >> 6);
+        let lo = u64::MAX << (a & 63);
+        let hi = u64::MAX >> (63 - ((b - 1) & 63));
+        let word = |w: usize| self.words[w] & and.map_or(u64::MAX, |o| o.words[w]);
+        if wa == wb {
+            return (word(wa) & lo & hi).count_ones() as u64;
+        }
+        let inner: u64 = (wa + 1..wb).map(|w| word(w).count_ones() as u64).sum();
+        (word(wa) & lo).count_ones() as u64 + inner + (word(wb) & hi).count_ones() as u64
+    }
+
     pub fn count_ones(&self) -> u64 {
         self.words.iter().map(|w| w.count_ones() as u64).sum()
     }

@@ -17,12 +17,16 @@
 //! The changed legs' fans are cast in full, the other legs' only where
 //! their footprint (or the quad joining it to the next fan) can reach a
 //! window; the footprints are filled as a union (swath coverage counts
-//! cells with ≥ 1 pass, so no pass counting is needed) into a bitset. Lost
-//! cells are counted in the windows, gained cells wherever the new
-//! footprints swept; the coverage is the original's covered cells minus
-//! lost plus gained. The valid cells are the full evaluation's. The result
-//! is the one a full evaluation of the changed track gives, up to how the
-//! fans are grouped for filling (the same quads either way) and rounding
+//! cells with ≥ 1 pass, so no pass counting is needed) into a bitset, in
+//! strips of up to `UNION_STRIP_FANS` fans (longer than the evaluation's:
+//! with no pass gap to keep, a strip need only be the union of its
+//! quads, which every strip is). Lost cells are counted in the windows,
+//! gained cells wherever the new footprints swept, a run of the base's
+//! run-length encoded passes and a word of the bitsets at a time; the
+//! coverage is the original's covered cells minus lost plus gained. The
+//! valid cells are the full evaluation's. The result is the one a full
+//! evaluation of the changed track gives, up to how the fans are grouped
+//! for filling (the same quads, the same cells either way) and rounding
 //! in the fan positions of legs after a shortened one on the same run
 //! (below a nanometre). With a tracking error the offsets depend on the
 //! whole track's length before each fan, so nothing is local: then every
@@ -138,38 +142,32 @@ pub fn rescore_changed(
     stage.report(0.8)?;
     stage.next(0.2);
 
-    // The base passes are run-length encoded: read a tile's row segment
-    // at a time, and a whole row for the swept cells.
-    let (mut lost, mut window_cells) = (0u64, 0u64);
-    let mut seg = [0u16; TILE];
-    for (t, _) in tiles.marked.iter().enumerate().filter(|(_, &m)| m) {
-        let (cols, rows) = tiles.cells(grid, t);
-        window_cells += (cols.len() * rows.len()) as u64;
+    // The base passes are run-length encoded and the swept cells a bitset:
+    // both are counted a run and a word at a time. A cell is lost where
+    // the base has passes (only valid cells do) in a window and nothing
+    // swept it, gained where the base has none and a footprint swept a
+    // valid cell.
+    let w = grid.width;
+    let (mut lost, mut gained, mut window_cells) = (0u64, 0u64, 0u64);
+    for tr in 0..tiles.rows {
+        let windows = tiles.row_windows(grid, tr);
+        let rows = tr * TILE..((tr + 1) * TILE).min(grid.height);
+        window_cells += (windows.iter().map(|c| c.len()).sum::<usize>() * rows.len()) as u64;
         for r in rows {
-            let seg = &mut seg[..cols.len()];
-            base.passes.row_segment(r, cols.clone(), seg);
-            for (c, &p) in cols.clone().zip(seg.iter()) {
-                if p >= 1 && !swept.get(r * grid.width + c) {
-                    lost += 1; // passes ≥ 1 only on valid cells
+            let at = r * w;
+            let mut k = 0;
+            for (cols, v) in base.passes.runs(r) {
+                if v == 0 {
+                    gained += swept.count_range(at + cols.start, at + cols.end, Some(&base.valid));
+                    continue;
                 }
-            }
-        }
-    }
-    let mut gained = 0u64;
-    let mut line = vec![0u16; grid.width];
-    let mut line_row = usize::MAX;
-    for (k, &w) in swept.words().iter().enumerate() {
-        let mut bits = w;
-        while bits != 0 {
-            let i = k * 64 + bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            let (r, c) = (i / grid.width, i % grid.width);
-            if r != line_row {
-                base.passes.row(r, &mut line);
-                line_row = r;
-            }
-            if line[c] == 0 && base.valid.get(i) {
-                gained += 1;
+                while k < windows.len() && windows[k].end <= cols.start {
+                    k += 1;
+                }
+                for win in windows[k..].iter().take_while(|c| c.start < cols.end) {
+                    let (a, b) = (cols.start.max(win.start), cols.end.min(win.end));
+                    lost += (b - a) as u64 - swept.count_range(at + a, at + b, None);
+                }
             }
         }
     }
@@ -300,12 +298,17 @@ impl Tiles {
         d
     }
 
-    /// The columns and rows of tile `t`.
-    fn cells(&self, grid: &GridSpec, t: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
-        let (tc, tr) = (t % self.cols, t / self.cols);
-        (
-            tc * TILE..((tc + 1) * TILE).min(grid.width),
-            tr * TILE..((tr + 1) * TILE).min(grid.height),
-        )
+    /// The columns of the marked tiles of tile row `tr`, neighbours
+    /// merged, left to right.
+    fn row_windows(&self, grid: &GridSpec, tr: usize) -> Vec<std::ops::Range<usize>> {
+        let mut out: Vec<std::ops::Range<usize>> = Vec::new();
+        for tc in (0..self.cols).filter(|&tc| self.marked[tr * self.cols + tc]) {
+            let cols = tc * TILE..((tc + 1) * TILE).min(grid.width);
+            match out.last_mut() {
+                Some(last) if last.end == cols.start => last.end = cols.end,
+                _ => out.push(cols),
+            }
+        }
+        out
     }
 }

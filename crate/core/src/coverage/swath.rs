@@ -204,7 +204,7 @@ pub(super) fn swath_union_parallel(
     let parts = footprint_parts(fc.track, fc.legs, fill_threads());
     let swept = AtomicBits::try_new(cells)?;
     let union = |k: usize| {
-        let mut b = StripBuilder::default();
+        let mut b = StripBuilder::new(UNION_STRIP_FANS);
         let mut cast = 0u64;
         let mut scratch = RowCrossings::default();
         let (_, reach) = fans_of_spans(fc, parts[k].0.clone(), None, want, &mut |f| {
@@ -424,6 +424,17 @@ pub(super) fn fill_threads() -> usize {
 /// `STRIP_FANS − 1` quads and `2·STRIP_FANS` vertices).
 pub(super) const STRIP_FANS: usize = 8;
 
+/// Fans per strip at most in [`swath_union_parallel`]. The union counts
+/// no passes, so its strips need not stay short for the pass gap: a
+/// strip is exactly the union of its quads at any length, and a longer
+/// one touches each row once for more fans (the fill's cost is per row
+/// where the quads are thinner than a cell). Medes islands MDNUC 25 cm,
+/// the union of the two thinning re-scores, two runs each: 1.12–1.17 /
+/// 0.59–0.60 s at 8 fans, 0.78–0.80 / 0.44–0.46 s at 64, 0.82–1.01 /
+/// 0.46–0.49 s at 128 (the simplicity check of a strip grows with its
+/// length).
+pub(super) const UNION_STRIP_FANS: usize = 64;
+
 /// The footprint of a run of consecutive fans as one polygon:
 /// `port_0 … port_k, stbd_k … stbd_0`. Filling one strip instead of its
 /// quads touches each row once instead of once per quad — the fill is
@@ -528,14 +539,15 @@ impl Strips {
 /// Groups consecutive fans into strips. A strip is only formed where it is
 /// exactly the union of its quads: both edge chains strictly advance along
 /// the strip's direction and stay on their own side (a monotone, simple
-/// polygon), and the fan turns by less than ~10°; elsewhere (turns, folds
-/// on rough seabed) a strip holds a single quad, filled even-odd.
+/// polygon), no two consecutive fans cross ([`fans_meet`]), and the fan
+/// turns by less than ~10°; elsewhere (turns, folds on rough seabed) a
+/// strip holds a single quad, filled even-odd.
 #[cfg(test)]
 pub(super) fn strips(fans: &[Fan]) -> Strips {
     let mut out = Strips::default();
     let mut i = 0;
     while i + 1 < fans.len() {
-        i = strip_step(fans, i, &mut out);
+        i = strip_step(fans, i, STRIP_FANS, &mut out);
     }
     out
 }
@@ -544,16 +556,32 @@ pub(super) fn strips(fans: &[Fan]) -> Strips {
 /// `i + STRIP_FANS − 1`, so it is taken once that many fans are buffered
 /// (or at the end), and the fans before the next step's start are
 /// dropped. The strips are those of [`strips`] on the whole sequence.
-#[derive(Default)]
 pub(super) struct StripBuilder {
     buf: Vec<Fan>,
     out: Strips,
+    /// Fans per strip at most.
+    max_fans: usize,
+}
+
+impl Default for StripBuilder {
+    fn default() -> Self {
+        StripBuilder::new(STRIP_FANS)
+    }
 }
 
 impl StripBuilder {
+    /// Strips of at most `max_fans` (≥ 2) fans.
+    pub(super) fn new(max_fans: usize) -> Self {
+        StripBuilder {
+            buf: Vec::new(),
+            out: Strips::default(),
+            max_fans: max_fans.max(2),
+        }
+    }
+
     pub(super) fn push(&mut self, f: Fan) {
         self.buf.push(f);
-        if self.buf.len() >= 4 * STRIP_FANS {
+        if self.buf.len() >= 4 * self.max_fans {
             self.drain(false);
         }
     }
@@ -567,8 +595,8 @@ impl StripBuilder {
     fn drain(&mut self, end: bool) {
         let fans = &self.buf[..];
         let mut i = 0;
-        while i + 1 < fans.len() && (end || i + STRIP_FANS <= fans.len()) {
-            i = strip_step(fans, i, &mut self.out);
+        while i + 1 < fans.len() && (end || i + self.max_fans <= fans.len()) {
+            i = strip_step(fans, i, self.max_fans, &mut self.out);
         }
         self.buf.drain(..i);
     }
@@ -576,7 +604,7 @@ impl StripBuilder {
 
 /// One step of [`strips`] from fan `i`: pushes the strip starting there
 /// (if any) and returns where the next step starts.
-fn strip_step(fans: &[Fan], i: usize, out: &mut Strips) -> usize {
+fn strip_step(fans: &[Fan], i: usize, max_fans: usize, out: &mut Strips) -> usize {
     let (a, b) = (&fans[i], &fans[i + 1]);
     if a.stretch != b.stretch || a.stretch == u32::MAX {
         return i + 1;
@@ -584,8 +612,9 @@ fn strip_step(fans: &[Fan], i: usize, out: &mut Strips) -> usize {
     // Extend from fan i while the strip stays simple.
     let mut j = i + 1;
     while j + 1 < fans.len()
-        && j + 1 - i < STRIP_FANS
+        && j + 1 - i < max_fans
         && fans[j + 1].stretch == a.stretch
+        && !fans_meet(&fans[j], &fans[j + 1])
         && strip_ok(&fans[i..=j + 1])
     {
         j += 1;
@@ -629,6 +658,26 @@ pub(super) fn strip_ok(run: &[Fan]) -> bool {
         }
     }
     run.iter().all(|fan| left(fan.port, fan.stbd) > 0.0)
+}
+
+/// Do the edges of two fans (port to starboard) meet? Where the fan turns
+/// faster than it advances (a tracking error or a bend swings the far
+/// edge back), consecutive fans cross: their quad is a bow-tie, filled
+/// even-odd as two triangles (the fan sweeps both), and a strip's
+/// polygon over it would cover something else.
+fn fans_meet(a: &Fan, b: &Fan) -> bool {
+    let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    let (d1, d2) = (
+        orient(a.port, a.stbd, b.port),
+        orient(a.port, a.stbd, b.stbd),
+    );
+    let (d3, d4) = (
+        orient(b.port, b.stbd, a.port),
+        orient(b.port, b.stbd, a.stbd),
+    );
+    (d1 * d2 <= 0.0) && (d3 * d4 <= 0.0)
 }
 
 /// One band of rows starting at `r0`; `out` holds exactly its rows.

@@ -1,6 +1,8 @@
 use super::grid::{grid_over, valid_cells};
 use super::soundings::fan_tans;
-use super::swath::{fill_band, strips, swath_fans, FanCast, StripBuilder, Strips, STRIP_FANS};
+use super::swath::{
+    fill_band, strips, swath_fans, FanCast, StripBuilder, Strips, STRIP_FANS, UNION_STRIP_FANS,
+};
 use super::track::SplitMix64;
 use super::*;
 use crate::config::Planner;
@@ -981,15 +983,25 @@ fn strips_fill_exactly_like_single_quads() {
     for w in fans.windows(2) {
         singles.push(w);
     }
-    let (a, b) = (fill(grouped), fill(singles));
+    // The union's longer strips (the thinning re-score) cover exactly the
+    // cells the single quads do, and group far more fans.
+    let mut b = StripBuilder::new(UNION_STRIP_FANS);
+    for &f in &fans {
+        b.push(f);
+    }
+    let long = b.finish();
+    assert!(long.len() * 3 < grouped.len(), "{} long strips", long.len());
+    let (a, b, l) = (fill(grouped), fill(singles), fill(long));
     let covered = |v: &[u16]| v.iter().filter(|&&p| p > 0).count();
     assert!(covered(&a) > 100_000);
-    let differ = a
-        .iter()
-        .zip(&b)
-        .filter(|(x, y)| (**x > 0) != (**y > 0))
-        .count();
-    assert_eq!(differ, 0, "covered cells differ");
+    for (name, v) in [("strips", &a), ("long strips", &l)] {
+        let differ = v
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| (**x > 0) != (**y > 0))
+            .count();
+        assert_eq!(differ, 0, "covered cells of {name} differ");
+    }
     let pass_differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
     // Pass counting differs only where the track folds back within a
     // strip length (here a zig-zag of 3 m legs): the effective pass gap
@@ -1115,6 +1127,79 @@ fn rescoring_a_changed_track_matches_its_full_evaluation() {
     assert!(!r.windowed);
     assert!(
         (r.coverage_pct - full.stats.coverage_pct).abs() < 1e-9,
-        "{r:?}"
+        "{r:?} vs {}",
+        full.stats.coverage_pct
     );
+}
+
+/// With a tracking error on wiggly lines the fans swing: on the outer
+/// part of the swath consecutive fans cross (a bow-tie quad). No strip
+/// spans such a pair, so strips of the evaluation's length and of the
+/// union's cover exactly the cells the single quads do (before, a strip of
+/// 8 fans over a crossing left 2 cells of 211 600 out).
+#[test]
+fn strips_never_span_crossing_fans() {
+    let d = model(|x, y| 14.0 + 0.03 * x + 1.5 * (0.05 * y).sin());
+    let roi = rect(-115.0, -115.0, 115.0, 115.0);
+    let c = CoverageConfig {
+        track_error_m: 1.5,
+        seed: 7,
+        ..cfg(0.5)
+    };
+    let legs = wiggly_lines(&d, [false, true, false]);
+    let grid = grid_over(&roi, 0.5).unwrap();
+    let mut noop = |_: f64| true;
+    let mut stage = Stage {
+        progress: &mut noop,
+        from: 0.0,
+        span: 1.0,
+        last: -1.0,
+    };
+    let track = Track::build(&d, &legs).unwrap();
+    let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.5);
+    let terr = TrackError::new(&track, &c).unwrap();
+    let fc = FanCast {
+        track: &track,
+        legs: &legs,
+        caster: &caster,
+        terr: &terr,
+        ds_max: 0.25,
+    };
+    let (fans, _) = swath_fans(&fc, &mut stage, &|_, _| true).unwrap();
+    let crossing = fans
+        .windows(2)
+        .filter(|w| w[0].stretch == w[1].stretch && w[0].stretch != u32::MAX)
+        .filter(|w| {
+            let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+                (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+            };
+            let (a, b) = (&w[0], &w[1]);
+            o(a.port, a.stbd, b.port) * o(a.port, a.stbd, b.stbd) <= 0.0
+                && o(b.port, b.stbd, a.port) * o(b.port, b.stbd, a.stbd) <= 0.0
+        })
+        .count();
+    assert!(crossing > 0, "the scene should make fans cross");
+    let covered = |max_fans: usize| {
+        let mut b = StripBuilder::new(max_fans);
+        for &f in &fans {
+            b.push(f);
+        }
+        let st = b.finish();
+        let mut cov = vec![false; grid.width * grid.height];
+        let mut scratch = RowCrossings::default();
+        for s in st.iter() {
+            for_each_span_ring_by_edge(s.ring, &grid, 0..grid.height, &mut scratch, |r, a, b| {
+                cov[r * grid.width + a..r * grid.width + b].fill(true)
+            });
+        }
+        (cov, st.len())
+    };
+    let (singles, n) = covered(2);
+    assert!(singles.iter().filter(|&&c| c).count() > 50_000);
+    for max_fans in [STRIP_FANS, UNION_STRIP_FANS] {
+        let (cov, k) = covered(max_fans);
+        assert!(k * 3 < n, "{max_fans}: {k} strips of {n} quads");
+        let differ = cov.iter().zip(&singles).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "strips of {max_fans} fans");
+    }
 }
