@@ -4,8 +4,52 @@
 //! (which has no threads), every job runs on the calling thread and no
 //! thread is started.
 
-use super::CoverageError;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use super::{CoverageError, Stage};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+
+/// The progress of one stage shared by its threads: the logging length
+/// all of them have done (millimetres) and whether the stage was
+/// cancelled. Every thread adds its work ([`Shared::add`]); the calling
+/// thread also reports the share done ([`Shared::report`]) and, when the
+/// caller cancels, stops the others at their next addition.
+pub(super) struct Shared {
+    done_mm: AtomicU64,
+    cancelled: AtomicBool,
+    total_m: f64,
+}
+
+impl Shared {
+    /// For a stage of `total_m` metres of logging length.
+    pub(super) fn new(total_m: f64) -> Shared {
+        Shared {
+            done_mm: AtomicU64::new(0),
+            cancelled: AtomicBool::new(false),
+            total_m: total_m.max(1e-9),
+        }
+    }
+
+    /// Adds `m` metres done; `Err(Cancelled)` once the stage is cancelled.
+    pub(super) fn add(&self, m: f64) -> Result<(), CoverageError> {
+        self.done_mm
+            .fetch_add((m.max(0.0) * 1e3) as u64, Ordering::Relaxed);
+        if self.cancelled.load(Ordering::Relaxed) {
+            Err(CoverageError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// [`Shared::add`], then the share done told to `stage`; a refusal
+    /// there cancels the stage for every thread.
+    pub(super) fn report(&self, m: f64, stage: &mut Stage) -> Result<(), CoverageError> {
+        self.add(m)?;
+        let r = stage.at(self.done_mm.load(Ordering::Relaxed) as f64 * 1e-3 / self.total_m);
+        if r.is_err() {
+            self.cancelled.store(true, Ordering::Relaxed);
+        }
+        r
+    }
+}
 
 /// Runs jobs `0..jobs`, `main(k)` on the calling thread and `other(k)` on
 /// the others, each thread taking the next job not yet taken; after a job
@@ -54,6 +98,31 @@ pub(super) fn run_jobs<T: Send>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every thread's work counts towards the share reported; a refusal
+    /// on the calling thread stops the others at their next addition.
+    #[test]
+    fn shared_progress_reports_all_threads_and_spreads_a_cancel() {
+        let seen = std::cell::RefCell::new(Vec::new());
+        let mut refuse_after = |f: f64| {
+            seen.borrow_mut().push(f);
+            f < 0.5
+        };
+        let mut stage = Stage {
+            progress: &mut refuse_after,
+            from: 0.0,
+            span: 1.0,
+            last: -1.0,
+        };
+        let p = Shared::new(100.0);
+        assert_eq!(p.add(30.0), Ok(())); // another thread
+        assert_eq!(p.report(10.0, &mut stage), Ok(()));
+        assert!((seen.borrow()[0] - 0.4).abs() < 1e-9, "{:?}", seen.borrow());
+        assert_eq!(p.add(-5.0), Ok(()), "nothing is taken back");
+        assert_eq!(p.report(20.0, &mut stage), Err(CoverageError::Cancelled));
+        assert!((seen.borrow()[1] - 0.6).abs() < 1e-9, "{:?}", seen.borrow());
+        assert_eq!(p.add(1.0), Err(CoverageError::Cancelled));
+    }
 
     #[test]
     fn jobs_run_once_each_in_order_and_stop_after_a_failure() {

@@ -2,14 +2,14 @@
 //! seabed and marked in its cell.
 
 use super::grid::atomic_words;
-use super::par::run_jobs;
+use super::par::{run_jobs, Shared};
 use super::track::{LegSpan, Track, TrackError};
 use super::{BeamMode, Bitset, CoverageConfig, CoverageError, Stage};
 use crate::config::sensor::two_way_travel_time_s;
 use crate::geom::mask::GridSpec;
 use crate::route::legs::Leg;
 use crate::seabed::Caster;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Positive beam tangents of one side of a symmetric fan, ascending, and
 /// whether there is a nadir beam (odd beam count).
@@ -329,39 +329,17 @@ pub(super) fn sound(
         inv: 1.0 / grid.cell_m,
         cells: &cells,
     };
-    let total = track.logging_length_m.max(1e-9);
-    // Logging length done by all threads, millimetres; set when cancelled.
-    let done_mm = AtomicU64::new(0);
-    let cancelled = AtomicBool::new(false);
-    let count = |m: f64| {
-        done_mm.fetch_add((m * 1e3) as u64, Ordering::Relaxed);
-        !cancelled.load(Ordering::Relaxed)
-    };
+    let shared = Shared::new(track.logging_length_m);
     let chunk = |k: usize, tick: &mut dyn FnMut(f64) -> bool| {
         walk.walk(chunks[k].0.clone(), &sink, tick)
             .ok_or(CoverageError::Cancelled)
     };
-    let mut result = Ok(());
     let parts = run_jobs(
         chunks.len(),
         threads,
-        &mut |k| {
-            chunk(k, &mut |m| {
-                if !count(m) {
-                    return false;
-                }
-                let f = done_mm.load(Ordering::Relaxed) as f64 * 1e-3 / total;
-                result = stage.at(f);
-                if result.is_err() {
-                    cancelled.store(true, Ordering::Relaxed);
-                }
-                result.is_ok()
-            })
-        },
-        &|k| chunk(k, &mut |m| count(m)),
-    );
-    result?;
-    let parts = parts?;
+        &mut |k| chunk(k, &mut |m| shared.report(m, stage).is_ok()),
+        &|k| chunk(k, &mut |m| shared.add(m).is_ok()),
+    )?;
     let mut out = Soundings {
         sounded: cells.sounded()?,
         all: 0,

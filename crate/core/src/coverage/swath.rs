@@ -2,14 +2,13 @@
 //! filled band by band into the passes raster.
 
 use super::grid::AtomicBits;
-use super::par::run_jobs;
+use super::par::{run_jobs, Shared};
 use super::passes::PassRaster;
 use super::track::{Track, TrackError};
 use super::{try_vec, Bitset, CoverageError, Stage};
 use crate::geom::mask::{for_each_span_ring_by_edge, GridSpec, RowCrossings};
 use crate::route::legs::Leg;
 use crate::seabed::{Cast, Caster};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// The two edge points of one fan of the swath model.
 #[derive(Clone, Copy, Debug)]
@@ -81,9 +80,7 @@ pub(super) fn swath_strips(
         vec![(0..track.spans.len(), track.logging_length_m)]
     };
     let total = track.logging_length_m.max(1e-9);
-    // Logging length cast by all threads, millimetres.
-    let done_mm = AtomicU64::new(0);
-    let cancelled = AtomicBool::new(false);
+    let shared = Shared::new(total);
     let cast = |k: usize, tick: &mut dyn FnMut(f64) -> Result<(), CoverageError>| {
         let (spans, len) = &parts[k];
         let mut b = StripBuilder::default();
@@ -108,28 +105,11 @@ pub(super) fn swath_strips(
         tick(len - last)?;
         Ok((b.finish(), n, reach))
     };
-    let count = |m: f64| {
-        done_mm.fetch_add((m.max(0.0) * 1e3) as u64, Ordering::Relaxed);
-        if cancelled.load(Ordering::Relaxed) {
-            Err(CoverageError::Cancelled)
-        } else {
-            Ok(())
-        }
-    };
     let done = run_jobs(
         parts.len(),
         threads,
-        &mut |k| {
-            cast(k, &mut |m| {
-                count(m)?;
-                let r = stage.at(done_mm.load(Ordering::Relaxed) as f64 * 1e-3 / total);
-                if r.is_err() {
-                    cancelled.store(true, Ordering::Relaxed);
-                }
-                r
-            })
-        },
-        &|k| cast(k, &mut |m| count(m)),
+        &mut |k| cast(k, &mut |m| shared.report(m, stage)),
+        &|k| cast(k, &mut |m| shared.add(m)),
     )?;
     let mut strips = Vec::with_capacity(done.len());
     let mut fans = 0u64;
