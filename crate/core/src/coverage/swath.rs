@@ -645,7 +645,7 @@ pub(super) fn strip_ok(run: &[Fan]) -> bool {
 /// edge back), consecutive fans cross: their quad is a bow-tie, filled
 /// even-odd as two triangles (the fan sweeps both), and a strip's
 /// polygon over it would cover something else.
-fn fans_meet(a: &Fan, b: &Fan) -> bool {
+pub(super) fn fans_meet(a: &Fan, b: &Fan) -> bool {
     let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
         (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
     };

@@ -1,7 +1,8 @@
 use super::grid::{grid_over, valid_cells};
 use super::soundings::fan_tans;
 use super::swath::{
-    fill_band, strips, swath_fans, FanCast, StripBuilder, Strips, STRIP_FANS, UNION_STRIP_FANS,
+    fans_meet, fill_band, strips, swath_fans, Fan, FanCast, StripBuilder, Strips, STRIP_FANS,
+    UNION_STRIP_FANS,
 };
 use super::track::SplitMix64;
 use super::*;
@@ -87,6 +88,28 @@ fn run(
     .unwrap();
     sanity_check(&cov);
     cov
+}
+
+/// Every fan of `legs` (spaced `r/2`, the evaluation's), in track order.
+fn cast_fans(depth: &DepthModel, legs: &[Leg], cfg: &CoverageConfig) -> Vec<Fan> {
+    let track = Track::build(depth, legs).unwrap();
+    let caster = Caster::new(depth, cfg.draft_m, cfg.tide_m, cfg.resolution_m);
+    let terr = TrackError::new(&track, cfg).unwrap();
+    let fc = FanCast {
+        track: &track,
+        legs,
+        caster: &caster,
+        terr: &terr,
+        ds_max: cfg.resolution_m / 2.0,
+    };
+    let mut noop = |_: f64| true;
+    let mut stage = Stage {
+        progress: &mut noop,
+        from: 0.0,
+        span: 1.0,
+        last: -1.0,
+    };
+    swath_fans(&fc, &mut stage, &|_, _| true).unwrap().0
 }
 
 /// Invariants of a result: passes only on valid cells, stats agree.
@@ -664,17 +687,7 @@ fn banding_does_not_change_the_result() {
         last: -1.0,
     };
     let valid = valid_cells(&d, &roi, &grid, &mut stage).unwrap();
-    let track = Track::build(&d, &legs).unwrap();
-    let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.25);
-    let terr = TrackError::new(&track, &c).unwrap();
-    let fc = FanCast {
-        track: &track,
-        legs: &legs,
-        caster: &caster,
-        terr: &terr,
-        ds_max: 0.125,
-    };
-    let (fans, _) = swath_fans(&fc, &mut stage, &|_, _| true).unwrap();
+    let fans = cast_fans(&d, &legs, &c);
     let st = strips(&fans);
     let whole = fill_passes(
         &grid,
@@ -1148,35 +1161,11 @@ fn strips_never_span_crossing_fans() {
     };
     let legs = wiggly_lines(&d, [false, true, false]);
     let grid = grid_over(&roi, 0.5).unwrap();
-    let mut noop = |_: f64| true;
-    let mut stage = Stage {
-        progress: &mut noop,
-        from: 0.0,
-        span: 1.0,
-        last: -1.0,
-    };
-    let track = Track::build(&d, &legs).unwrap();
-    let caster = Caster::new(&d, c.draft_m, c.tide_m, 0.5);
-    let terr = TrackError::new(&track, &c).unwrap();
-    let fc = FanCast {
-        track: &track,
-        legs: &legs,
-        caster: &caster,
-        terr: &terr,
-        ds_max: 0.25,
-    };
-    let (fans, _) = swath_fans(&fc, &mut stage, &|_, _| true).unwrap();
+    let fans = cast_fans(&d, &legs, &c);
     let crossing = fans
         .windows(2)
         .filter(|w| w[0].stretch == w[1].stretch && w[0].stretch != u32::MAX)
-        .filter(|w| {
-            let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-                (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-            };
-            let (a, b) = (&w[0], &w[1]);
-            o(a.port, a.stbd, b.port) * o(a.port, a.stbd, b.stbd) <= 0.0
-                && o(b.port, b.stbd, a.port) * o(b.port, b.stbd, a.stbd) <= 0.0
-        })
+        .filter(|w| fans_meet(&w[0], &w[1]))
         .count();
     assert!(crossing > 0, "the scene should make fans cross");
     let covered = |max_fans: usize| {
